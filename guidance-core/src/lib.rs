@@ -102,6 +102,8 @@ pub const MIN_SPEED_M_S: f64 = 1.0;
 
 /// The nine design parameters of the paper's Table 1 (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct DesignParameters {
     /// Cruise dynamic pressure q_cruise, Pa.
     pub q_cruise_pa: f64,
@@ -140,6 +142,8 @@ impl DesignParameters {
 
 /// Vehicle quantities the onboard model needs (from the sized vehicle; SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct VehicleModel {
     /// Aerodynamic reference area S, m².
     pub reference_area_m2: f64,
@@ -155,6 +159,8 @@ pub struct VehicleModel {
 
 /// Parameters of the guidance laws that are not design parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LawParameters {
     /// Time constant of the q approach to q_cruise, s.
     pub tau_q_s: f64,
@@ -203,6 +209,8 @@ impl LawParameters {
 
 /// Planet constants (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Planet {
     /// Equatorial radius, m.
     pub radius_m: f64,
