@@ -1,5 +1,8 @@
 //! Criterion benchmarks of the onboard guidance kernel (`guidance-core`).
 //!
+//! Configuration: the shared reference fixture `guidance_core::reference::config()` (the one the
+//! kernel's own tests use) with the compiled-in reference tables.
+//!
 //! What is measured:
 //!
 //! * `step/<phase>`: the cost of one [`Guidance::step`] call in each flight phase
@@ -31,29 +34,10 @@ use criterion::measurement::WallTime;
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkGroup, Criterion};
 use guidance_core::model::AeroTable;
 use guidance_core::table::Cursor;
-use guidance_core::{
-    faults, Command, DesignParameters, Guidance, GuidanceConfig, LawParameters, NavInput, Phase,
-    Planet, VehicleModel,
-};
+use guidance_core::{reference, Command, Faults, Guidance, NavInput, Phase};
 
 /// Speed of sound of the benchmark's air-data model, m/s (as in the kernel's unit tests).
 const SOUND_SPEED_M_S: f64 = 295.07;
-
-/// The reference configuration (Table 1 design, reference laws, Earth), as in the kernel tests.
-fn config() -> GuidanceConfig {
-    GuidanceConfig {
-        design: DesignParameters::TABLE_1,
-        vehicle: VehicleModel {
-            reference_area_m2: 450.0,
-            rocket_vacuum_thrust_n: 1.3e6,
-            rocket_exit_area_m2: 6.0,
-            turboramjet_ct_factor: 1.0,
-            ramscramjet_ct_factor: 1.0,
-        },
-        law: LawParameters::REFERENCE,
-        planet: Planet::EARTH,
-    }
-}
 
 /// Navigation input with the kernel tests' simple air data (a = 295.07 m/s, H = 6500 m).
 fn nav(tick: u64, v: f64, gamma: f64, h: f64, m: f64, q: f64) -> NavInput {
@@ -90,9 +74,8 @@ struct Checkpoints {
 /// Step `g` once and check the command was accepted and the kernel is now in `after`.
 fn drive(g: &mut Guidance, n: &NavInput, after: Phase) -> Command {
     let c = g.step(n);
-    assert_eq!(
-        c.faults & faults::INPUT_REJECTED,
-        0,
+    assert!(
+        !c.faults.contains(Faults::INPUT_REJECTED),
         "preparation step {} rejected: {c:?}",
         n.tick
     );
@@ -102,7 +85,8 @@ fn drive(g: &mut Guidance, n: &NavInput, after: Phase) -> Command {
 
 fn checkpoints() -> Checkpoints {
     let a = SOUND_SPEED_M_S;
-    let mut g = Guidance::with_reference_tables(config()).expect("reference configuration");
+    let mut g =
+        Guidance::with_reference_tables(reference::config()).expect("reference configuration");
 
     // Phase 1: climb on the turboramjets with the throttle free (the 2x2 (alpha, phi) solve
     // converges below full throttle), q still below q_cruise.
@@ -192,14 +176,12 @@ fn checkpoints() -> Checkpoints {
 /// One step of a clone of the checkpoint, outside any timing: the command to check.
 fn probe(cp: &Checkpoint) -> Command {
     let c = cp.kernel.clone().step(&cp.input);
-    assert_eq!(
-        c.faults & faults::INPUT_REJECTED,
-        0,
+    assert!(
+        !c.faults.contains(Faults::INPUT_REJECTED),
         "input rejected: {c:?}"
     );
-    assert_eq!(
-        c.faults & faults::SOLVE_FALLBACK,
-        0,
+    assert!(
+        !c.faults.contains(Faults::SOLVE_FALLBACK),
         "solve fallback: {c:?}"
     );
     eprintln!(

@@ -1,7 +1,12 @@
-//! Parity: the outputs of both crates' math wrappers (every libm function the project uses) on
-//! fixed inputs, pinned bit for bit. When a golden trajectory moves, this test says whether a math
+//! Parity: the outputs of the math wrappers (every libm function the project uses) on fixed
+//! inputs, pinned bit for bit. When a golden trajectory moves, this test says whether a math
 //! operation moved (a libm update, a wrapper change) and which one; `guidance-core`'s
 //! `parity_kernel_step_*` tests pin one kernel step per phase.
+//!
+//! There is one set of wrappers, `guidance_core::math`; `host_sim::math` re-exports it.
+//! `host_math_is_the_kernel_math` checks that at compile time: each host path must name the very
+//! same function item as the kernel path (a twin implementation, even a bit-identical one, would
+//! not compile there).
 //!
 //! Regenerate (only for a deliberate libm or wrapper change): print the bits of each wrapper on
 //! `INPUTS` and paste them into `PINNED`.
@@ -9,8 +14,8 @@
 use guidance_core::math as k;
 use host_sim::math as h;
 
-/// (name, kernel wrapper, host wrapper)
-type Wrapper = (&'static str, fn(f64) -> f64, fn(f64) -> f64);
+/// (name, kernel wrapper)
+type Wrapper = (&'static str, fn(f64) -> f64);
 
 const INPUTS: [f64; 4] = [0.3, 1.7, -2.5, 12.0];
 
@@ -144,47 +149,26 @@ const PINNED: [(&str, [u64; 4]); 14] = [
 ];
 
 #[test]
-fn parity_math_wrappers_pinned_and_equal_across_crates() {
+fn parity_math_wrappers_pinned() {
     let uns: [Wrapper; 14] = [
-        ("sin", k::sin, h::sin),
-        ("cos", k::cos, h::cos),
-        ("tan", k::tan, h::tan),
-        ("atan", k::atan, h::atan),
-        ("exp", k::exp, h::exp),
-        ("tanh", k::tanh, h::tanh),
-        ("floor", k::floor, h::floor),
-        ("round", k::round, h::round),
-        ("sqrt", |x: f64| k::sqrt(x.abs()), |x: f64| h::sqrt(x.abs())),
-        ("ln", |x: f64| k::ln(x.abs()), |x: f64| h::ln(x.abs())),
-        (
-            "asin",
-            |x: f64| k::asin(x / 13.0),
-            |x: f64| h::asin(x / 13.0),
-        ),
-        (
-            "acos",
-            |x: f64| k::acos(x / 13.0),
-            |x: f64| h::acos(x / 13.0),
-        ),
-        (
-            "atan2",
-            |x: f64| k::atan2(x, -1.3),
-            |x: f64| h::atan2(x, -1.3),
-        ),
-        (
-            "pow",
-            |x: f64| k::pow(x.abs(), 1.37),
-            |x: f64| h::pow(x.abs(), 1.37),
-        ),
+        ("sin", k::sin),
+        ("cos", k::cos),
+        ("tan", k::tan),
+        ("atan", k::atan),
+        ("exp", k::exp),
+        ("tanh", k::tanh),
+        ("floor", k::floor),
+        ("round", k::round),
+        ("sqrt", |x: f64| k::sqrt(x.abs())),
+        ("ln", |x: f64| k::ln(x.abs())),
+        ("asin", |x: f64| k::asin(x / 13.0)),
+        ("acos", |x: f64| k::acos(x / 13.0)),
+        ("atan2", |x: f64| k::atan2(x, -1.3)),
+        ("pow", |x: f64| k::pow(x.abs(), 1.37)),
     ];
-    for ((name, fk, fh), (pname, bits)) in uns.iter().zip(PINNED.iter()) {
+    for ((name, fk), (pname, bits)) in uns.iter().zip(PINNED.iter()) {
         assert_eq!(name, pname);
         for (x, b) in INPUTS.iter().zip(bits.iter()) {
-            assert_eq!(
-                fk(*x).to_bits(),
-                fh(*x).to_bits(),
-                "{name}({x}): kernel and host wrappers differ"
-            );
             assert_eq!(
                 fk(*x).to_bits(),
                 *b,
@@ -194,4 +178,26 @@ fn parity_math_wrappers_pinned_and_equal_across_crates() {
             );
         }
     }
+}
+
+/// Compiles only if `a` and `b` are the same function item: every function item has its own
+/// type, so two distinct functions (even with equal bodies) cannot both be `F`.
+fn same_item<F>(_a: F, _b: F) {}
+
+#[test]
+fn host_math_is_the_kernel_math() {
+    same_item(k::sin, h::sin);
+    same_item(k::cos, h::cos);
+    same_item(k::tan, h::tan);
+    same_item(k::asin, h::asin);
+    same_item(k::acos, h::acos);
+    same_item(k::atan, h::atan);
+    same_item(k::atan2, h::atan2);
+    same_item(k::exp, h::exp);
+    same_item(k::ln, h::ln);
+    same_item(k::sqrt, h::sqrt);
+    same_item(k::pow, h::pow);
+    same_item(k::tanh, h::tanh);
+    same_item(k::floor, h::floor);
+    same_item(k::round, h::round);
 }

@@ -38,7 +38,8 @@
 //! **Fallback** when a solve does not converge within its bound (singular Jacobian, non-finite
 //! iterate, iteration limit): the command is the last iterate if it is finite and its residual is
 //! smaller than the starting guess's, otherwise the starting guess (the previous step's command);
-//! either way it is then clamped to the actuator limits and the `SOLVE_FALLBACK` fault is raised.
+//! either way it is then clamped to the actuator limits and the
+//! [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK) fault is raised.
 
 use crate::math;
 use crate::model::{rates, FlightCondition, ForceModel, Rates};
@@ -142,6 +143,20 @@ pub enum SolveStatus {
     AlphaLimited,
     /// Did not converge: fallback command (module docs).
     Fallback,
+}
+
+impl SolveStatus {
+    /// The telemetry code ([`crate::Telemetry::solve_status`]): 1 converged, 2 φ saturated,
+    /// 3 φ at minimum, 4 α limited, 5 fallback (0 is reserved for "no solve").
+    pub fn code(self) -> u8 {
+        match self {
+            SolveStatus::Converged => 1,
+            SolveStatus::PhiSaturated => 2,
+            SolveStatus::PhiAtMinimum => 3,
+            SolveStatus::AlphaLimited => 4,
+            SolveStatus::Fallback => 5,
+        }
+    }
 }
 
 /// Controls found by a solve and what they give.

@@ -69,7 +69,7 @@
 //! | 72 | 8 | [`Telemetry::rocket_thrust_est_n`] | N, `f64` bits LE |
 //! | 80 | 8 | [`Telemetry::apogee_altitude_m`] | m, `f64` bits LE |
 //! | 88 | 8 | [`Telemetry::pitch_rad`] | rad, `f64` bits LE |
-//! | 96 | 4 | [`Command::faults`] | bit flags ([`faults`](crate::faults)), `u32` LE |
+//! | 96 | 4 | [`Command::faults`] | bit flags ([`Faults::bits`]), `u32` LE |
 //! | 100 | 4 | [`Telemetry::solve_iterations`] | count, `u32` LE |
 //! | 104 | 1 | [`Command::phase`] | [`Phase::code`], `u8` 1..=5 |
 //! | 105 | 1 | [`Command::rocket_on`] | `u8` 0 = off, 1 = on |
@@ -115,7 +115,7 @@
 //! The CRC is computed bitwise, without a table (no data-dependent memory access, constant time
 //! per byte): 8 shift/XOR steps per byte, under 1 k steps for a CMD frame.
 
-use crate::{Command, NavInput, Phase, Telemetry};
+use crate::{Command, Faults, NavInput, Phase, Telemetry};
 
 /// Frame magic: the first two bytes of every frame, ASCII `"SG"`.
 pub const MAGIC: [u8; 2] = *b"SG";
@@ -428,7 +428,7 @@ pub fn encode_cmd(seq: u32, cmd: &Command) -> [u8; CMD_FRAME_LEN] {
     w.f64(t.rocket_thrust_est_n);
     w.f64(t.apogee_altitude_m);
     w.f64(t.pitch_rad);
-    w.u32(cmd.faults);
+    w.u32(cmd.faults.bits());
     w.u32(t.solve_iterations);
     w.u8(cmd.phase.code());
     w.bool(cmd.rocket_on);
@@ -460,7 +460,7 @@ pub fn decode_cmd(frame: &[u8]) -> Result<(u32, Command), LinkError> {
     let rocket_thrust_est_n = r.f64()?;
     let apogee_altitude_m = r.f64()?;
     let pitch_rad = r.f64()?;
-    let faults = r.u32()?;
+    let faults = Faults::from_bits(r.u32()?);
     let solve_iterations = r.u32()?;
     let phase = r.phase()?;
     let rocket_on = r.bool()?;
@@ -541,7 +541,7 @@ mod tests {
             c.turboramjet_throttle.to_bits(),
             c.ramscramjet_throttle.to_bits(),
             u64::from(c.rocket_on),
-            u64::from(c.faults),
+            u64::from(c.faults.bits()),
             t.gamma_dot_cmd_rad_s.to_bits(),
             t.v_dot_cmd_m_s2.to_bits(),
             t.q_dot_cmd_pa_s.to_bits(),
@@ -572,7 +572,7 @@ mod tests {
             turboramjet_throttle: f[1],
             ramscramjet_throttle: f[2],
             rocket_on,
-            faults,
+            faults: Faults::from_bits(faults),
             telemetry: Telemetry {
                 gamma_dot_cmd_rad_s: f[3],
                 v_dot_cmd_m_s2: f[4],
@@ -607,7 +607,7 @@ mod tests {
             12_345,
             Phase::Cruise,
             false,
-            crate::faults::ALPHA_LIMITED | crate::faults::TABLE_OUT_OF_RANGE,
+            (Faults::ALPHA_LIMITED | Faults::TABLE_OUT_OF_RANGE).bits(),
             7,
             2,
             [
@@ -850,22 +850,8 @@ mod tests {
     /// Whole loop as the HIL rig runs it: NAV over the link, one kernel step, CMD back over the link.
     #[test]
     fn kernel_step_through_the_link() {
-        use crate::{
-            DesignParameters, Guidance, GuidanceConfig, LawParameters, Planet, VehicleModel,
-        };
-        let config = GuidanceConfig {
-            design: DesignParameters::TABLE_1,
-            vehicle: VehicleModel {
-                reference_area_m2: 450.0,
-                rocket_vacuum_thrust_n: 1.3e6,
-                rocket_exit_area_m2: 6.0,
-                turboramjet_ct_factor: 1.0,
-                ramscramjet_ct_factor: 1.0,
-            },
-            law: LawParameters::REFERENCE,
-            planet: Planet::EARTH,
-        };
-        let mut g = Guidance::with_reference_tables(config).unwrap();
+        let config = crate::reference::config();
+        let mut g = crate::Guidance::with_reference_tables(config).unwrap();
         let mut n = ordinary_nav();
         for seq in 0..5u32 {
             n.tick = u64::from(seq) + 1;

@@ -3,8 +3,8 @@
 //! Every transcendental function the guidance kernel uses goes through this module, and every one of
 //! them is `libm`'s portable implementation, so the same inputs give the same output bits on every
 //! platform, in debug and release, whatever `std` would have picked. Fused multiply-add is never
-//! used. The host harness has its own twin module (`host_sim::math`); the two are pinned by
-//! the parity tests.
+//! used. The host harness uses this very module (`host_sim::math` is a re-export of it); the
+//! outputs are pinned bit for bit by `tests/parity.rs`.
 
 /// Sine of `x_rad` (radians).
 #[inline]

@@ -1,14 +1,19 @@
-//! Flight phases and every transition trigger, in one place.
+//! Flight phases and every transition trigger, in one place ([`transition`]).
 //!
 //! | from | to | trigger |
 //! |---|---|---|
 //! | `InitialAscent` | `Cruise` | the 2×2 solve saturates φ at 1 (the paper's point A'), or q ≥ q_cruise |
 //! | `Cruise` | `PullUp` | M ≥ M_pull (point C) |
-//! | `PullUp` | `OrbitInsertion` | the air-breathing engine reaches an operative limit (point E): q < q_ab,min or M > M_ab,max |
-//! | `OrbitInsertion` | `Coast` | osculating apogee altitude ≥ target orbit altitude (burnout) |
+//! | `PullUp` | `OrbitInsertion` | the air-breathing engine reaches an operative limit (point E): q < q_ab,min or M > M_ab,max; the pitch θ = α + γ of that step is latched for the insertion |
+//! | `OrbitInsertion` | `Coast` | onboard apogee altitude ≥ target orbit altitude (burnout) |
 //!
 //! Transitions only move forward; each is evaluated once per guidance step, after the step's
-//! command, so the command of the step that fires a trigger still belongs to the old phase.
+//! command, so the command of the step that fires a trigger still belongs to the old phase. The
+//! apogee is the closed-form one of [`crate::orbit::apogee_radius_m`]. The engine switches inside
+//! a phase (Mach-3 switch, THR rocket ignition) are in [`crate::schedule`].
+
+use crate::config::{DesignParameters, LawParameters};
+use crate::law::SolveStatus;
 
 /// Flight phase of the ascent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -51,5 +56,67 @@ impl Phase {
             Phase::OrbitInsertion => "constant_pitch",
             Phase::Coast => "coast",
         }
+    }
+}
+
+/// What one step saw that the transition triggers read (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TransitionInput {
+    /// How this step's solve ended.
+    pub solve_status: SolveStatus,
+    /// Dynamic pressure of the step's input, Pa.
+    pub q_pa: f64,
+    /// Mach number of the step's input [-].
+    pub mach: f64,
+    /// Onboard apogee altitude of the step (before the 1e12 m telemetry substitute), m.
+    pub apogee_altitude_m: f64,
+    /// Commanded pitch θ = α + γ of the step, rad.
+    pub pitch_rad: f64,
+}
+
+/// Outcome of [`transition`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    /// The phase of the next step.
+    pub next: Phase,
+    /// The pitch to hold through the orbit insertion, rad: `Some` only on entry to
+    /// [`Phase::OrbitInsertion`].
+    pub pitch_hold_rad: Option<f64>,
+}
+
+/// The phase after a step in `phase` (module docs' table); thresholds from the design and law
+/// parameters. Every comparison is written so that NaN does not fire a trigger.
+pub fn transition(
+    phase: Phase,
+    input: &TransitionInput,
+    design: &DesignParameters,
+    law: &LawParameters,
+) -> Transition {
+    let stay = Transition {
+        next: phase,
+        pitch_hold_rad: None,
+    };
+    let to = |next: Phase| Transition {
+        next,
+        pitch_hold_rad: None,
+    };
+    match phase {
+        Phase::InitialAscent
+            if input.solve_status == SolveStatus::PhiSaturated
+                || input.q_pa >= design.q_cruise_pa =>
+        {
+            to(Phase::Cruise)
+        }
+        Phase::Cruise if input.mach >= design.mach_pull => to(Phase::PullUp),
+        Phase::PullUp if input.q_pa < law.q_ab_min_pa || input.mach > law.mach_ab_max => {
+            Transition {
+                next: Phase::OrbitInsertion,
+                pitch_hold_rad: Some(input.pitch_rad),
+            }
+        }
+        Phase::OrbitInsertion if input.apogee_altitude_m >= law.target_orbit_altitude_m => {
+            to(Phase::Coast)
+        }
+        _ => stay,
     }
 }

@@ -521,7 +521,7 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         traj.digest.nav(&nav);
         traj.digest.command(&cmd);
         traj.steps += 1;
-        traj.faults_seen |= cmd.faults;
+        traj.faults_seen |= cmd.faults.bits();
         if cmd.phase == Phase::Coast {
             // The kernel cut off at the start of this step.
             traj.burnout_time_s = t;
@@ -627,7 +627,7 @@ mod tests {
             turboramjet_throttle: 0.0,
             ramscramjet_throttle: 0.0,
             rocket_on: false,
-            faults: 0,
+            faults: guidance_core::Faults::empty(),
             telemetry: guidance_core::Telemetry::default(),
         }
     }

@@ -1,78 +1,8 @@
-//! The host harness's only door to transcendental math.
+//! The host harness's only door to transcendental math: the guidance kernel's own wrappers.
 //!
-//! Every transcendental function the host-sim crate uses goes through this module, and every one of
-//! them is `libm`'s portable implementation, so the same inputs give the same output bits on every
-//! platform, in debug and release, whatever `std` would have picked. Fused multiply-add is never
-//! used. The guidance kernel has its own twin module (`guidance_core::math`); the two are pinned by
-//! the parity tests.
+//! Every transcendental function the host-sim crate uses goes through this module. It is a
+//! re-export of [`guidance_core::math`] (portable `libm`, no fused multiply-add), so the plant and
+//! the kernel share one implementation by construction: the same inputs give the same output bits
+//! on every platform, in debug and release. `tests/parity.rs` pins the outputs bit for bit.
 
-/// Sine of `x_rad` (radians).
-#[inline]
-pub fn sin(x_rad: f64) -> f64 {
-    libm::sin(x_rad)
-}
-/// Cosine of `x_rad` (radians).
-#[inline]
-pub fn cos(x_rad: f64) -> f64 {
-    libm::cos(x_rad)
-}
-/// Tangent of `x_rad` (radians).
-#[inline]
-pub fn tan(x_rad: f64) -> f64 {
-    libm::tan(x_rad)
-}
-/// Arc sine, result in radians.
-#[inline]
-pub fn asin(x: f64) -> f64 {
-    libm::asin(x)
-}
-/// Arc cosine, result in radians.
-#[inline]
-pub fn acos(x: f64) -> f64 {
-    libm::acos(x)
-}
-/// Arc tangent, result in radians.
-#[inline]
-pub fn atan(x: f64) -> f64 {
-    libm::atan(x)
-}
-/// Four-quadrant arc tangent of `y / x`, result in radians.
-#[inline]
-pub fn atan2(y: f64, x: f64) -> f64 {
-    libm::atan2(y, x)
-}
-/// Exponential `e^x`.
-#[inline]
-pub fn exp(x: f64) -> f64 {
-    libm::exp(x)
-}
-/// Natural logarithm.
-#[inline]
-pub fn ln(x: f64) -> f64 {
-    libm::log(x)
-}
-/// Square root.
-#[inline]
-pub fn sqrt(x: f64) -> f64 {
-    libm::sqrt(x)
-}
-/// `x` raised to the power `y`.
-#[inline]
-pub fn pow(x: f64, y: f64) -> f64 {
-    libm::pow(x, y)
-}
-/// Hyperbolic tangent.
-#[inline]
-pub fn tanh(x: f64) -> f64 {
-    libm::tanh(x)
-}
-/// Largest integer not greater than `x`.
-#[inline]
-pub fn floor(x: f64) -> f64 {
-    libm::floor(x)
-}
-/// Nearest integer to `x`, halfway cases away from zero.
-#[inline]
-pub fn round(x: f64) -> f64 {
-    libm::round(x)
-}
+pub use guidance_core::math::*;

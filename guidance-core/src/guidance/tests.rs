@@ -1,23 +1,11 @@
-//! Kernel tests: phase laws against the point-mass equations, transitions, totality.
+//! Kernel tests: phase laws against the point-mass equations, transitions, totality, the
+//! per-phase parity pins.
 
 use super::*;
-use crate::model::{rates, FlightCondition, ForceModel};
+use crate::model::{self, rates};
+use crate::reference::config;
+use crate::schedule;
 use proptest::prelude::*;
-
-pub(crate) fn config() -> GuidanceConfig {
-    GuidanceConfig {
-        design: DesignParameters::TABLE_1,
-        vehicle: VehicleModel {
-            reference_area_m2: 450.0,
-            rocket_vacuum_thrust_n: 1.3e6,
-            rocket_exit_area_m2: 6.0,
-            turboramjet_ct_factor: 1.0,
-            ramscramjet_ct_factor: 1.0,
-        },
-        law: LawParameters::REFERENCE,
-        planet: Planet::EARTH,
-    }
-}
 
 fn nav(tick: u64, v: f64, gamma: f64, h: f64, m: f64, q: f64) -> NavInput {
     // air data for an isothermal-ish stratosphere: a = 295 m/s, H = 6500 m
@@ -81,7 +69,7 @@ fn initial_ascent_command_gives_commanded_rates() {
     let n = nav(1, 200.0, 0.02, 1000.0, 416_000.0, 22_000.0);
     let c = g.step(&n);
     assert_eq!(c.phase, Phase::InitialAscent);
-    assert_eq!(c.faults & faults::SOLVE_FALLBACK, 0);
+    assert!(!c.faults.contains(Faults::SOLVE_FALLBACK));
     let r = replay(&mut g, &n, &c);
     if c.telemetry.solve_status == 1 {
         assert!(
@@ -112,7 +100,7 @@ fn initial_ascent_ends_when_phi_saturates() {
 #[test]
 fn cruise_scramjet_throttle_free_gives_commanded_rates_then_saturates() {
     let mut g = kernel();
-    g.phase = Phase::Cruise;
+    g.state.phase = Phase::Cruise;
     let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
     let c = g.step(&n);
     assert_eq!(c.turboramjet_throttle, 0.0, "switched at Mach 3");
@@ -132,8 +120,8 @@ fn cruise_scramjet_throttle_free_gives_commanded_rates_then_saturates() {
 #[test]
 fn cruise_ends_at_mach_pull_and_pull_up_holds_gamma_rate() {
     let mut g = kernel();
-    g.phase = Phase::Cruise;
-    g.schedule.air_breather = schedule::AirBreather::RamScramjet;
+    g.state.phase = Phase::Cruise;
+    g.state.schedule.air_breather = schedule::AirBreather::RamScramjet;
     let v = 14.92 * 295.07;
     let n = nav(1, v, 0.01, 33_000.0, 260_000.0, 90_000.0);
     let c = g.step(&n);
@@ -154,8 +142,8 @@ fn cruise_ends_at_mach_pull_and_pull_up_holds_gamma_rate() {
 #[test]
 fn rocket_ignites_at_thr_and_airbreather_shuts_down_at_q_limit() {
     let mut g = kernel();
-    g.phase = Phase::PullUp;
-    g.schedule.air_breather = schedule::AirBreather::RamScramjet;
+    g.state.phase = Phase::PullUp;
+    g.state.schedule.air_breather = schedule::AirBreather::RamScramjet;
     let v = 15.5 * 295.07;
     // thrust-to-weight above THR: rocket off
     let c = g.step(&nav(1, v, 0.01, 35_000.0, 250_000.0, 80_000.0));
@@ -182,8 +170,8 @@ fn rocket_ignites_at_thr_and_airbreather_shuts_down_at_q_limit() {
 #[test]
 fn insertion_holds_pitch_and_cuts_off_at_target_apogee() {
     let mut g = kernel();
-    g.phase = Phase::OrbitInsertion;
-    g.pitch_hold_rad = 0.1;
+    g.state.phase = Phase::OrbitInsertion;
+    g.state.pitch_hold_rad = 0.1;
     let c = g.step(&nav(1, 6000.0, 0.03, 60_000.0, 200_000.0, 100.0));
     assert!((c.alpha_rad + 0.03 - 0.1).abs() < 1e-15);
     assert!(c.rocket_on);
@@ -204,13 +192,13 @@ fn invalid_input_holds_last_command_and_flags() {
     let mut n = nav(2, f64::NAN, 0.02, 1000.0, 416_000.0, 22_000.0);
     let c = g.step(&n);
     assert_eq!(c.alpha_rad, good.alpha_rad);
-    assert_ne!(c.faults & faults::NONFINITE_INPUT, 0);
-    assert_ne!(c.faults & faults::INPUT_REJECTED, 0);
+    assert!(c.faults.contains(Faults::NONFINITE_INPUT));
+    assert!(c.faults.contains(Faults::INPUT_REJECTED));
     n.speed_m_s = 200.0;
     n.mass_kg = -1.0;
-    assert_ne!(g.step(&n).faults & faults::INVALID_MASS, 0);
+    assert!(g.step(&n).faults.contains(Faults::INVALID_MASS));
     let stale = nav(1, 200.0, 0.02, 1000.0, 416_000.0, 22_000.0);
-    assert_ne!(g.step(&stale).faults & faults::TICK_NOT_MONOTONIC, 0);
+    assert!(g.step(&stale).faults.contains(Faults::TICK_NOT_MONOTONIC));
 }
 
 #[test]
@@ -254,8 +242,8 @@ proptest! {
         realistic in prop::bool::ANY,
     ) {
         let mut g = kernel();
-        g.phase = Phase::from_code(phase).unwrap();
-        g.pitch_hold_rad = 0.1;
+        g.state.phase = Phase::from_code(phase).unwrap();
+        g.state.pitch_hold_rad = 0.1;
         let mut n = NavInput {
             tick: 1, speed_m_s: vals[0], gamma_rad: vals[1], altitude_m: vals[2], range_m: vals[3],
             mass_kg: vals[4], mach: vals[5], q_pa: vals[6], static_pressure_pa: vals[7],
@@ -302,7 +290,7 @@ fn command_bits_digest(c: &Command) -> u64 {
         feed(&x.to_bits().to_le_bytes());
     }
     feed(&[u8::from(c.rocket_on)]);
-    feed(&c.faults.to_le_bytes());
+    feed(&c.faults.bits().to_le_bytes());
     let t = c.telemetry;
     for x in [
         t.gamma_dot_cmd_rad_s,
@@ -356,14 +344,14 @@ fn parity_kernel_step_per_phase() {
     let mut moved = Vec::new();
     for (phase, n, pinned) in cases {
         let mut g = kernel();
-        g.phase = phase;
+        g.state.phase = phase;
         if phase >= Phase::PullUp {
-            g.schedule.air_breather = schedule::AirBreather::RamScramjet;
+            g.state.schedule.air_breather = schedule::AirBreather::RamScramjet;
         }
-        g.pitch_hold_rad = 0.08;
+        g.state.pitch_hold_rad = 0.08;
         let c = g.step(&n);
         assert_eq!(c.phase, phase);
-        assert_eq!(c.faults & faults::INPUT_REJECTED, 0);
+        assert!(!c.faults.contains(Faults::INPUT_REJECTED));
         let d = command_bits_digest(&c);
         if d != pinned {
             moved.push(format!("{phase:?}: 0x{d:016x} (pinned 0x{pinned:016x})"));

@@ -1,0 +1,259 @@
+//! The kernel's configuration: the nine design parameters, the onboard vehicle model, the law
+//! parameters and the planet constants, their one validation, and the reference fixture.
+//!
+//! [`GuidanceConfig`] groups the four parts; [`GuidanceConfig::validate`] is the only place their
+//! domains are checked (called once by [`Guidance::new`](crate::Guidance::new)), and a violation is
+//! reported as a [`ConfigError`] naming the field and what was expected of it.
+//!
+//! Domains (all values must be finite):
+//!
+//! * strictly positive: q_cruise, γ̇_ascent + 1, M_pull, THR, ε, throat and inlet areas, S,
+//!   F_vac, both C_T factors, τ_q, q̇_max, τ_γ, γ_q,max, M_switch, M_ab,max, target orbit
+//!   altitude, R_E, μ, g0;
+//! * non-negative: γ̇_pull + 1, rocket exit area, a_cruise, q_ab,min, φ_min, ω;
+//! * `alpha_min_rad < alpha_max_rad` and `phi_min < 1`.
+//!
+//! The design parameters are those of the seed paper's Table 1; the law parameters are
+//! documented in `docs/model.md`; the planet constants are WGS-84 / EGM96 ([`crate::orbit`]
+//! holds the same values as plain constants).
+
+use crate::orbit::{EARTH_EQUATORIAL_RADIUS_M, G0_M_S2, MU_EARTH_M3_S2};
+
+/// The nine design parameters of the paper's Table 1 (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct DesignParameters {
+    /// Cruise dynamic pressure q_cruise, Pa.
+    pub q_cruise_pa: f64,
+    /// Initial-ascent flight-path-angle rate, rad/s.
+    pub ascent_gamma_rate_rad_s: f64,
+    /// Pull-up flight-path-angle rate, rad/s.
+    pub pullup_gamma_rate_rad_s: f64,
+    /// Pull-up Mach number M_pull [-].
+    pub mach_pull: f64,
+    /// Rocket ignition parameter THR: air-breathing thrust-to-weight, percent ([`crate::schedule`]).
+    pub thr: f64,
+    /// Rocket nozzle expansion ratio ε [-].
+    pub rocket_expansion_ratio: f64,
+    /// Rocket throat area, m².
+    pub rocket_throat_area_m2: f64,
+    /// Turboramjet inlet (capture) area, all 8 units, m².
+    pub turboramjet_inlet_area_m2: f64,
+    /// Ram/scramjet inlet (cowl) area, all 3 units, m².
+    pub ramscramjet_inlet_area_m2: f64,
+}
+
+impl DesignParameters {
+    /// The optimum of the paper's Table 1.
+    pub const TABLE_1: DesignParameters = DesignParameters {
+        q_cruise_pa: 90_000.0,
+        ascent_gamma_rate_rad_s: 1.18e-3,
+        pullup_gamma_rate_rad_s: 1.02e-5,
+        mach_pull: 14.919,
+        thr: 27.277,
+        rocket_expansion_ratio: 60.0,
+        rocket_throat_area_m2: 0.1,
+        turboramjet_inlet_area_m2: 6.578,
+        ramscramjet_inlet_area_m2: 24.0,
+    };
+}
+
+/// Vehicle quantities the onboard model needs (from the sized vehicle; SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct VehicleModel {
+    /// Aerodynamic reference area S, m².
+    pub reference_area_m2: f64,
+    /// Rocket vacuum thrust, N.
+    pub rocket_vacuum_thrust_n: f64,
+    /// Rocket nozzle exit area, m² (for the ambient-pressure correction).
+    pub rocket_exit_area_m2: f64,
+    /// Calibration factor on the turboramjet C_T table [-].
+    pub turboramjet_ct_factor: f64,
+    /// Calibration factor on the ram/scramjet C_T table [-].
+    pub ramscramjet_ct_factor: f64,
+}
+
+/// Parameters of the guidance laws that are not design parameters (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct LawParameters {
+    /// Time constant of the q approach to q_cruise, s.
+    pub tau_q_s: f64,
+    /// Largest commanded |q̇|, Pa/s.
+    pub q_dot_max_pa_s: f64,
+    /// Commanded acceleration in cruise while the throttle is free, m/s².
+    pub cruise_accel_m_s2: f64,
+    /// Time constant of the flight-path-angle steering in cruise, s.
+    pub tau_gamma_s: f64,
+    /// Largest |γ_q| the q-hold may ask for, rad.
+    pub gamma_q_max_rad: f64,
+    /// Turboramjet → ram/scramjet switch Mach number [-].
+    pub mach_switch: f64,
+    /// Air-breathing operative limit: lowest dynamic pressure, Pa.
+    pub q_ab_min_pa: f64,
+    /// Air-breathing operative limit: highest Mach number [-].
+    pub mach_ab_max: f64,
+    /// Lowest angle of attack, rad.
+    pub alpha_min_rad: f64,
+    /// Highest angle of attack, rad.
+    pub alpha_max_rad: f64,
+    /// Lowest throttle of a running air-breather [-].
+    pub phi_min: f64,
+    /// Target circular orbit altitude, m.
+    pub target_orbit_altitude_m: f64,
+}
+
+impl LawParameters {
+    /// The reference law parameters (documented in `docs/model.md`; calibrated on the
+    /// reference mission).
+    pub const REFERENCE: LawParameters = LawParameters {
+        tau_q_s: 60.0,
+        q_dot_max_pa_s: 1_000.0,
+        cruise_accel_m_s2: 1.0,
+        tau_gamma_s: 20.0,
+        gamma_q_max_rad: 0.35,
+        mach_switch: 3.0,
+        q_ab_min_pa: 10_000.0,
+        mach_ab_max: 24.0,
+        alpha_min_rad: -0.087_266_462_599_716_48,
+        alpha_max_rad: 0.261_799_387_799_149_4,
+        phi_min: 0.0,
+        target_orbit_altitude_m: 400_000.0,
+    };
+}
+
+/// Planet constants (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct Planet {
+    /// Equatorial radius, m.
+    pub radius_m: f64,
+    /// Gravitational parameter μ, m³/s².
+    pub mu_m3_s2: f64,
+    /// Rotation rate ω, rad/s.
+    pub omega_rad_s: f64,
+    /// Standard gravity g0, m/s².
+    pub g0_m_s2: f64,
+}
+
+impl Planet {
+    /// WGS-84 equatorial radius, EGM96 μ, sidereal rotation rate, standard g0 (the first, second
+    /// and fourth are [`crate::orbit`]'s constants, so the two homes cannot drift apart).
+    pub const EARTH: Planet = Planet {
+        radius_m: EARTH_EQUATORIAL_RADIUS_M,
+        mu_m3_s2: MU_EARTH_M3_S2,
+        omega_rad_s: 7.292_115e-5,
+        g0_m_s2: G0_M_S2,
+    };
+}
+
+/// Everything the kernel is configured with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidanceConfig {
+    /// Design parameters (Table 1).
+    pub design: DesignParameters,
+    /// Onboard vehicle model.
+    pub vehicle: VehicleModel,
+    /// Law parameters.
+    pub law: LawParameters,
+    /// Planet constants.
+    pub planet: Planet,
+}
+
+/// A configuration value outside its domain: which field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ConfigError {
+    /// Name of the offending field.
+    pub field: &'static str,
+    /// What was expected of it.
+    pub expected: &'static str,
+}
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "guidance config `{}`: expected {}",
+            self.field, self.expected
+        )
+    }
+}
+
+impl GuidanceConfig {
+    /// Check every field's domain.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let d = &self.design;
+        let v = &self.vehicle;
+        let l = &self.law;
+        let p = &self.planet;
+        let pos: [(&'static str, f64); 22] = [
+            ("q_cruise_pa", d.q_cruise_pa),
+            ("ascent_gamma_rate_rad_s", d.ascent_gamma_rate_rad_s + 1.0),
+            ("mach_pull", d.mach_pull),
+            ("thr", d.thr),
+            ("rocket_expansion_ratio", d.rocket_expansion_ratio),
+            ("rocket_throat_area_m2", d.rocket_throat_area_m2),
+            ("turboramjet_inlet_area_m2", d.turboramjet_inlet_area_m2),
+            ("ramscramjet_inlet_area_m2", d.ramscramjet_inlet_area_m2),
+            ("reference_area_m2", v.reference_area_m2),
+            ("rocket_vacuum_thrust_n", v.rocket_vacuum_thrust_n),
+            ("turboramjet_ct_factor", v.turboramjet_ct_factor),
+            ("ramscramjet_ct_factor", v.ramscramjet_ct_factor),
+            ("tau_q_s", l.tau_q_s),
+            ("q_dot_max_pa_s", l.q_dot_max_pa_s),
+            ("tau_gamma_s", l.tau_gamma_s),
+            ("gamma_q_max_rad", l.gamma_q_max_rad),
+            ("mach_switch", l.mach_switch),
+            ("mach_ab_max", l.mach_ab_max),
+            ("target_orbit_altitude_m", l.target_orbit_altitude_m),
+            ("radius_m", p.radius_m),
+            ("mu_m3_s2", p.mu_m3_s2),
+            ("g0_m_s2", p.g0_m_s2),
+        ];
+        for (field, value) in pos {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ConfigError {
+                    field,
+                    expected: "a finite number > 0",
+                });
+            }
+        }
+        let nonneg: [(&'static str, f64); 6] = [
+            ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
+            ("rocket_exit_area_m2", v.rocket_exit_area_m2),
+            ("cruise_accel_m_s2", l.cruise_accel_m_s2),
+            ("q_ab_min_pa", l.q_ab_min_pa),
+            ("phi_min", l.phi_min),
+            ("omega_rad_s", p.omega_rad_s),
+        ];
+        for (field, value) in nonneg {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ConfigError {
+                    field,
+                    expected: "a finite number >= 0",
+                });
+            }
+        }
+        if !(l.alpha_min_rad.is_finite()
+            && l.alpha_max_rad.is_finite()
+            && l.alpha_min_rad < l.alpha_max_rad)
+        {
+            return Err(ConfigError {
+                field: "alpha_min_rad",
+                expected: "finite alpha_min_rad < alpha_max_rad",
+            });
+        }
+        if l.phi_min >= 1.0 {
+            return Err(ConfigError {
+                field: "phi_min",
+                expected: "a number in [0, 1)",
+            });
+        }
+        Ok(())
+    }
+}

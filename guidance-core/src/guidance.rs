@@ -1,0 +1,599 @@
+//! The guidance kernel: [`Guidance`] = configuration + tables + run state ([`GuidanceState`]), and
+//! its one step.
+//!
+//! [`Guidance::step`] is a pure function of the state and the input (PX4-style `update()` over
+//! small per-mode functions), in four stages:
+//!
+//! 1. **validate** the [`NavInput`]: a non-finite field, non-positive mass, air data out of its
+//!    domain, speed below [`MIN_SPEED_M_S`], altitude below −R_E/2 or a tick that did not increase
+//!    rejects the input: the previous command is held with [`Faults::INPUT_REJECTED`] plus the
+//!    reasons ([`crate::io`] lists the flags);
+//! 2. **schedule** the engines ([`crate::schedule`]: Mach-3 switch, THR rocket ignition) and build
+//!    the onboard model at the input ([`crate::model`]): full air-breathing thrust
+//!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)`, the q
+//!    command `q̇_c = clamp((q_cruise − q)/τ_q, ±q̇_max)`;
+//! 3. run the **phase law** of the current phase, one private function each (equations in
+//!    [`crate::law`]): initial ascent (2×2 solve at `γ̇_ascent`,
+//!    `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`), cruise (q-hold, 2×2 while the ram/scramjet throttle is
+//!    free, 1-D at φ = 1 once saturated; the turboramjet cruise is always at φ = 1), pull-up (1-D
+//!    at `γ̇_pull`), orbit insertion (`α = θ_hold − γ`) and coast (α = 0 clamped); then the
+//!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
+//! 4. **transition** ([`crate::phase::transition`]), after the command.
+//!
+//! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing
+//! panics, every comparison takes the safe branch on NaN.
+
+use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
+use crate::io::{Command, Faults, NavInput, Telemetry, MIN_SPEED_M_S};
+use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
+use crate::math;
+use crate::model::{FlightCondition, ForceModel, OnboardTables};
+use crate::orbit;
+use crate::phase::{self, Phase, TransitionInput};
+use crate::reference;
+use crate::schedule::{AirBreather, Schedule};
+
+/// The kernel's run state: everything [`Guidance::step`] changes, apart from the tables'
+/// remembered lookup brackets (kept in [`OnboardTables`], they change only the lookup's cost,
+/// not its values). The configuration never changes after [`Guidance::new`].
+#[derive(Debug, Clone)]
+pub struct GuidanceState {
+    /// Current flight phase.
+    phase: Phase,
+    /// Latched engine schedule.
+    schedule: Schedule,
+    /// Last command returned (held on a rejected input).
+    last: Command,
+    /// Tick of the last accepted input.
+    last_tick: Option<u64>,
+    /// True once the cruise's ram/scramjet throttle has saturated (then α alone holds q).
+    sj_saturated: bool,
+    /// Pitch θ held through the orbit insertion, rad (latched at point E).
+    pitch_hold_rad: f64,
+    /// Throttle guess for the next 2×2 solve (last throttle of phases 1–2) [-].
+    phi_guess: f64,
+}
+
+impl GuidanceState {
+    /// State at take-off: phase 1, turboramjets, α = 0 (clamped to the limits), φ = φ_min.
+    fn take_off(law: &LawParameters) -> Self {
+        let alpha0 = clamp(0.0, law.alpha_min_rad, law.alpha_max_rad);
+        Self {
+            phase: Phase::InitialAscent,
+            schedule: Schedule::new(),
+            last: Command {
+                tick: 0,
+                phase: Phase::InitialAscent,
+                alpha_rad: alpha0,
+                turboramjet_throttle: law.phi_min,
+                ramscramjet_throttle: 0.0,
+                rocket_on: false,
+                faults: Faults::empty(),
+                telemetry: Telemetry::default(),
+            },
+            last_tick: None,
+            sj_saturated: false,
+            pitch_hold_rad: 0.0,
+            phi_guess: 0.5,
+        }
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+    /// The latched engine schedule.
+    pub fn schedule(&self) -> &Schedule {
+        &self.schedule
+    }
+    /// The last command returned.
+    pub fn last_command(&self) -> &Command {
+        &self.last
+    }
+    /// Tick of the last accepted input (`None` before the first).
+    pub fn last_tick(&self) -> Option<u64> {
+        self.last_tick
+    }
+    /// Pitch held through the orbit insertion, rad (0 before point E).
+    pub fn pitch_hold_rad(&self) -> f64 {
+        self.pitch_hold_rad
+    }
+}
+
+/// The guidance kernel: configuration, tables and run state. Fixed size, no allocation.
+#[derive(Debug, Clone)]
+pub struct Guidance {
+    config: GuidanceConfig,
+    tables: OnboardTables,
+    state: GuidanceState,
+}
+
+/// Size of the kernel's whole state ([`Guidance`]: configuration, tables and run state) in bytes
+/// on the build target.
+pub const GUIDANCE_STATE_BYTES: usize = core::mem::size_of::<Guidance>();
+// The kernel's state must stay small enough for a flight computer's static RAM budget.
+const _: () = assert!(GUIDANCE_STATE_BYTES < 4096);
+
+/// `x` limited to `[lo, hi]`; NaN gives `lo`.
+fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
+    if x.is_nan() || x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// Stage 1: the reasons to reject `nav` (empty if it is accepted).
+fn input_faults(nav: &NavInput, planet_radius_m: f64, last_tick: Option<u64>) -> Faults {
+    let fields = [
+        nav.speed_m_s,
+        nav.gamma_rad,
+        nav.altitude_m,
+        nav.range_m,
+        nav.mass_kg,
+        nav.mach,
+        nav.q_pa,
+        nav.static_pressure_pa,
+        nav.density_scale_height_m,
+    ];
+    let mut bad = Faults::empty();
+    if fields.iter().any(|x| !x.is_finite()) {
+        bad |= Faults::NONFINITE_INPUT;
+    }
+    if !(nav.mass_kg > 0.0) {
+        bad |= Faults::INVALID_MASS;
+    }
+    if !(nav.q_pa >= 0.0
+        && nav.mach >= 0.0
+        && nav.static_pressure_pa >= 0.0
+        && nav.density_scale_height_m > 0.0)
+    {
+        bad |= Faults::INVALID_AIR_DATA;
+    }
+    if !(nav.speed_m_s >= MIN_SPEED_M_S) {
+        bad |= Faults::LOW_SPEED;
+    }
+    if !(nav.altitude_m > -planet_radius_m * 0.5) {
+        bad |= Faults::NONFINITE_INPUT;
+    }
+    if let Some(t) = last_tick {
+        if nav.tick <= t {
+            bad |= Faults::TICK_NOT_MONOTONIC;
+        }
+    }
+    bad
+}
+
+/// Stage 2's output: the scheduled engines and the onboard model at the input, which every phase
+/// law reads.
+struct Scheduled {
+    /// The air-breather selected for this step.
+    engine: AirBreather,
+    /// Full-throttle air-breathing thrust estimate, N.
+    ab_full_thrust_n: f64,
+    /// Rocket lit this step (before the coast cut).
+    rocket_on: bool,
+    /// Onboard rocket thrust estimate, N.
+    rocket_thrust_n: f64,
+    /// The aerodynamic table was sampled outside its Mach range.
+    table_out_of_range: bool,
+    /// Radius r = R_E + h, m.
+    radius_m: f64,
+    /// Flight condition of the equations of motion.
+    fc: FlightCondition,
+    /// Forces of the equations of motion.
+    fm: ForceModel,
+    /// Actuator limits of the solves.
+    limits: Limits,
+    /// Dynamic pressure floored at 1 Pa for divisions, Pa.
+    q_safe_pa: f64,
+    /// Commanded q̇, Pa/s.
+    q_dot_cmd_pa_s: f64,
+    /// The cruise's q-hold steering law.
+    qhold: QHold,
+}
+
+/// What a phase law returns: controls before the actuator clamp, and the commanded rates.
+struct LawOutput {
+    /// Angle of attack, rad.
+    alpha_rad: f64,
+    /// Air-breathing throttle [-].
+    phi: f64,
+    /// How the solve ended.
+    status: SolveStatus,
+    /// Newton iterations used.
+    iterations: u32,
+    /// Commanded γ̇, rad/s.
+    gamma_dot_cmd_rad_s: f64,
+    /// Commanded V̇ (or the model's V̇ when the throttle is saturated), m/s².
+    v_dot_cmd_m_s2: f64,
+}
+
+impl LawOutput {
+    /// A command that needs no solve: α and φ as given, converged, zero rates.
+    fn open_loop(alpha_rad: f64, status: SolveStatus) -> Self {
+        Self {
+            alpha_rad,
+            phi: 0.0,
+            status,
+            iterations: 0,
+            gamma_dot_cmd_rad_s: 0.0,
+            v_dot_cmd_m_s2: 0.0,
+        }
+    }
+
+    fn from_solution(s: &law::Solution, phi: f64, v_dot_cmd_m_s2: f64) -> Self {
+        Self {
+            alpha_rad: s.alpha_rad,
+            phi,
+            status: s.status,
+            iterations: s.iterations,
+            gamma_dot_cmd_rad_s: s.gamma_dot_cmd_rad_s,
+            v_dot_cmd_m_s2,
+        }
+    }
+}
+
+/// Stage 2: engine schedule and onboard model at `nav` (mutates only the latched schedule and the
+/// tables' remembered brackets).
+fn schedule(
+    cfg: &GuidanceConfig,
+    tables: &mut OnboardTables,
+    sched: &mut Schedule,
+    phase: Phase,
+    nav: &NavInput,
+) -> Scheduled {
+    let planet = cfg.planet;
+    let law = cfg.law;
+    let design = cfg.design;
+    let radius = planet.radius_m + nav.altitude_m;
+    let sample = tables.sample(nav.mach);
+    let engine = sched.select(phase, nav.mach, law.mach_switch);
+    let ab_full = match engine {
+        AirBreather::Turboramjet => {
+            sample.trj_ct
+                * cfg.vehicle.turboramjet_ct_factor
+                * nav.q_pa
+                * design.turboramjet_inlet_area_m2
+        }
+        AirBreather::RamScramjet => {
+            sample.sj_ct
+                * cfg.vehicle.ramscramjet_ct_factor
+                * nav.q_pa
+                * design.ramscramjet_inlet_area_m2
+        }
+        AirBreather::Off => 0.0,
+    };
+    let weight = nav.mass_kg * planet.g0_m_s2;
+    let tw_pct = 100.0 * ab_full / weight;
+    let rocket_on = sched.thr_trigger(phase, tw_pct, design.thr);
+    let rocket_thrust = if rocket_on {
+        let f = cfg.vehicle.rocket_vacuum_thrust_n
+            - nav.static_pressure_pa * cfg.vehicle.rocket_exit_area_m2;
+        if f > 0.0 {
+            f
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
+    let q_safe = if nav.q_pa > 1.0 { nav.q_pa } else { 1.0 };
+    let q_dot_cmd = clamp(
+        (design.q_cruise_pa - nav.q_pa) / law.tau_q_s,
+        -law.q_dot_max_pa_s,
+        law.q_dot_max_pa_s,
+    );
+    Scheduled {
+        engine,
+        ab_full_thrust_n: ab_full,
+        rocket_on,
+        rocket_thrust_n: rocket_thrust,
+        table_out_of_range: sample.aero_out_of_range,
+        radius_m: radius,
+        fc: FlightCondition {
+            speed_m_s: nav.speed_m_s,
+            gamma_rad: nav.gamma_rad,
+            radius_m: radius,
+            mass_kg: nav.mass_kg,
+            q_pa: nav.q_pa,
+            mu_m3_s2: planet.mu_m3_s2,
+            omega_rad_s: planet.omega_rad_s,
+        },
+        fm: ForceModel {
+            aero: sample.aero,
+            reference_area_m2: cfg.vehicle.reference_area_m2,
+            ab_full_thrust_n: ab_full,
+            rocket_thrust_n: rocket_thrust,
+        },
+        limits: Limits {
+            alpha_min_rad: law.alpha_min_rad,
+            alpha_max_rad: law.alpha_max_rad,
+            phi_min: law.phi_min,
+        },
+        q_safe_pa: q_safe,
+        q_dot_cmd_pa_s: q_dot_cmd,
+        qhold: QHold {
+            q_dot_cmd_pa_s: q_dot_cmd,
+            q_pa: q_safe,
+            scale_height_m: nav.density_scale_height_m,
+            speed_m_s: nav.speed_m_s,
+            gamma_rad: nav.gamma_rad,
+            tau_gamma_s: law.tau_gamma_s,
+            gamma_max_rad: law.gamma_q_max_rad,
+        },
+    }
+}
+
+/// Phase 1: γ̇_c = γ̇_ascent and `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
+fn initial_ascent(
+    s: &Scheduled,
+    nav: &NavInput,
+    design: &DesignParameters,
+    guess: (f64, f64),
+) -> LawOutput {
+    let q_dot_cmd = s.q_dot_cmd_pa_s;
+    let q_safe = s.q_safe_pa;
+    let v_dot_cmd = 0.5
+        * nav.speed_m_s
+        * (q_dot_cmd / q_safe
+            + nav.speed_m_s * math::sin(nav.gamma_rad) / nav.density_scale_height_m);
+    let sol = law::solve_alpha_phi(
+        &s.fc,
+        &s.fm,
+        GammaRateCommand::Fixed(design.ascent_gamma_rate_rad_s),
+        v_dot_cmd,
+        guess,
+        &s.limits,
+    );
+    LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
+}
+
+/// Phase 2: q-hold. At φ = 1 (turboramjet, or the ram/scramjet once saturated) a 1-D solve for α
+/// with the model's own V̇; otherwise a 2×2 solve at `V̇_c = a_cruise`, which latches
+/// `sj_saturated` when it saturates φ.
+fn cruise(
+    s: &Scheduled,
+    law_p: &LawParameters,
+    guess: (f64, f64),
+    sj_saturated: &mut bool,
+) -> LawOutput {
+    let saturated = match s.engine {
+        AirBreather::Turboramjet => true,
+        AirBreather::RamScramjet => *sj_saturated,
+        AirBreather::Off => true,
+    };
+    if saturated {
+        let sol = law::solve_alpha(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            1.0,
+            guess.0,
+            &s.limits,
+        );
+        LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2)
+    } else {
+        let sol = law::solve_alpha_phi(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            law_p.cruise_accel_m_s2,
+            guess,
+            &s.limits,
+        );
+        if sol.status == SolveStatus::PhiSaturated {
+            *sj_saturated = true;
+        }
+        LawOutput::from_solution(&sol, sol.phi, law_p.cruise_accel_m_s2)
+    }
+}
+
+/// Phase 3: γ̇_c = γ̇_pull at full throttle (φ = 0 once the air-breather is off), 1-D solve for α.
+fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: f64) -> LawOutput {
+    let phi = if s.engine == AirBreather::Off {
+        0.0
+    } else {
+        1.0
+    };
+    let sol = law::solve_alpha(
+        &s.fc,
+        &s.fm,
+        GammaRateCommand::Fixed(design.pullup_gamma_rate_rad_s),
+        phi,
+        alpha_prev_rad,
+        &s.limits,
+    );
+    LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2)
+}
+
+/// Phase 4: constant pitch, `α = θ_hold − γ` within the α limits (α-limited otherwise).
+fn orbit_insertion(nav: &NavInput, law_p: &LawParameters, pitch_hold_rad: f64) -> LawOutput {
+    let a = clamp(
+        pitch_hold_rad - nav.gamma_rad,
+        law_p.alpha_min_rad,
+        law_p.alpha_max_rad,
+    );
+    let st = if a == pitch_hold_rad - nav.gamma_rad {
+        SolveStatus::Converged
+    } else {
+        SolveStatus::AlphaLimited
+    };
+    LawOutput::open_loop(a, st)
+}
+
+/// After burnout: α = 0 (clamped to the limits), everything off.
+fn coast(law_p: &LawParameters) -> LawOutput {
+    LawOutput::open_loop(
+        clamp(0.0, law_p.alpha_min_rad, law_p.alpha_max_rad),
+        SolveStatus::Converged,
+    )
+}
+
+impl Guidance {
+    /// A kernel ready at take-off (phase 1), or the first invalid configuration field.
+    pub fn new(config: GuidanceConfig, tables: OnboardTables) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            tables,
+            state: GuidanceState::take_off(&config.law),
+        })
+    }
+
+    /// A kernel with the compiled-in reference tables ([`reference::tables`]).
+    pub fn with_reference_tables(config: GuidanceConfig) -> Result<Self, ConfigError> {
+        let tables = reference::tables().map_err(|_| ConfigError {
+            field: "tables",
+            expected: "valid compiled-in reference tables",
+        })?;
+        Self::new(config, tables)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &GuidanceConfig {
+        &self.config
+    }
+
+    /// The run state.
+    pub fn state(&self) -> &GuidanceState {
+        &self.state
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.state.phase
+    }
+
+    /// The last command returned.
+    pub fn last_command(&self) -> &Command {
+        &self.state.last
+    }
+
+    /// Hold the last command, answering `tick`, with `flags` and [`Faults::INPUT_REJECTED`].
+    fn reject(&mut self, tick: u64, flags: Faults) -> Command {
+        let mut c = self.state.last;
+        c.tick = tick;
+        c.faults = flags | Faults::INPUT_REJECTED;
+        self.state.last.faults = c.faults;
+        c
+    }
+
+    /// One guidance step: navigation input in, command out (module docs; equations in
+    /// [`crate::law`], [`crate::phase`], [`crate::schedule`]). Total and deterministic.
+    pub fn step(&mut self, nav: &NavInput) -> Command {
+        let bad = input_faults(nav, self.config.planet.radius_m, self.state.last_tick);
+        if !bad.is_empty() {
+            return self.reject(nav.tick, bad);
+        }
+        self.state.last_tick = Some(nav.tick);
+        let cmd = self.update(nav);
+        self.state.last = cmd;
+        cmd
+    }
+
+    /// Stages 2–4 on an accepted input.
+    fn update(&mut self, nav: &NavInput) -> Command {
+        let cfg = self.config;
+        let planet = cfg.planet;
+        let law_p = cfg.law;
+        let design = cfg.design;
+        let st = &mut self.state;
+        let phase = st.phase;
+        let s = schedule(&cfg, &mut self.tables, &mut st.schedule, phase, nav);
+        let mut flags = Faults::empty();
+        if s.table_out_of_range {
+            flags |= Faults::TABLE_OUT_OF_RANGE;
+        }
+        let alpha_prev = st.last.alpha_rad;
+        let guess = (alpha_prev, st.phi_guess);
+        let out = match phase {
+            Phase::InitialAscent => initial_ascent(&s, nav, &design, guess),
+            Phase::Cruise => cruise(&s, &law_p, guess, &mut st.sj_saturated),
+            Phase::PullUp => pull_up(&s, &design, alpha_prev),
+            Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),
+            Phase::Coast => coast(&law_p),
+        };
+        match out.status {
+            SolveStatus::Fallback => flags |= Faults::SOLVE_FALLBACK,
+            SolveStatus::AlphaLimited => flags |= Faults::ALPHA_LIMITED,
+            _ => {}
+        }
+        // Actuator limits (the solve already respects them; this is the last line of defence).
+        let alpha = clamp(out.alpha_rad, law_p.alpha_min_rad, law_p.alpha_max_rad);
+        let phi = if s.engine == AirBreather::Off || phase >= Phase::OrbitInsertion {
+            0.0
+        } else {
+            clamp(out.phi, law_p.phi_min, 1.0)
+        };
+        if phase <= Phase::Cruise {
+            st.phi_guess = phi;
+        }
+        let ra = orbit::apogee_radius_m(
+            nav.speed_m_s,
+            nav.gamma_rad,
+            s.radius_m,
+            planet.omega_rad_s,
+            planet.mu_m3_s2,
+        );
+        let apogee_alt = ra - planet.radius_m;
+        let pitch = alpha + nav.gamma_rad;
+        let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
+        let telemetry = Telemetry {
+            gamma_dot_cmd_rad_s: finite_or_zero(out.gamma_dot_cmd_rad_s),
+            v_dot_cmd_m_s2: finite_or_zero(out.v_dot_cmd_m_s2),
+            q_dot_cmd_pa_s: s.q_dot_cmd_pa_s,
+            ab_thrust_est_n: phi * s.ab_full_thrust_n,
+            rocket_thrust_est_n: s.rocket_thrust_n,
+            apogee_altitude_m: if apogee_alt.is_finite() {
+                apogee_alt
+            } else {
+                1e12
+            },
+            pitch_rad: pitch,
+            solve_iterations: out.iterations,
+            solve_status: out.status.code(),
+        };
+        let cmd = Command {
+            tick: nav.tick,
+            phase,
+            alpha_rad: alpha,
+            turboramjet_throttle: if s.engine == AirBreather::Turboramjet {
+                phi
+            } else {
+                0.0
+            },
+            ramscramjet_throttle: if s.engine == AirBreather::RamScramjet {
+                phi
+            } else {
+                0.0
+            },
+            rocket_on: s.rocket_on && phase != Phase::Coast,
+            faults: flags,
+            telemetry,
+        };
+        // Stage 4: transitions (phase module docs), after the command.
+        let t = phase::transition(
+            phase,
+            &TransitionInput {
+                solve_status: out.status,
+                q_pa: nav.q_pa,
+                mach: nav.mach,
+                apogee_altitude_m: apogee_alt,
+                pitch_rad: pitch,
+            },
+            &design,
+            &law_p,
+        );
+        if let Some(p) = t.pitch_hold_rad {
+            st.pitch_hold_rad = p;
+        }
+        st.phase = t.next;
+        cmd
+    }
+}
+
+#[cfg(test)]
+mod tests;

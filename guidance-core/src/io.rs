@@ -1,0 +1,215 @@
+//! The kernel's plain-data interface: one [`NavInput`] in, one [`Command`] (with its
+//! [`Telemetry`] and [`Faults`]) out, per guidance step.
+//!
+//! All quantities are SI with the unit in the field name. These types carry no behaviour beyond
+//! the fault-flag set; the step that maps one to the other is [`Guidance::step`](crate::Guidance::step),
+//! and their wire encoding is [`crate::link`].
+//!
+//! # Fault flags
+//!
+//! [`Faults`] is a `u32` bit set (`#[repr(transparent)]`, so its wire and digest form is the plain
+//! `u32` of [`Faults::bits`]):
+//!
+//! | bit | flag | meaning |
+//! |---:|---|---|
+//! | 0 | [`Faults::NONFINITE_INPUT`] | an input field was NaN or infinite (or the altitude below −R_E/2) |
+//! | 1 | [`Faults::INVALID_MASS`] | mass not positive |
+//! | 2 | [`Faults::INVALID_AIR_DATA`] | q < 0, M < 0, p < 0 or H ≤ 0 |
+//! | 3 | [`Faults::TICK_NOT_MONOTONIC`] | the tick did not increase |
+//! | 4 | [`Faults::TABLE_OUT_OF_RANGE`] | Mach outside the aerodynamic table (clamped) |
+//! | 5 | [`Faults::SOLVE_FALLBACK`] | a solve did not converge: fallback command |
+//! | 6 | [`Faults::ALPHA_LIMITED`] | α hit a limit: the commanded rate is not reachable |
+//! | 7 | [`Faults::INPUT_REJECTED`] | the input was rejected and the previous command held |
+//! | 8 | [`Faults::LOW_SPEED`] | speed below [`MIN_SPEED_M_S`] (the equations divide by V) |
+
+use crate::phase::Phase;
+use core::fmt;
+use core::ops::{BitOr, BitOrAssign};
+
+/// Lowest speed the laws accept, m/s.
+pub const MIN_SPEED_M_S: f64 = 1.0;
+
+/// Navigation and air-data input of one guidance step (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavInput {
+    /// Guidance tick (integer time: tick × guidance period), strictly increasing.
+    pub tick: u64,
+    /// Speed relative to the atmosphere, m/s.
+    pub speed_m_s: f64,
+    /// Flight-path angle, rad.
+    pub gamma_rad: f64,
+    /// Geometric altitude, m.
+    pub altitude_m: f64,
+    /// Ground range from the start, m.
+    pub range_m: f64,
+    /// Vehicle mass, kg.
+    pub mass_kg: f64,
+    /// Flight Mach number [-].
+    pub mach: f64,
+    /// Dynamic pressure, Pa.
+    pub q_pa: f64,
+    /// Static (ambient) pressure, Pa.
+    pub static_pressure_pa: f64,
+    /// Local density scale height from the air-data computer's atmosphere model, m.
+    pub density_scale_height_m: f64,
+}
+
+/// Values worth logging from one step (SI units; 0 where not applicable).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Telemetry {
+    /// Commanded γ̇, rad/s.
+    pub gamma_dot_cmd_rad_s: f64,
+    /// Commanded V̇ (or the model's V̇ when the throttle is saturated), m/s².
+    pub v_dot_cmd_m_s2: f64,
+    /// Commanded q̇, Pa/s.
+    pub q_dot_cmd_pa_s: f64,
+    /// Onboard air-breathing thrust estimate at the commanded throttle, N.
+    pub ab_thrust_est_n: f64,
+    /// Onboard rocket thrust estimate, N.
+    pub rocket_thrust_est_n: f64,
+    /// Osculating apogee altitude, m (infinite orbits reported as 1e12 m).
+    pub apogee_altitude_m: f64,
+    /// Pitch angle θ = α + γ, rad.
+    pub pitch_rad: f64,
+    /// Newton iterations of this step's solve.
+    pub solve_iterations: u32,
+    /// Solve status code: 0 none, 1 converged, 2 φ saturated, 3 φ at minimum, 4 α limited, 5 fallback.
+    pub solve_status: u8,
+}
+
+/// Command of one guidance step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Tick of the input this command answers.
+    pub tick: u64,
+    /// Phase the command belongs to.
+    pub phase: Phase,
+    /// Angle of attack, rad (within the configured limits).
+    pub alpha_rad: f64,
+    /// Turboramjet throttle φ [0, 1].
+    pub turboramjet_throttle: f64,
+    /// Ram/scramjet throttle φ [0, 1].
+    pub ramscramjet_throttle: f64,
+    /// Rocket on (full thrust) or off.
+    pub rocket_on: bool,
+    /// Fault flags ([`Faults`]; module docs).
+    pub faults: Faults,
+    /// Telemetry.
+    pub telemetry: Telemetry,
+}
+
+/// Fault flags of one [`Command`]: a set of the named bits below (module docs), stored as a `u32`.
+///
+/// Any `u32` is a valid value: [`Faults::from_bits`] keeps bits that have no name (the link
+/// carries them unjudged), and [`fmt::Display`] prints them as a hexadecimal remainder.
+#[repr(transparent)]
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Faults(u32);
+
+impl Faults {
+    /// An input field was NaN or infinite.
+    pub const NONFINITE_INPUT: Faults = Faults(1 << 0);
+    /// Mass not positive.
+    pub const INVALID_MASS: Faults = Faults(1 << 1);
+    /// Air data out of its physical domain (q < 0, M < 0, p < 0, H ≤ 0).
+    pub const INVALID_AIR_DATA: Faults = Faults(1 << 2);
+    /// The tick did not increase.
+    pub const TICK_NOT_MONOTONIC: Faults = Faults(1 << 3);
+    /// The Mach number was outside the aerodynamic table (clamped).
+    pub const TABLE_OUT_OF_RANGE: Faults = Faults(1 << 4);
+    /// A solve did not converge: fallback command.
+    pub const SOLVE_FALLBACK: Faults = Faults(1 << 5);
+    /// α hit a limit: the commanded rate is not reachable.
+    pub const ALPHA_LIMITED: Faults = Faults(1 << 6);
+    /// The input was rejected and the previous command held.
+    pub const INPUT_REJECTED: Faults = Faults(1 << 7);
+    /// Speed below the kernel's minimum [`MIN_SPEED_M_S`] (the equations divide by V).
+    pub const LOW_SPEED: Faults = Faults(1 << 8);
+
+    /// Every named flag with its name, in bit order.
+    pub const NAMED: [(&'static str, Faults); 9] = [
+        ("NONFINITE_INPUT", Faults::NONFINITE_INPUT),
+        ("INVALID_MASS", Faults::INVALID_MASS),
+        ("INVALID_AIR_DATA", Faults::INVALID_AIR_DATA),
+        ("TICK_NOT_MONOTONIC", Faults::TICK_NOT_MONOTONIC),
+        ("TABLE_OUT_OF_RANGE", Faults::TABLE_OUT_OF_RANGE),
+        ("SOLVE_FALLBACK", Faults::SOLVE_FALLBACK),
+        ("ALPHA_LIMITED", Faults::ALPHA_LIMITED),
+        ("INPUT_REJECTED", Faults::INPUT_REJECTED),
+        ("LOW_SPEED", Faults::LOW_SPEED),
+    ];
+
+    /// No fault.
+    pub const fn empty() -> Self {
+        Faults(0)
+    }
+    /// The raw bits (the wire and digest form).
+    pub const fn bits(self) -> u32 {
+        self.0
+    }
+    /// The set with exactly these bits, named or not (total: every `u32` is accepted).
+    pub const fn from_bits(bits: u32) -> Self {
+        Faults(bits)
+    }
+    /// True if every flag of `other` is set in `self` (true for an empty `other`).
+    pub const fn contains(self, other: Faults) -> bool {
+        self.0 & other.0 == other.0
+    }
+    /// Set every flag of `other`.
+    pub fn insert(&mut self, other: Faults) {
+        self.0 |= other.0;
+    }
+    /// True if no flag is set.
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
+
+impl BitOr for Faults {
+    type Output = Faults;
+    fn bitor(self, rhs: Faults) -> Faults {
+        Faults(self.0 | rhs.0)
+    }
+}
+
+impl BitOrAssign for Faults {
+    fn bitor_assign(&mut self, rhs: Faults) {
+        self.0 |= rhs.0;
+    }
+}
+
+/// The set flags' names joined by ` | ` in bit order, then any unnamed bits as `0x…`; `NONE` for
+/// the empty set.
+impl fmt::Display for Faults {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.is_empty() {
+            return f.write_str("NONE");
+        }
+        let mut rest = self.0;
+        let mut first = true;
+        for (name, flag) in Faults::NAMED {
+            if self.contains(flag) {
+                if !first {
+                    f.write_str(" | ")?;
+                }
+                f.write_str(name)?;
+                first = false;
+                rest &= !flag.0;
+            }
+        }
+        if rest != 0 {
+            if !first {
+                f.write_str(" | ")?;
+            }
+            write!(f, "{rest:#x}")?;
+        }
+        Ok(())
+    }
+}
+
+/// `Faults(NAME | NAME …)`, as [`fmt::Display`].
+impl fmt::Debug for Faults {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Faults({self})")
+    }
+}
