@@ -213,3 +213,42 @@ impl fmt::Debug for Faults {
         write!(f, "Faults({self})")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flag_bits_are_the_wire_values() {
+        let bits: [u32; 9] = Faults::NAMED.map(|(_, f)| f.bits());
+        assert_eq!(bits, [1, 2, 4, 8, 16, 32, 64, 128, 256]);
+        assert_eq!(Faults::default(), Faults::empty());
+        assert_eq!(core::mem::size_of::<Faults>(), 4);
+    }
+
+    #[test]
+    fn set_operations() {
+        let mut f = Faults::empty();
+        assert!(f.is_empty());
+        assert!(f.contains(Faults::empty()));
+        f.insert(Faults::ALPHA_LIMITED);
+        f |= Faults::TABLE_OUT_OF_RANGE;
+        assert!(f.contains(Faults::ALPHA_LIMITED | Faults::TABLE_OUT_OF_RANGE));
+        assert!(!f.contains(Faults::ALPHA_LIMITED | Faults::LOW_SPEED));
+        assert_eq!(f.bits(), 0x50);
+        assert_eq!(Faults::from_bits(u32::MAX).bits(), u32::MAX);
+    }
+
+    #[test]
+    fn display_and_debug_list_names() {
+        let f = Faults::INPUT_REJECTED | Faults::NONFINITE_INPUT;
+        assert_eq!(f.to_string(), "NONFINITE_INPUT | INPUT_REJECTED");
+        assert_eq!(format!("{f:?}"), "Faults(NONFINITE_INPUT | INPUT_REJECTED)");
+        assert_eq!(Faults::empty().to_string(), "NONE");
+        assert_eq!(
+            Faults::from_bits(0x1_0001).to_string(),
+            "NONFINITE_INPUT | 0x10000"
+        );
+        assert_eq!(Faults::from_bits(0x200).to_string(), "0x200");
+    }
+}

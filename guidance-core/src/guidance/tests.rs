@@ -2,7 +2,7 @@
 //! per-phase parity pins.
 
 use super::*;
-use crate::model::{self, rates};
+use crate::model::{self, rates, FlightCondition, ForceModel};
 use crate::reference::config;
 use crate::schedule;
 use proptest::prelude::*;

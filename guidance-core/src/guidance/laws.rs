@@ -1,0 +1,286 @@
+//! Stages 2 and 3 of the step ([`super`] module docs): the engine schedule with the onboard model
+//! at the input, and one function per phase law, each returning a [`LawOutput`].
+//!
+//! Equations: [`crate::law`] (commanded rates and solves), [`crate::model`] (forces, equations of
+//! motion), [`crate::schedule`] (engine switch and THR). Every expression is evaluated in the
+//! order written (no fused multiply-add, transcendentals via [`crate::math`]), so the command
+//! bits are reproducible.
+
+use super::clamp;
+use crate::config::{DesignParameters, GuidanceConfig, LawParameters};
+use crate::io::NavInput;
+use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
+use crate::math;
+use crate::model::{FlightCondition, ForceModel, OnboardTables};
+use crate::phase::Phase;
+use crate::schedule::{AirBreather, Schedule};
+
+/// Stage 2's output: the scheduled engines and the onboard model at the input, which every phase
+/// law reads.
+pub(super) struct Scheduled {
+    /// The air-breather selected for this step.
+    pub(super) engine: AirBreather,
+    /// Full-throttle air-breathing thrust estimate, N.
+    pub(super) ab_full_thrust_n: f64,
+    /// Rocket lit this step (before the coast cut).
+    pub(super) rocket_on: bool,
+    /// Onboard rocket thrust estimate, N.
+    pub(super) rocket_thrust_n: f64,
+    /// The aerodynamic table was sampled outside its Mach range.
+    pub(super) table_out_of_range: bool,
+    /// Radius r = R_E + h, m.
+    pub(super) radius_m: f64,
+    /// Flight condition of the equations of motion.
+    pub(super) fc: FlightCondition,
+    /// Forces of the equations of motion.
+    pub(super) fm: ForceModel,
+    /// Actuator limits of the solves.
+    pub(super) limits: Limits,
+    /// Dynamic pressure floored at 1 Pa for divisions, Pa.
+    pub(super) q_safe_pa: f64,
+    /// Commanded q̇, Pa/s.
+    pub(super) q_dot_cmd_pa_s: f64,
+    /// The cruise's q-hold steering law.
+    pub(super) qhold: QHold,
+}
+
+/// What a phase law returns: controls before the actuator clamp, and the commanded rates.
+pub(super) struct LawOutput {
+    /// Angle of attack, rad.
+    pub(super) alpha_rad: f64,
+    /// Air-breathing throttle [-].
+    pub(super) phi: f64,
+    /// How the solve ended.
+    pub(super) status: SolveStatus,
+    /// Newton iterations used.
+    pub(super) iterations: u32,
+    /// Commanded γ̇, rad/s.
+    pub(super) gamma_dot_cmd_rad_s: f64,
+    /// Commanded V̇ (or the model's V̇ when the throttle is saturated), m/s².
+    pub(super) v_dot_cmd_m_s2: f64,
+}
+
+impl LawOutput {
+    /// A command that needs no solve: α and φ as given, converged, zero rates.
+    fn open_loop(alpha_rad: f64, status: SolveStatus) -> Self {
+        Self {
+            alpha_rad,
+            phi: 0.0,
+            status,
+            iterations: 0,
+            gamma_dot_cmd_rad_s: 0.0,
+            v_dot_cmd_m_s2: 0.0,
+        }
+    }
+
+    fn from_solution(s: &law::Solution, phi: f64, v_dot_cmd_m_s2: f64) -> Self {
+        Self {
+            alpha_rad: s.alpha_rad,
+            phi,
+            status: s.status,
+            iterations: s.iterations,
+            gamma_dot_cmd_rad_s: s.gamma_dot_cmd_rad_s,
+            v_dot_cmd_m_s2,
+        }
+    }
+}
+
+/// Stage 2: engine schedule and onboard model at `nav` (mutates only the latched schedule and the
+/// tables' remembered brackets).
+pub(super) fn schedule(
+    cfg: &GuidanceConfig,
+    tables: &mut OnboardTables,
+    sched: &mut Schedule,
+    phase: Phase,
+    nav: &NavInput,
+) -> Scheduled {
+    let planet = cfg.planet;
+    let law = cfg.law;
+    let design = cfg.design;
+    let radius = planet.radius_m + nav.altitude_m;
+    let sample = tables.sample(nav.mach);
+    let engine = sched.select(phase, nav.mach, law.mach_switch);
+    let ab_full = match engine {
+        AirBreather::Turboramjet => {
+            sample.trj_ct
+                * cfg.vehicle.turboramjet_ct_factor
+                * nav.q_pa
+                * design.turboramjet_inlet_area_m2
+        }
+        AirBreather::RamScramjet => {
+            sample.sj_ct
+                * cfg.vehicle.ramscramjet_ct_factor
+                * nav.q_pa
+                * design.ramscramjet_inlet_area_m2
+        }
+        AirBreather::Off => 0.0,
+    };
+    let weight = nav.mass_kg * planet.g0_m_s2;
+    let tw_pct = 100.0 * ab_full / weight;
+    let rocket_on = sched.thr_trigger(phase, tw_pct, design.thr);
+    let rocket_thrust = if rocket_on {
+        let f = cfg.vehicle.rocket_vacuum_thrust_n
+            - nav.static_pressure_pa * cfg.vehicle.rocket_exit_area_m2;
+        if f > 0.0 {
+            f
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
+    let q_safe = if nav.q_pa > 1.0 { nav.q_pa } else { 1.0 };
+    let q_dot_cmd = clamp(
+        (design.q_cruise_pa - nav.q_pa) / law.tau_q_s,
+        -law.q_dot_max_pa_s,
+        law.q_dot_max_pa_s,
+    );
+    Scheduled {
+        engine,
+        ab_full_thrust_n: ab_full,
+        rocket_on,
+        rocket_thrust_n: rocket_thrust,
+        table_out_of_range: sample.aero_out_of_range,
+        radius_m: radius,
+        fc: FlightCondition {
+            speed_m_s: nav.speed_m_s,
+            gamma_rad: nav.gamma_rad,
+            radius_m: radius,
+            mass_kg: nav.mass_kg,
+            q_pa: nav.q_pa,
+            mu_m3_s2: planet.mu_m3_s2,
+            omega_rad_s: planet.omega_rad_s,
+        },
+        fm: ForceModel {
+            aero: sample.aero,
+            reference_area_m2: cfg.vehicle.reference_area_m2,
+            ab_full_thrust_n: ab_full,
+            rocket_thrust_n: rocket_thrust,
+        },
+        limits: Limits {
+            alpha_min_rad: law.alpha_min_rad,
+            alpha_max_rad: law.alpha_max_rad,
+            phi_min: law.phi_min,
+        },
+        q_safe_pa: q_safe,
+        q_dot_cmd_pa_s: q_dot_cmd,
+        qhold: QHold {
+            q_dot_cmd_pa_s: q_dot_cmd,
+            q_pa: q_safe,
+            scale_height_m: nav.density_scale_height_m,
+            speed_m_s: nav.speed_m_s,
+            gamma_rad: nav.gamma_rad,
+            tau_gamma_s: law.tau_gamma_s,
+            gamma_max_rad: law.gamma_q_max_rad,
+        },
+    }
+}
+
+/// Phase 1: γ̇_c = γ̇_ascent and `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
+pub(super) fn initial_ascent(
+    s: &Scheduled,
+    nav: &NavInput,
+    design: &DesignParameters,
+    guess: (f64, f64),
+) -> LawOutput {
+    let q_dot_cmd = s.q_dot_cmd_pa_s;
+    let q_safe = s.q_safe_pa;
+    let v_dot_cmd = 0.5
+        * nav.speed_m_s
+        * (q_dot_cmd / q_safe
+            + nav.speed_m_s * math::sin(nav.gamma_rad) / nav.density_scale_height_m);
+    let sol = law::solve_alpha_phi(
+        &s.fc,
+        &s.fm,
+        GammaRateCommand::Fixed(design.ascent_gamma_rate_rad_s),
+        v_dot_cmd,
+        guess,
+        &s.limits,
+    );
+    LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
+}
+
+/// Phase 2: q-hold. At φ = 1 (turboramjet, or the ram/scramjet once saturated) a 1-D solve for α
+/// with the model's own V̇; otherwise a 2×2 solve at `V̇_c = a_cruise`, which latches
+/// `sj_saturated` when it saturates φ.
+pub(super) fn cruise(
+    s: &Scheduled,
+    law_p: &LawParameters,
+    guess: (f64, f64),
+    sj_saturated: &mut bool,
+) -> LawOutput {
+    let saturated = match s.engine {
+        AirBreather::Turboramjet => true,
+        AirBreather::RamScramjet => *sj_saturated,
+        AirBreather::Off => true,
+    };
+    if saturated {
+        let sol = law::solve_alpha(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            1.0,
+            guess.0,
+            &s.limits,
+        );
+        LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2)
+    } else {
+        let sol = law::solve_alpha_phi(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            law_p.cruise_accel_m_s2,
+            guess,
+            &s.limits,
+        );
+        if sol.status == SolveStatus::PhiSaturated {
+            *sj_saturated = true;
+        }
+        LawOutput::from_solution(&sol, sol.phi, law_p.cruise_accel_m_s2)
+    }
+}
+
+/// Phase 3: γ̇_c = γ̇_pull at full throttle (φ = 0 once the air-breather is off), 1-D solve for α.
+pub(super) fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: f64) -> LawOutput {
+    let phi = if s.engine == AirBreather::Off {
+        0.0
+    } else {
+        1.0
+    };
+    let sol = law::solve_alpha(
+        &s.fc,
+        &s.fm,
+        GammaRateCommand::Fixed(design.pullup_gamma_rate_rad_s),
+        phi,
+        alpha_prev_rad,
+        &s.limits,
+    );
+    LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2)
+}
+
+/// Phase 4: constant pitch, `α = θ_hold − γ` within the α limits (α-limited otherwise).
+pub(super) fn orbit_insertion(
+    nav: &NavInput,
+    law_p: &LawParameters,
+    pitch_hold_rad: f64,
+) -> LawOutput {
+    let a = clamp(
+        pitch_hold_rad - nav.gamma_rad,
+        law_p.alpha_min_rad,
+        law_p.alpha_max_rad,
+    );
+    let st = if a == pitch_hold_rad - nav.gamma_rad {
+        SolveStatus::Converged
+    } else {
+        SolveStatus::AlphaLimited
+    };
+    LawOutput::open_loop(a, st)
+}
+
+/// After burnout: α = 0 (clamped to the limits), everything off.
+pub(super) fn coast(law_p: &LawParameters) -> LawOutput {
+    LawOutput::open_loop(
+        clamp(0.0, law_p.alpha_min_rad, law_p.alpha_max_rad),
+        SolveStatus::Converged,
+    )
+}
