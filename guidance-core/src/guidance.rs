@@ -12,7 +12,8 @@
 //!    the onboard model at the input ([`crate::model`]): full air-breathing thrust
 //!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)`, the q
 //!    command `q̇_c = clamp((q_cruise − q)/τ_q, ±q̇_max)`;
-//! 3. run the **phase law** of the current phase, one private function each (equations in
+//! 3. run the **phase law** of the current phase, one private function each in the private
+//!    submodule `laws`, each returning a named `LawOutput` (equations in
 //!    [`crate::law`]): initial ascent (2×2 solve at `γ̇_ascent`,
 //!    `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`), cruise (q-hold, 2×2 while the ram/scramjet throttle is
 //!    free, 1-D at φ = 1 once saturated; the turboramjet cruise is always at φ = 1), pull-up (1-D

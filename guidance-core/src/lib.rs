@@ -22,7 +22,7 @@
 //!   and the point-mass equations of motion it inverts ([`model::rates`]).
 //! * [`orbit`]: the one orbit module (onboard closed-form apogee for the cut-off, robust Kepler
 //!   elements for the host's insertion).
-//! * [`table`], [`table_text`]: fixed-capacity 1-D tables and their text format; [`reference`]:
+//! * [`table`], [`table_text`]: fixed-capacity 1-D tables and their text format; [`reference`](mod@reference):
 //!   the compiled-in reference tables and the reference configuration fixture.
 //! * [`link`]: the hardware-in-the-loop wire protocol.
 //! * [`math`]: the only door to transcendental math (libm).
