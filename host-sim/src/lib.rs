@@ -1,24 +1,24 @@
 //! # host-sim — the host harness around the guidance kernel
 //!
-//! Truth models and the mission around [`guidance_core`]: US76 atmosphere ([`atmosphere`]), the
-//! rocket nozzle relations ([`rocket`]), the plant and the fixed-step RK4 flight loop
-//! ([`flight`]), burn-coast-burn insertion ([`insertion`]), HASA weights ([`weights`]), the sizing
-//! inner loop and the design evaluation ([`evaluate`]), mission files ([`config`]), table files
-//! ([`tables`]), the trajectory digest ([`digest`]), the Table 1 comparison ([`paper`]) and the
-//! hardware-in-the-loop harness ([`hil`]).
+//! Truth models and the mission around [`guidance_core`]:
+//!
+//! - [`physics`]: the truth physics — US76 atmosphere, rocket nozzle relations, burn-coast-burn
+//!   insertion, HASA weights and the plant (typed state, truth vehicle, equations of motion, RK4).
+//! - [`mission`]: one mission — mission files, table files, the flight loop against the kernel,
+//!   the sizing inner loop and the design evaluation, the trajectory digest.
+//! - the optimizer ([`sqp`], [`optimize`]), the Table 1 comparison ([`paper`]) and the
+//!   hardware-in-the-loop harness ([`hil`]).
 #![deny(missing_docs)]
 
-pub mod atmosphere;
-pub mod config;
-pub mod digest;
-pub mod evaluate;
-pub mod flight;
 pub mod hil;
-pub mod insertion;
 pub mod math;
+pub mod mission;
 pub mod optimize;
 pub mod paper;
-pub mod rocket;
+pub mod physics;
 pub mod sqp;
-pub mod tables;
-pub mod weights;
+
+// Transitional re-exports at the pre-refactor paths (issue 8), so code not yet moved compiles
+// unchanged; the coordinator removes them once every caller uses the new paths.
+pub use mission::{config, digest, evaluate, flight, tables};
+pub use physics::{atmosphere, insertion, rocket, weights};

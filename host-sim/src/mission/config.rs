@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The embedded reference mission (the paper's Table 1 design).
-pub const REFERENCE_MISSION_TOML: &str = include_str!("../../tables/reference_mission.toml");
+pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference_mission.toml");
 
 /// Why a mission could not be loaded.
 #[derive(Debug, thiserror::Error, PartialEq)]

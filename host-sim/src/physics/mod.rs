@@ -1,0 +1,17 @@
+//! The truth physics the host flies the vehicle through (every quantity SI, units in the names).
+//!
+//! - [`atmosphere`]: U.S. Standard Atmosphere 1976 (ρ, p, a, density scale height vs altitude).
+//! - [`rocket`]: the LOX/LH2 rocket's nozzle relations (thrust and mass flow vs ambient
+//!   pressure) and its design-point performance.
+//! - [`insertion`]: the analytic burn-coast-burn insertion from burnout to the circular orbit.
+//! - [`weights`]: the HASA weight-estimating relationships (dry mass by item).
+//! - [`plant`]: the truth vehicle, the typed plant state and the point-mass equations of motion
+//!   (those of [`guidance_core::model::rates`], with truth forces) integrated by classical RK4.
+//!
+//! Nothing here knows about missions, files or the guidance kernel's configuration; the mission
+//! layer ([`crate::mission`]) fills these models from a mission file.
+
+pub mod atmosphere;
+pub mod insertion;
+pub mod rocket;
+pub mod weights;
