@@ -4,14 +4,14 @@
 //! `cargo bench --bench mission`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use host_sim::config::Mission;
-use host_sim::evaluate::{calibrated_tables, evaluate, flight_setup};
-use host_sim::flight::fly;
+use host_sim::mission::config::Mission;
+use host_sim::mission::evaluate::{calibrated_tables, evaluate, flight_setup};
+use host_sim::mission::flight::fly;
 use std::hint::black_box;
 use std::time::Duration;
 
 fn bench(c: &mut Criterion) {
-    let m = Mission::reference();
+    let m = Mission::reference().expect("the embedded reference mission loads");
     let s = evaluate(&m, false).summary.vehicle_scale;
     let tables = calibrated_tables(&m, &guidance_core::reference::tables().unwrap());
     let setup = flight_setup(&m, &tables, s, false);
@@ -24,7 +24,7 @@ fn bench(c: &mut Criterion) {
     });
     // One SQP gradient: the base design and its nine finite-difference perturbations, in parallel.
     let mut mi = m;
-    mi.design = host_sim::optimize::INITIAL_DESIGN.into();
+    mi.design = host_sim::optimize::INITIAL_DESIGN;
     let x0 = host_sim::optimize::DESIGN_SPACE.scale(&host_sim::optimize::INITIAL_DESIGN);
     c.bench_function("optimize/gradient", |b| {
         b.iter(|| black_box(host_sim::optimize::gradient_at(black_box(&mi), &x0)))

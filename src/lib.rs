@@ -269,8 +269,8 @@ pub fn load_initial(
     match mission {
         Some(p) => Mission::from_file(p, sets).map_err(|e| e.to_string()),
         None => {
-            let mut base = Mission::reference();
-            base.design = host_sim::optimize::INITIAL_DESIGN.into();
+            let mut base = Mission::reference().map_err(|e| e.to_string())?;
+            base.design = host_sim::optimize::INITIAL_DESIGN;
             let text = base.to_toml_string();
             Mission::from_toml_str(&text, "<embedded initial design>", sets)
                 .map_err(|e| e.to_string())
@@ -482,7 +482,7 @@ pub fn run_report(dir: &Path, out: Option<&Path>) -> Result<std::path::PathBuf, 
             .ok_or_else(|| format!("{}: design.{} missing", path.display(), p.name))?;
         d1 = set_param(d1, i, val);
     }
-    m1.design = d1.into();
+    m1.design = d1;
     let optimum = host_sim::evaluate::evaluate(&m1, true);
     let initial = host_sim::evaluate::evaluate(&m0, false).summary;
     let trace: Vec<(u32, f64)> = serde_json::from_value(v["trace"].clone()).unwrap_or_default();

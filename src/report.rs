@@ -1010,7 +1010,7 @@ fn index_html(input: &ReportInput) -> String {
     h.push_str(&format!(
         "<p>Optimum: status <b>{}</b>{}; payload {} kg (initial design {} kg), \
          vehicle scale {:.4}, {} sizing iterations{}, trajectory digest <code>{}</code>.</p>\n",
-        esc(s.status),
+        esc(s.status.as_str()),
         esc(&failure),
         esc(&grouped(s.payload_kg)),
         esc(&grouped(input.initial.payload_kg)),
@@ -1227,7 +1227,7 @@ mod tests {
 
     #[test]
     fn degenerate_input_still_writes_every_file() {
-        let m = host_sim::config::Mission::reference();
+        let m = host_sim::config::Mission::reference().unwrap();
         let mut ev = host_sim::evaluate::evaluate(&m, false);
         ev.samples.clear();
         ev.summary.propellant_kg = 0.0;
@@ -1264,7 +1264,7 @@ mod tests {
 
     #[test]
     fn writes_report_with_figures() {
-        let m = host_sim::config::Mission::reference();
+        let m = host_sim::config::Mission::reference().unwrap();
         let ev = host_sim::evaluate::evaluate(&m, true);
         assert!(!ev.samples.is_empty());
         let mut initial = ev.summary.clone();

@@ -63,8 +63,8 @@ fn bad_mission_exits_2_names_the_key_and_writes_nothing() {
     let dir = std::env::temp_dir().join(format!("ssto_cli_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let text =
-        host_sim::config::REFERENCE_MISSION_TOML.replace("togw_kg = 416000.0", "togw_kg = -5.0");
+    let text = host_sim::mission::config::REFERENCE_MISSION_TOML
+        .replace("togw_kg = 416000.0", "togw_kg = -5.0");
     let file = dir.join("bad.toml");
     std::fs::write(&file, text).unwrap();
     let out_dir = dir.join("out");

@@ -1,5 +1,5 @@
 //! Golden trajectories: `(guidance_steps, trajectory_digest)` pinned for three missions — FNV-1a 64
-//! over the raw bits of every guidance input and command, in order (`host_sim::digest`).
+//! over the raw bits of every guidance input and command, in order (`host_sim::mission::digest`).
 //!
 //! The same digests must come out twice in one process, in separate processes (the `ssto` binary),
 //! with 1 and N rayon worker threads, and in debug and release builds (`.ci/run` runs this file in
@@ -11,8 +11,8 @@
 //! name the cause in the commit. If a golden moves without such a change, `tests/parity.rs` and
 //! `guidance-core`'s `parity_*` tests say which operation moved.
 
-use host_sim::config::{Mission, REFERENCE_MISSION_TOML};
-use host_sim::evaluate::evaluate;
+use host_sim::mission::config::{Mission, REFERENCE_MISSION_TOML};
+use host_sim::mission::evaluate::{evaluate, MissionStatus};
 use rayon::prelude::*;
 use std::process::Command;
 
@@ -101,7 +101,7 @@ fn golden_digests_match_in_separate_processes() {
 #[test]
 fn golden_failed_mission_reports_reason_and_time() {
     let s = evaluate(&mission(GOLDENS[2].1), false).summary;
-    assert_eq!(s.status, "failed");
+    assert_eq!(s.status, MissionStatus::Failed);
     let f = s.failure.unwrap();
     assert_eq!(f.phase, "cruise");
     assert!(f.time_s > 100.0 && f.time_s < 300.0, "{}", f.time_s);

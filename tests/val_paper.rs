@@ -1,15 +1,15 @@
 //! `val_*`: the reference mission against the seed paper's Table 1 and figure facts
 //! (`shared/reference/paper-targets.md`), and `regress_*`: its pinned trajectory digest.
 
-use host_sim::config::Mission;
-use host_sim::evaluate::evaluate;
+use host_sim::mission::config::Mission;
+use host_sim::mission::evaluate::{evaluate, MissionStatus};
 use host_sim::paper;
 
 #[test]
 fn val_reference_mission_reproduces_table_1_and_figure_facts() {
-    let ev = evaluate(&Mission::reference(), false);
+    let ev = evaluate(&Mission::reference().unwrap(), false);
     let s = &ev.summary;
-    assert_eq!(s.status, "orbit", "{:?}", s.failure);
+    assert_eq!(s.status, MissionStatus::Orbit, "{:?}", s.failure);
     assert!(s.sizing_converged, "sizing loop did not converge");
     let mut failures = Vec::new();
     for row in paper::rows(s) {
@@ -64,7 +64,7 @@ fn val_reference_mission_reproduces_table_1_and_figure_facts() {
 
 #[test]
 fn val_halving_the_step_changes_payload_by_less_than_0_1_percent() {
-    let m = Mission::reference();
+    let m = Mission::reference().unwrap();
     let mut h = m;
     h.mission.guidance_period_s = 0.5 * m.mission.guidance_period_s;
     let p1 = evaluate(&m, false).summary.payload_kg;
@@ -75,13 +75,13 @@ fn val_halving_the_step_changes_payload_by_less_than_0_1_percent() {
 #[test]
 fn val_crashing_mission_is_a_result_not_a_panic() {
     let m = Mission::from_toml_str(
-        host_sim::config::REFERENCE_MISSION_TOML,
+        host_sim::mission::config::REFERENCE_MISSION_TOML,
         "ref",
         &["turboramjet_inlet_area_m2=1.0".into()],
     )
     .unwrap();
     let s = evaluate(&m, false).summary;
-    assert_eq!(s.status, "failed");
+    assert_eq!(s.status, MissionStatus::Failed);
     let f = s.failure.expect("a failure reason");
     assert!(f.time_s > 0.0);
 }

@@ -219,7 +219,7 @@ pub struct Record {
 impl Record {
     fn of(s: &Summary) -> Self {
         Self {
-            ok: s.status == "orbit" && s.payload_kg.is_finite(),
+            ok: s.status.is_orbit() && s.payload_kg.is_finite(),
             payload_kg: s.payload_kg,
             q_max_pa: s.max_dynamic_pressure_pa,
             n_max: s.max_load_factor,
@@ -297,7 +297,7 @@ pub struct DesignProblem<'a> {
 
 fn design_mission(mission: &Mission, space: &DesignSpace, x: &[f64]) -> Mission {
     let mut m = *mission;
-    m.design = space.unscale(x, &mission.design_parameters()).into();
+    m.design = space.unscale(x, &mission.design_parameters());
     m
 }
 
@@ -597,7 +597,7 @@ pub fn optimize(
     );
     let design = space.unscale(&out.x, &initial_design);
     let mut m_opt = *mission;
-    m_opt.design = design.into();
+    m_opt.design = design;
     let optimum = evaluate(&m_opt, true);
     let initial = evaluate(mission, true);
     Ok(OptimizeResult {
@@ -651,7 +651,7 @@ pub fn sweep(
             let mut d = base;
             set(&mut d, index, *v);
             let mut m = *mission;
-            m.design = d.into();
+            m.design = d;
             (*v, evaluate(&m, false).summary)
         })
         .collect()

@@ -4,6 +4,14 @@
 //! name — including the right quantity in the wrong unit, e.g. `q_cruise_kpa` — is an unknown key
 //! and an error. The embedded default is `tables/reference_mission.toml`, the paper's Table 1
 //! design at TOGW 416 t.
+//!
+//! The `[design]` section deserializes straight into the kernel's
+//! [`guidance_core::DesignParameters`] (its `serde` feature, `deny_unknown_fields`): one
+//! representation of the design parameters from the file to the kernel, the plant and the
+//! weights. `--set KEY=VALUE` overrides edit the parsed TOML table, which is then deserialized
+//! directly (no re-serialized text). Domain checks happen once, in [`Mission::validate`], with
+//! errors naming the file and the dotted key; the kernel still checks its own configuration when
+//! it is built ([`guidance_core::GuidanceConfig::validate`]), as flight software must.
 
 use guidance_core::{DesignParameters, LawParameters};
 use serde::{Deserialize, Serialize};
@@ -12,9 +20,10 @@ use std::path::Path;
 /// The embedded reference mission (the paper's Table 1 design).
 pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference_mission.toml");
 
-/// Why a mission could not be loaded.
+/// Why a mission could not be loaded (named `MissionError` so it does not clash with the
+/// kernel's [`guidance_core::ConfigError`]).
 #[derive(Debug, thiserror::Error, PartialEq)]
-pub enum ConfigError {
+pub enum MissionError {
     /// The file could not be read.
     #[error("{file}: cannot read: {message}")]
     Io {
@@ -223,70 +232,14 @@ pub struct SizingSection {
     pub max_iterations: u32,
 }
 
-/// Design parameters as written in the file (same names and units as the kernel's).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DesignSection {
-    /// Cruise dynamic pressure, Pa.
-    pub q_cruise_pa: f64,
-    /// Initial-ascent flight-path-angle rate, rad/s.
-    pub ascent_gamma_rate_rad_s: f64,
-    /// Pull-up flight-path-angle rate, rad/s.
-    pub pullup_gamma_rate_rad_s: f64,
-    /// Pull-up Mach number [-].
-    pub mach_pull: f64,
-    /// Rocket ignition parameter THR [%].
-    pub thr: f64,
-    /// Rocket expansion ratio [-].
-    pub rocket_expansion_ratio: f64,
-    /// Rocket throat area, m².
-    pub rocket_throat_area_m2: f64,
-    /// Turboramjet inlet area, m².
-    pub turboramjet_inlet_area_m2: f64,
-    /// Ram/scramjet inlet area, m².
-    pub ramscramjet_inlet_area_m2: f64,
-}
-
-impl From<DesignSection> for DesignParameters {
-    fn from(d: DesignSection) -> Self {
-        DesignParameters {
-            q_cruise_pa: d.q_cruise_pa,
-            ascent_gamma_rate_rad_s: d.ascent_gamma_rate_rad_s,
-            pullup_gamma_rate_rad_s: d.pullup_gamma_rate_rad_s,
-            mach_pull: d.mach_pull,
-            thr: d.thr,
-            rocket_expansion_ratio: d.rocket_expansion_ratio,
-            rocket_throat_area_m2: d.rocket_throat_area_m2,
-            turboramjet_inlet_area_m2: d.turboramjet_inlet_area_m2,
-            ramscramjet_inlet_area_m2: d.ramscramjet_inlet_area_m2,
-        }
-    }
-}
-
-impl From<DesignParameters> for DesignSection {
-    fn from(d: DesignParameters) -> Self {
-        DesignSection {
-            q_cruise_pa: d.q_cruise_pa,
-            ascent_gamma_rate_rad_s: d.ascent_gamma_rate_rad_s,
-            pullup_gamma_rate_rad_s: d.pullup_gamma_rate_rad_s,
-            mach_pull: d.mach_pull,
-            thr: d.thr,
-            rocket_expansion_ratio: d.rocket_expansion_ratio,
-            rocket_throat_area_m2: d.rocket_throat_area_m2,
-            turboramjet_inlet_area_m2: d.turboramjet_inlet_area_m2,
-            ramscramjet_inlet_area_m2: d.ramscramjet_inlet_area_m2,
-        }
-    }
-}
-
 /// A whole mission file.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Mission {
     /// `[mission]`.
     pub mission: MissionSection,
-    /// `[design]`.
-    pub design: DesignSection,
+    /// `[design]`: the kernel's own design parameters (same keys, same units).
+    pub design: DesignParameters,
     /// `[law]`.
     pub law: LawSection,
     /// `[vehicle]`.
@@ -320,9 +273,9 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> ConfigError {
+fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> MissionError {
     let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
-    ConfigError::Parse {
+    MissionError::Parse {
         file: file.to_string(),
         line,
         column,
@@ -338,19 +291,16 @@ fn parse_set_value(raw: &str) -> Option<toml::Value> {
 }
 
 impl Mission {
-    /// The embedded reference mission.
-    pub fn reference() -> Self {
-        match Self::from_toml_str(REFERENCE_MISSION_TOML, "<embedded reference mission>", &[]) {
-            Ok(m) => m,
-            // The embedded file is checked by a unit test; this arm is unreachable in a build that passed it.
-            Err(e) => unreachable!("embedded reference mission is invalid: {e}"),
-        }
+    /// The embedded reference mission (`tables/reference_mission.toml`; a unit test checks that
+    /// it loads, so the error arm is for builds that skipped the tests).
+    pub fn reference() -> Result<Self, MissionError> {
+        Self::from_toml_str(REFERENCE_MISSION_TOML, "<embedded reference mission>", &[])
     }
 
     /// Read a mission file, apply `--set KEY=VALUE` overrides, validate.
-    pub fn from_file(path: &Path, sets: &[String]) -> Result<Self, ConfigError> {
+    pub fn from_file(path: &Path, sets: &[String]) -> Result<Self, MissionError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        let text = std::fs::read_to_string(path).map_err(|e| MissionError::Io {
             file: file.clone(),
             message: e.to_string(),
         })?;
@@ -361,7 +311,7 @@ impl Mission {
     ///
     /// An override `KEY=VALUE` names a dotted key (`design.q_cruise_pa`) or a bare design key
     /// (`q_cruise_pa`, looked up in `[design]` first, then in every section).
-    pub fn from_toml_str(text: &str, file: &str, sets: &[String]) -> Result<Self, ConfigError> {
+    pub fn from_toml_str(text: &str, file: &str, sets: &[String]) -> Result<Self, MissionError> {
         let mut table: toml::Table =
             toml::from_str(text).map_err(|e| parse_error(file, text, &e))?;
         for arg in sets {
@@ -370,28 +320,20 @@ impl Mission {
         let mission: Mission = if sets.is_empty() {
             toml::from_str(text).map_err(|e| parse_error(file, text, &e))?
         } else {
-            let merged = toml::to_string(&table).map_err(|e| ConfigError::Set {
-                arg: sets.join(" "),
-                message: e.to_string(),
-            })?;
-            toml::from_str(&merged).map_err(|e| {
-                let m = parse_error(file, &merged, &e);
-                match m {
-                    ConfigError::Parse { message, .. } => ConfigError::Set {
-                        arg: sets.join(" "),
-                        message,
-                    },
-                    other => other,
-                }
-            })?
+            toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| MissionError::Set {
+                    arg: sets.join(" "),
+                    message: e.message().trim().to_string(),
+                })?
         };
         mission.validate(file)?;
         Ok(mission)
     }
 
     /// Check every value's domain; the error names the key.
-    pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
-        let bad = |key: &str, value: f64, expected: &str| ConfigError::Invalid {
+    pub fn validate(&self, file: &str) -> Result<(), MissionError> {
+        let bad = |key: &str, value: f64, expected: &str| MissionError::Invalid {
             file: file.to_string(),
             key: key.to_string(),
             value: format!("{value}"),
@@ -564,9 +506,9 @@ impl Mission {
         }
     }
 
-    /// The design parameters.
+    /// The design parameters (the `[design]` section).
     pub fn design_parameters(&self) -> DesignParameters {
-        self.design.into()
+        self.design
     }
 
     /// Initial flight-path angle, rad.
@@ -580,8 +522,8 @@ impl Mission {
     }
 }
 
-fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), ConfigError> {
-    let err = |message: String| ConfigError::Set {
+fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
+    let err = |message: String| MissionError::Set {
         arg: arg.to_string(),
         message,
     };

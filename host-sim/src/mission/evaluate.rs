@@ -1,21 +1,9 @@
 //! One design evaluation: size, fly, insert, weigh — the optimizer's one call.
 //!
-//! # Sizing inner loop
-//!
-//! The reference geometry is scaled linearly by s: length `L = L_ref·s`, areas (wetted, aero
-//! reference, TPS) `∝ s²`, volumes `V = V_ref·s³`, the LH2 and LOX tank volumes being fixed fractions
-//! of V (the reference configuration's volumetric ratios are preserved). The tanks must hold the
-//! propellant the mission actually burns plus reserves and ullage:
-//!
-//! ```text
-//! V_LH2,req = m_LH2·(1 + r)·(1 + u)/ρ_LH2,   V_LOX,req = m_LOX·(1 + r)·(1 + u)/ρ_LOX
-//! s_next = max( (V_LH2,req/(f_LH2·V_ref))^(1/3), (V_LOX,req/(f_LOX·V_ref))^(1/3) )
-//! ```
-//!
-//! (r reserve fraction, u ullage fraction). Each iteration flies the whole mission with the
-//! vehicle at the current s (the aero reference area changes the trajectory); the loop stops when
-//! |s_next − s| ≤ tol·s, at most `max_iterations` times, warm-started from `initial_scale` (or a
-//! caller-supplied s, e.g. the previous design's).
+//! [`evaluate`] runs the sizing inner loop ([`crate::mission::sizing`]) over flights of the
+//! mission ([`crate::mission::flight`]), completes the last flight with the burn-coast-burn
+//! insertion ([`crate::physics::insertion`]), weighs the sized vehicle
+//! ([`crate::physics::weights`]) and reports a [`Summary`] with a typed [`MissionStatus`].
 //!
 //! # Payload
 //!
@@ -44,19 +32,51 @@
 //! only overcomes drag. The paper's 699 s with its mass ratio of 2.968 is consistent with the
 //! effective definition (7.46 km/s, about what a 400 km transfer orbit needs from take-off).
 
-use crate::config::Mission;
-use crate::flight::{
-    fly, fly_with, Failure, FlightSetup, GuidanceLink, PhasePropellant, RocketPerformance, Sample,
-    Trajectory,
-};
-use crate::insertion::{burn_coast_burn, Insertion};
 use crate::math;
-use crate::rocket::RocketEngine;
-use crate::tables::scale_column;
-use crate::weights::{estimate, DryMassBreakdown, WeightFactors, WeightInputs};
+use crate::mission::config::Mission;
+use crate::mission::flight::{
+    failed_trajectory, fly_with, Failure, FailureReason, FlightSetup, GuidanceLink,
+    PhasePropellant, Sample, Trajectory,
+};
+use crate::mission::sizing::evaluate_with;
+use crate::mission::tables::scale_column;
+use crate::physics::insertion::{burn_coast_burn, Insertion};
+use crate::physics::plant::TruthVehicle;
+use crate::physics::rocket::{RocketEngine, RocketPerformance};
+use crate::physics::weights::{estimate, DryMassBreakdown, WeightFactors, WeightInputs};
 use guidance_core::model::OnboardTables;
 use guidance_core::{GuidanceConfig, Planet, VehicleModel};
 use serde::Serialize;
+
+/// How a mission ended; serializes (JSON, CSV) as `"orbit"` / `"failed"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionStatus {
+    /// Burnout reached and the burn-coast-burn insertion closed: in the target orbit.
+    Orbit,
+    /// The flight failed ([`Summary::failure`] says why) or the insertion did not close.
+    Failed,
+}
+
+impl MissionStatus {
+    /// True for [`MissionStatus::Orbit`].
+    pub fn is_orbit(self) -> bool {
+        self == MissionStatus::Orbit
+    }
+    /// The status as written in the JSON and CSV output.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MissionStatus::Orbit => "orbit",
+            MissionStatus::Failed => "failed",
+        }
+    }
+}
+
+impl core::fmt::Display for MissionStatus {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// The dry-mass breakdown in the summary, kg.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
@@ -76,8 +96,8 @@ pub struct DryBreakdown {
 /// Summary of one evaluation (the `--json` object).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// "orbit" or "failed".
-    pub status: &'static str,
+    /// Orbit or failed (serialized `"orbit"` / `"failed"`).
+    pub status: MissionStatus,
     /// Failure, if any.
     pub failure: Option<Failure>,
     /// Payload, kg.
@@ -231,8 +251,14 @@ pub fn flight_setup(
             planet: Planet::EARTH,
         },
         tables: tables.clone(),
-        rocket,
-        aero_area_m2: aero_area,
+        vehicle: TruthVehicle {
+            reference_area_m2: aero_area,
+            turboramjet_inlet_area_m2: mission.design.turboramjet_inlet_area_m2,
+            ramscramjet_inlet_area_m2: mission.design.ramscramjet_inlet_area_m2,
+            rocket,
+        },
+        planet: Planet::EARTH,
+        target_orbit_altitude_m: mission.mission.target_orbit_altitude_m,
         togw_kg: mission.mission.togw_kg,
         dt_s: mission.mission.guidance_period_s,
         max_time_s: mission.mission.max_flight_time_s,
@@ -243,61 +269,35 @@ pub fn flight_setup(
     }
 }
 
-/// Evaluate a mission with the compiled-in reference tables.
+/// Evaluate a mission with the compiled-in reference tables (sizing loop from
+/// `vehicle.initial_scale`). If those tables cannot be loaded the evaluation is a failed one
+/// ([`FailureReason::BadTables`]) rather than a panic.
 pub fn evaluate(mission: &Mission, record: bool) -> Evaluation {
-    let raw = match guidance_core::reference::tables() {
-        Ok(t) => t,
-        Err(e) => unreachable!("compiled-in tables are validated by the build script: {e}"),
-    };
-    evaluate_with(mission, &raw, record, None)
+    match guidance_core::reference::tables() {
+        Ok(raw) => evaluate_with(mission, &raw, record, None),
+        Err(_) => failed_evaluation(
+            mission,
+            mission.vehicle.initial_scale,
+            (0, false),
+            FailureReason::BadTables,
+        ),
+    }
 }
 
-/// Evaluate a mission with the given raw tables, optionally warm-started at scale `s0`.
-pub fn evaluate_with(
+/// The evaluation of a mission that failed before its first step, at scale `s`.
+fn failed_evaluation(
     mission: &Mission,
-    raw: &OnboardTables,
-    record: bool,
-    s0: Option<f64>,
+    s: f64,
+    sizing: (u32, bool),
+    reason: FailureReason,
 ) -> Evaluation {
-    let tables = calibrated_tables(mission, raw);
-    let p = &mission.propellant;
-    let v = &mission.vehicle;
-    let mut s = s0.unwrap_or(v.initial_scale);
-    let mut iterations = 0;
-    let mut converged = false;
-    let mut last: Option<(f64, Flown)> = None;
-    for _ in 0..mission.sizing.max_iterations {
-        iterations += 1;
-        let setup = flight_setup(mission, &tables, s, record);
-        let flown = insert(mission, &setup, fly(&setup));
-        if flown.traj.failure.is_some() {
-            last = Some((s, flown));
-            break;
-        }
-        let (lh2, lox) = (flown.lh2, flown.lox);
-        let k = (1.0 + p.reserve_fraction) * (1.0 + p.ullage_fraction);
-        let s_lh2 = math::pow(
-            lh2 * k / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3),
-            1.0 / 3.0,
-        );
-        let s_lox = math::pow(
-            lox * k / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3),
-            1.0 / 3.0,
-        );
-        let s_next = s_lh2.max(s_lox);
-        let done = (s_next - s).abs() <= mission.sizing.tolerance * s;
-        last = Some((s, flown));
-        if done || !s_next.is_finite() {
-            converged = done;
-            break;
-        }
-        s = s_next;
-    }
-    let (s_flown, flown) = match last {
-        Some(x) => x,
-        None => unreachable!("max_iterations >= 1 is validated"),
+    let flown = Flown {
+        traj: failed_trajectory(reason),
+        insertion: None,
+        lh2: 0.0,
+        lox: 0.0,
     };
-    summarize(mission, s_flown, iterations, converged, flown)
+    summarize(mission, s, sizing.0, sizing.1, flown)
 }
 
 /// A flown trajectory with its insertion and propellant totals.
@@ -317,7 +317,7 @@ pub struct Flown {
 pub fn insert(mission: &Mission, setup: &FlightSetup, traj: Trajectory) -> Flown {
     let of = mission.rocket.mixture_ratio;
     if traj.failure.is_some() {
-        let (lh2, lox) = (traj.y[5], traj.y[6]);
+        let (lh2, lox) = (traj.state.lh2_used_kg, traj.state.lox_used_kg);
         return Flown {
             traj,
             insertion: None,
@@ -325,22 +325,23 @@ pub fn insert(mission: &Mission, setup: &FlightSetup, traj: Trajectory) -> Flown
             lox,
         };
     }
-    let r = Planet::EARTH.radius_m + traj.y[2];
-    let vr = traj.y[0] * math::sin(traj.y[1]);
-    let vt = traj.y[0] * math::cos(traj.y[1]) + Planet::EARTH.omega_rad_s * r;
+    let y = &traj.state;
+    let r = Planet::EARTH.radius_m + y.altitude_m;
+    let vr = y.speed_m_s * math::sin(y.gamma_rad);
+    let vt = y.speed_m_s * math::cos(y.gamma_rad) + Planet::EARTH.omega_rad_s * r;
     let ins = burn_coast_burn(
         r,
         vr,
         vt,
-        traj.y[4],
-        setup.rocket.vacuum_isp_s,
+        y.mass_kg,
+        setup.vehicle.rocket.vacuum_isp_s,
         Planet::EARTH.radius_m,
         Planet::EARTH.mu_m3_s2,
     )
     .ok();
     let circ = ins.map(|i| i.circularization_propellant_kg).unwrap_or(0.0);
-    let lh2 = traj.y[5] + circ / (1.0 + of);
-    let lox = traj.y[6] + circ * of / (1.0 + of);
+    let lh2 = traj.state.lh2_used_kg + circ / (1.0 + of);
+    let lox = traj.state.lox_used_kg + circ * of / (1.0 + of);
     Flown {
         traj,
         insertion: ins,
@@ -360,7 +361,7 @@ pub fn evaluate_flight(
 ) -> Evaluation {
     let raw = match guidance_core::reference::tables() {
         Ok(t) => t,
-        Err(e) => unreachable!("compiled-in tables are validated by the build script: {e}"),
+        Err(_) => return failed_evaluation(mission, s, sizing, FailureReason::BadTables),
     };
     let tables = calibrated_tables(mission, &raw);
     let setup = flight_setup(mission, &tables, s, record);
@@ -368,7 +369,9 @@ pub fn evaluate_flight(
     summarize(mission, s, sizing.0, sizing.1, flown)
 }
 
-fn summarize(
+/// Weigh the vehicle at scale `s` and summarize one flown mission (`iterations`, `converged`:
+/// the sizing loop that chose `s`).
+pub(crate) fn summarize(
     mission: &Mission,
     s: f64,
     iterations: u32,
@@ -437,13 +440,17 @@ fn summarize(
     let prop = lh2 + lox;
     let reserve = mission.propellant.reserve_fraction * prop;
     let payload = togw - dry_kg - prop - reserve;
-    let impulse = traj.y[7] + circ * g0 * rocket.vacuum_isp_s;
+    let impulse = traj.state.impulse_n_s + circ * g0 * rocket.vacuum_isp_s;
     let coast = ins.map(|i| i.coast_time_s).unwrap_or(0.0);
-    let dv_eff = traj.y[8] + ins.map(|i| i.circularization_dv_m_s).unwrap_or(0.0);
+    let dv_eff = traj.state.effective_dv_m_s + ins.map(|i| i.circularization_dv_m_s).unwrap_or(0.0);
     let mut by_phase = traj.by_phase;
     by_phase.circularization = circ;
     let summary = Summary {
-        status: if ok { "orbit" } else { "failed" },
+        status: if ok {
+            MissionStatus::Orbit
+        } else {
+            MissionStatus::Failed
+        },
         failure: traj.failure,
         payload_kg: payload,
         togw_kg: togw,

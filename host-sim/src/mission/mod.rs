@@ -14,4 +14,5 @@ pub mod config;
 pub mod digest;
 pub mod evaluate;
 pub mod flight;
+pub mod sizing;
 pub mod tables;

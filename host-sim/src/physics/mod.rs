@@ -13,5 +13,6 @@
 
 pub mod atmosphere;
 pub mod insertion;
+pub mod plant;
 pub mod rocket;
 pub mod weights;

@@ -71,8 +71,9 @@
 //!   (non-finite or < 0) makes the propellant split (0, 0). Any result that overflows to a
 //!   non-finite value is returned as 0. Nothing panics and nothing returns NaN.
 //!
-//! Each thrust evaluation re-solves the design pressure ratio (≈ 65 bisection steps), since the
-//! engine is a plain `Copy` value with public fields and caches nothing.
+//! Each [`RocketEngine`] thrust evaluation re-solves the design pressure ratio (≈ 65 bisection
+//! steps), since the engine is a plain `Copy` value with public fields and caches nothing;
+//! [`RocketPerformance`] solves the design point once for the flight loop.
 
 use crate::math;
 
@@ -324,6 +325,48 @@ impl RocketEngine {
         let lh2 = mass_flow_kg_s / (1.0 + of);
         let lox = mass_flow_kg_s * of / (1.0 + of);
         (positive_or_zero(lh2), positive_or_zero(lox))
+    }
+}
+
+/// Rocket performance with the design exit pressure solved once (the flight loop's rocket).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RocketPerformance {
+    /// The engine.
+    pub engine: RocketEngine,
+    /// Vacuum thrust, N.
+    pub vacuum_thrust_n: f64,
+    /// Vacuum specific impulse, s.
+    pub vacuum_isp_s: f64,
+    /// Mass flow, kg/s.
+    pub mass_flow_kg_s: f64,
+    /// Design exit pressure, Pa.
+    pub design_exit_pressure_pa: f64,
+    /// Exit area ε·A_t, m².
+    pub exit_area_m2: f64,
+}
+
+impl RocketPerformance {
+    /// Solve the engine's design point once.
+    pub fn new(engine: RocketEngine) -> Self {
+        Self {
+            engine,
+            vacuum_thrust_n: engine.vacuum_thrust_n(),
+            vacuum_isp_s: engine.vacuum_isp_s(),
+            mass_flow_kg_s: engine.mass_flow_kg_s(),
+            design_exit_pressure_pa: engine.design_exit_pressure_ratio()
+                * engine.chamber_pressure_pa,
+            exit_area_m2: engine.expansion_ratio * engine.throat_area_m2,
+        }
+    }
+    /// Thrust (N) at ambient pressure `p_pa` (Pa): fixed-ε line below the design exit pressure
+    /// (exact rewrite of the nozzle relation there, F = F_vac − η·A_e·p), the plug model above it.
+    pub fn thrust_n(&self, p_pa: f64) -> f64 {
+        if p_pa <= self.design_exit_pressure_pa {
+            let p = if p_pa > 0.0 { p_pa } else { 0.0 };
+            self.vacuum_thrust_n - self.engine.thrust_efficiency * self.exit_area_m2 * p
+        } else {
+            self.engine.thrust_n(p_pa)
+        }
     }
 }
 

@@ -1,0 +1,309 @@
+//! The plant: the truth vehicle, its typed state and its equations of motion, integrated by RK4.
+//!
+//! # State
+//!
+//! [`PlantState`] `= (V, γ, h, x, m, m_LH2, m_LOX, I, Δv_eff)`: speed relative to the atmosphere
+//! [m/s], flight-path angle [rad], altitude [m], ground range [m], mass [kg], LH2 and LOX
+//! consumed [kg], total impulse delivered [N·s], effective velocity increment
+//! `Δv_eff = ∫(T·cosα − D)/m dt` [m/s]. The same struct holds the time derivative (each field
+//! per second).
+//!
+//! # Equations
+//!
+//! V̇ and γ̇ are [`guidance_core::model::rates`] — the kernel's own point-mass equations (Vinh,
+//! equatorial, eastward, rotating spherical Earth, inverse-square gravity) — evaluated with the
+//! *truth* forces of the [`TruthVehicle`] at full air-breathing throttle factor (φ = 1, the
+//! commanded throttles being already in the engine thrusts):
+//!
+//! ```text
+//! air:     US76 (crate::physics::atmosphere) at h → ρ, p, a;  q = ½ρV², M = V/a
+//! aero:    CL = cla0 + cla·α_deg;  CD = k_D·(cd0 + ckk·(CL − cl0)²);  L = qS·CL, D = qS·CD
+//! air-breathers: T_i = φ_i·C_T,i(M)·q·A_i;  ṁ_i = T_i/(g0·Isp_i(M))     (LH2)
+//! rocket:  F(p) and ṁ from the nozzle relations (crate::physics::rocket);
+//!          ṁ_LH2 = ṁ/(1+OF), ṁ_LOX = ṁ·OF/(1+OF)
+//! forces:  ForceModel { S, T_ab = T_trj + T_sj, T_rk }, rates(·, α, φ = 1) → V̇, γ̇, L, D, T
+//! dh/dt = V·sinγ,  dx/dt = V·cosγ·R_E/r,  r = R_E + h
+//! dm/dt = −(ṁ_trj + ṁ_sj + ṁ_rk),  dI/dt = T,  dΔv_eff/dt = (T·cosα − D)/m
+//! load factor n = (L·cosα + D·sinα)/(m·g0)      (aerodynamic normal force)
+//! ```
+//!
+//! (The drag factor k_D and the C_T/Isp calibration factors are already applied to the truth
+//! tables by the mission layer.)
+//!
+//! # Integration
+//!
+//! Classical fourth-order Runge–Kutta with the command held over the step:
+//! `y₁ = y + (h/6)·(k₁ + 2k₂ + 2k₃ + k₄)`, `k₂ = f(y + ½h·k₁)`, `k₃ = f(y + ½h·k₂)`,
+//! `k₄ = f(y + h·k₃)`, written field by field over [`PlantState`] (deterministic: the same
+//! operations in the same order on every platform).
+
+use crate::math;
+use crate::physics::atmosphere::us76;
+use crate::physics::rocket::RocketPerformance;
+use guidance_core::model::{rates, AeroCoefficients, FlightCondition, ForceModel, OnboardTables};
+use guidance_core::table::Cursor;
+use guidance_core::{Command, Planet};
+
+/// The plant state (module docs); also its time derivative, each field per second.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantState {
+    /// Speed relative to the atmosphere V, m/s.
+    pub speed_m_s: f64,
+    /// Flight-path angle γ, rad.
+    pub gamma_rad: f64,
+    /// Altitude h, m.
+    pub altitude_m: f64,
+    /// Ground range x, m.
+    pub range_m: f64,
+    /// Mass m, kg.
+    pub mass_kg: f64,
+    /// LH2 consumed, kg.
+    pub lh2_used_kg: f64,
+    /// LOX consumed, kg.
+    pub lox_used_kg: f64,
+    /// Total impulse delivered I, N·s.
+    pub impulse_n_s: f64,
+    /// Effective velocity increment Δv_eff = ∫(T·cosα − D)/m dt, m/s.
+    pub effective_dv_m_s: f64,
+}
+
+impl PlantState {
+    /// Number of components.
+    pub const LEN: usize = 9;
+
+    /// The components in declaration order.
+    pub fn to_array(&self) -> [f64; Self::LEN] {
+        [
+            self.speed_m_s,
+            self.gamma_rad,
+            self.altitude_m,
+            self.range_m,
+            self.mass_kg,
+            self.lh2_used_kg,
+            self.lox_used_kg,
+            self.impulse_n_s,
+            self.effective_dv_m_s,
+        ]
+    }
+
+    /// From the components in declaration order.
+    pub fn from_array(a: [f64; Self::LEN]) -> Self {
+        let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, lh2_used_kg, lox_used_kg, impulse_n_s, effective_dv_m_s] =
+            a;
+        Self {
+            speed_m_s,
+            gamma_rad,
+            altitude_m,
+            range_m,
+            mass_kg,
+            lh2_used_kg,
+            lox_used_kg,
+            impulse_n_s,
+            effective_dv_m_s,
+        }
+    }
+
+    /// The take-off state: speed (m/s), flight-path angle (rad), altitude (m) and mass (kg), the
+    /// range and every consumed/accumulated quantity zero.
+    pub fn initial(speed_m_s: f64, gamma_rad: f64, altitude_m: f64, mass_kg: f64) -> Self {
+        Self {
+            speed_m_s,
+            gamma_rad,
+            altitude_m,
+            mass_kg,
+            ..Self::default()
+        }
+    }
+
+    /// True if every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.to_array().iter().all(|v| v.is_finite())
+    }
+
+    fn zip_with(&self, other: &Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let (a, b) = (self.to_array(), other.to_array());
+        Self::from_array(core::array::from_fn(|i| f(a[i], b[i])))
+    }
+
+    /// `self + h·k`, component by component (`y[i] + h * k[i]`).
+    pub fn add_scaled(&self, k: &Self, h: f64) -> Self {
+        self.zip_with(k, |y, k| y + h * k)
+    }
+
+    /// `self + k`, component by component.
+    pub fn add(&self, k: &Self) -> Self {
+        self.zip_with(k, |y, k| y + k)
+    }
+}
+
+/// The truth vehicle the plant flies: the sized geometry and engines (not the flight software's
+/// model of them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthVehicle {
+    /// Aerodynamic reference area S, m².
+    pub reference_area_m2: f64,
+    /// Turboramjet inlet (capture) area, all units, m².
+    pub turboramjet_inlet_area_m2: f64,
+    /// Ram/scramjet inlet (cowl) area, all units, m².
+    pub ramscramjet_inlet_area_m2: f64,
+    /// The rocket, design point solved.
+    pub rocket: RocketPerformance,
+}
+
+/// Forces and flows at one state under one command.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlantEval {
+    /// Time derivative of the state (each field per second).
+    pub rates: PlantState,
+    /// Dynamic pressure, Pa.
+    pub q_pa: f64,
+    /// Mach number [-].
+    pub mach: f64,
+    /// Turboramjet thrust, N.
+    pub turboramjet_thrust_n: f64,
+    /// Ram/scramjet thrust, N.
+    pub ramscramjet_thrust_n: f64,
+    /// Rocket thrust, N.
+    pub rocket_thrust_n: f64,
+    /// Aerodynamic load factor n = (L·cosα + D·sinα)/(m·g0) [-].
+    pub load_factor: f64,
+}
+
+/// The plant: truth vehicle, truth tables (calibrated) and planet, with remembered table brackets.
+#[derive(Debug, Clone)]
+pub struct Plant<'a> {
+    vehicle: &'a TruthVehicle,
+    tables: &'a OnboardTables,
+    planet: &'a Planet,
+    aero_cursor: Cursor,
+    trj_cursor: Cursor,
+    sj_cursor: Cursor,
+}
+
+impl<'a> Plant<'a> {
+    /// A plant flying `vehicle` through `tables` (truth, calibrated) around `planet`.
+    pub fn new(vehicle: &'a TruthVehicle, tables: &'a OnboardTables, planet: &'a Planet) -> Self {
+        Self {
+            vehicle,
+            tables,
+            planet,
+            aero_cursor: Cursor::new(),
+            trj_cursor: Cursor::new(),
+            sj_cursor: Cursor::new(),
+        }
+    }
+
+    /// Forces, flows and the state derivative at `y` under command `c` (module docs).
+    pub fn eval(&mut self, y: &PlantState, c: &Command) -> PlantEval {
+        let veh = self.vehicle;
+        let p = self.planet;
+        let (v, gamma, h, m) = (y.speed_m_s, y.gamma_rad, y.altitude_m, y.mass_kg);
+        let air = us76(h);
+        let q = 0.5 * air.density_kg_m3 * v * v;
+        let mach = v / air.speed_of_sound_m_s;
+        let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
+        let aero = AeroCoefficients::from_row(a_row);
+        let (t_trj, mdot_trj) = if c.turboramjet_throttle > 0.0 {
+            let r = self
+                .tables
+                .turboramjet
+                .lookup(&mut self.trj_cursor, mach)
+                .values;
+            let t = c.turboramjet_throttle * r[0] * q * veh.turboramjet_inlet_area_m2;
+            (t, t / (p.g0_m_s2 * r[1]))
+        } else {
+            (0.0, 0.0)
+        };
+        let (t_sj, mdot_sj) = if c.ramscramjet_throttle > 0.0 {
+            let r = self
+                .tables
+                .ramscramjet
+                .lookup(&mut self.sj_cursor, mach)
+                .values;
+            let t = c.ramscramjet_throttle * r[0] * q * veh.ramscramjet_inlet_area_m2;
+            (t, t / (p.g0_m_s2 * r[1]))
+        } else {
+            (0.0, 0.0)
+        };
+        let (t_rk, mdot_rk) = if c.rocket_on {
+            (
+                veh.rocket.thrust_n(air.pressure_pa),
+                veh.rocket.mass_flow_kg_s,
+            )
+        } else {
+            (0.0, 0.0)
+        };
+        let of = veh.rocket.engine.mixture_ratio;
+        let r = p.radius_m + h;
+        let fc = FlightCondition {
+            speed_m_s: v,
+            gamma_rad: gamma,
+            radius_m: r,
+            mass_kg: m,
+            q_pa: q,
+            mu_m3_s2: p.mu_m3_s2,
+            omega_rad_s: p.omega_rad_s,
+        };
+        // φ = 1: the throttles are already in the engine thrusts; 1·x is exact and
+        // (T_trj + T_sj) + T_rk is the association of the total thrust.
+        let fm = ForceModel {
+            aero,
+            reference_area_m2: veh.reference_area_m2,
+            ab_full_thrust_n: t_trj + t_sj,
+            rocket_thrust_n: t_rk,
+        };
+        let eom = rates(&fc, &fm, c.alpha_rad, 1.0);
+        let (thrust, lift, drag) = (eom.thrust_n, eom.lift_n, eom.drag_n);
+        let (sa, ca) = (math::sin(c.alpha_rad), math::cos(c.alpha_rad));
+        let (sg, cg) = (math::sin(gamma), math::cos(gamma));
+        let mdot = mdot_trj + mdot_sj + mdot_rk;
+        PlantEval {
+            rates: PlantState {
+                speed_m_s: eom.v_dot_m_s2,
+                gamma_rad: eom.gamma_dot_rad_s,
+                altitude_m: v * sg,
+                range_m: v * cg * p.radius_m / r,
+                mass_kg: -mdot,
+                lh2_used_kg: mdot_trj + mdot_sj + mdot_rk / (1.0 + of),
+                lox_used_kg: mdot_rk * of / (1.0 + of),
+                impulse_n_s: thrust,
+                effective_dv_m_s: (thrust * ca - drag) / m,
+            },
+            q_pa: q,
+            mach,
+            turboramjet_thrust_n: t_trj,
+            ramscramjet_thrust_n: t_sj,
+            rocket_thrust_n: t_rk,
+            load_factor: (lift * ca + drag * sa) / (m * p.g0_m_s2),
+        }
+    }
+
+    /// One classical RK4 step of length `h` s from `y` with command `c` held (module docs).
+    pub fn rk4(&mut self, y: &PlantState, c: &Command, h: f64) -> PlantState {
+        let k1 = self.eval(y, c).rates;
+        let y2 = y.add_scaled(&k1, 0.5 * h);
+        let k2 = self.eval(&y2, c).rates;
+        let y3 = y.add_scaled(&k2, 0.5 * h);
+        let k3 = self.eval(&y3, c).rates;
+        let y4 = y.add_scaled(&k3, h);
+        let k4 = self.eval(&y4, c).rates;
+        // (k1 + 2·k2 + 2·k3 + k4), left to right, then y + (h/6)·sum.
+        let sum = k1.add_scaled(&k2, 2.0).add_scaled(&k3, 2.0).add(&k4);
+        y.add_scaled(&sum, h / 6.0)
+    }
+}
+
+/// Osculating apogee altitude (m) of a plant state around `planet`.
+pub fn apogee_altitude_m(y: &PlantState, planet: &Planet) -> f64 {
+    let r = planet.radius_m + y.altitude_m;
+    guidance_core::orbit::apogee_radius_m(
+        y.speed_m_s,
+        y.gamma_rad,
+        r,
+        planet.omega_rad_s,
+        planet.mu_m3_s2,
+    ) - planet.radius_m
+}
+
+#[cfg(test)]
+mod tests;
