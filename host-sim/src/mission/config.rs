@@ -596,6 +596,13 @@ mod tests {
     }
 
     #[test]
+    fn reference_loads_and_round_trips_through_its_toml() {
+        let m = Mission::reference().unwrap();
+        let again = Mission::from_toml_str(&m.to_toml_string(), "again", &[]).unwrap();
+        assert_eq!(again, m);
+    }
+
+    #[test]
     fn unknown_key_is_named_with_line() {
         let text = REFERENCE_MISSION_TOML.replace("q_cruise_pa = 90000.0", "q_cruise_kpa = 90.0");
         let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
@@ -641,5 +648,14 @@ mod tests {
         let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa=-5".into()])
             .unwrap_err();
         assert!(e.to_string().contains("design.q_cruise_pa"), "{e}");
+        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=\"x\"".into()])
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--set thr=\"x\": invalid type: string \"x\", expected f64"
+        );
+        // An integer for a float key is widened.
+        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=27".into()]).unwrap();
+        assert_eq!(m.design.thr, 27.0);
     }
 }

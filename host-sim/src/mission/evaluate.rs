@@ -228,7 +228,9 @@ pub fn rocket_engine(mission: &Mission) -> RocketEngine {
     }
 }
 
-/// The flight setup of a mission at vehicle scale `s`.
+/// The flight setup of a mission at vehicle scale `s`: the kernel's configuration and the truth
+/// vehicle (reference area `S_ref·s²`, the `[design]` inlet areas, the rocket) filled from the
+/// same numbers, the truth planet, the target orbit and the initial condition.
 pub fn flight_setup(
     mission: &Mission,
     tables: &OnboardTables,
@@ -509,5 +511,53 @@ pub(crate) fn summarize(
         samples: traj.samples,
         dry,
         link_error: traj.link_error,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mission_status_serializes_as_the_old_strings() {
+        for (st, text) in [
+            (MissionStatus::Orbit, "orbit"),
+            (MissionStatus::Failed, "failed"),
+        ] {
+            assert_eq!(serde_json::to_string(&st).unwrap(), format!("\"{text}\""));
+            assert_eq!(st.to_string(), text);
+            assert_eq!(st.as_str(), text);
+        }
+        assert!(MissionStatus::Orbit.is_orbit());
+        assert!(!MissionStatus::Failed.is_orbit());
+    }
+
+    #[test]
+    fn truth_vehicle_is_filled_from_the_mission_not_read_from_the_kernel_config() {
+        let m = Mission::reference().unwrap();
+        let raw = guidance_core::reference::tables().unwrap();
+        let setup = flight_setup(&m, &calibrated_tables(&m, &raw), 1.25, false);
+        let v = &setup.vehicle;
+        assert_eq!(
+            v.reference_area_m2,
+            m.vehicle.reference_aero_area_m2 * 1.25 * 1.25
+        );
+        assert_eq!(
+            v.reference_area_m2,
+            setup.guidance.vehicle.reference_area_m2
+        );
+        assert_eq!(
+            v.turboramjet_inlet_area_m2,
+            m.design.turboramjet_inlet_area_m2
+        );
+        assert_eq!(
+            v.ramscramjet_inlet_area_m2,
+            m.design.ramscramjet_inlet_area_m2
+        );
+        assert_eq!(
+            setup.target_orbit_altitude_m,
+            setup.guidance.law.target_orbit_altitude_m
+        );
+        assert_eq!(setup.planet, setup.guidance.planet);
     }
 }

@@ -68,7 +68,9 @@ pub fn load_dir(dir: &Path) -> Result<OnboardTables, TableFileError> {
     ))
 }
 
-/// Scale value column `col` (0-based among the value columns) of `table` by `factor`.
+/// Scale the value columns `cols` (0-based among the value columns) of `table` by `factor` [-];
+/// on the (impossible for finite inputs) rejection of the scaled table, the table is returned
+/// unscaled.
 pub fn scale_column<const C: usize>(
     table: &guidance_core::table::Table1<16, C>,
     cols: &[usize],

@@ -3,9 +3,9 @@
 //! # State
 //!
 //! [`PlantState`] `= (V, γ, h, x, m, m_LH2, m_LOX, I, Δv_eff)`: speed relative to the atmosphere
-//! [m/s], flight-path angle [rad], altitude [m], ground range [m], mass [kg], LH2 and LOX
-//! consumed [kg], total impulse delivered [N·s], effective velocity increment
-//! `Δv_eff = ∫(T·cosα − D)/m dt` [m/s]. The same struct holds the time derivative (each field
+//! \[m/s\], flight-path angle \[rad\], altitude \[m\], ground range \[m\], mass \[kg\], LH2 and LOX
+//! consumed \[kg\], total impulse delivered \[N·s\], effective velocity increment
+//! `Δv_eff = ∫(T·cosα − D)/m dt` \[m/s\]. The same struct holds the time derivative (each field
 //! per second).
 //!
 //! # Equations
