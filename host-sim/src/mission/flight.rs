@@ -1,0 +1,426 @@
+//! The flight loop: the plant ([`crate::physics::plant`]) flown against the guidance kernel.
+//!
+//! # Integration
+//!
+//! Fixed-step classical RK4 ([`Plant::rk4`]) with step Δt = the guidance period; the kernel is
+//! called once per tick (integer tick counter, time = tick·Δt) and its command is held over the
+//! step, as flight software runs. The kernel sees navigation and air data (US76 at the true
+//! altitude); the plant flies the [`TruthVehicle`], never the kernel's model of it. Burnout is
+//! located within the step: when the osculating apogee after a step passes the target, the step
+//! fraction f ∈ (0, 1] with apogee(y(f)) = target is found by 40 bisections (each a fresh RK4 step
+//! of length f·Δt from the step's start). Crash (h < 0), stall (V < 30 m/s), non-finite state,
+//! propellant exhausted and time limit end the run as a [`Failure`] with its reason and time.
+
+use crate::mission::digest::Fnv1a64;
+use crate::physics::atmosphere::us76;
+use crate::physics::plant::{apogee_altitude_m, Plant, PlantState, TruthVehicle};
+use guidance_core::model::OnboardTables;
+use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
+use serde::Serialize;
+
+/// Stall speed floor, m/s.
+pub const STALL_SPEED_M_S: f64 = 30.0;
+
+/// Everything a flight needs besides the kernel.
+#[derive(Debug, Clone)]
+pub struct FlightSetup {
+    /// Flight-software (kernel) configuration; the plant never reads it.
+    pub guidance: GuidanceConfig,
+    /// Truth tables (calibrated), also given to the kernel.
+    pub tables: OnboardTables,
+    /// The truth vehicle the plant flies (reference area, inlet areas, rocket).
+    pub vehicle: TruthVehicle,
+    /// The truth planet.
+    pub planet: Planet,
+    /// Target circular orbit altitude, m: burnout when the osculating apogee reaches it.
+    pub target_orbit_altitude_m: f64,
+    /// Take-off gross weight, kg.
+    pub togw_kg: f64,
+    /// Guidance period, s.
+    pub dt_s: f64,
+    /// Time limit, s.
+    pub max_time_s: f64,
+    /// Initial altitude, m.
+    pub h0_m: f64,
+    /// Initial speed, m/s.
+    pub v0_m_s: f64,
+    /// Initial flight-path angle, rad.
+    pub gamma0_rad: f64,
+    /// Record a trajectory sample every step.
+    pub record: bool,
+}
+
+/// Why a mission failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureReason {
+    /// Altitude below zero.
+    Crash,
+    /// Speed below the stall floor.
+    Stall,
+    /// Time limit reached before burnout.
+    Timeout,
+    /// The state became non-finite.
+    NonFinite,
+    /// Mass fell below 5% of TOGW.
+    PropellantExhausted,
+    /// Kernel configuration rejected.
+    BadConfig,
+    /// The compiled-in reference tables could not be loaded.
+    BadTables,
+    /// The link to an out-of-process guidance node was lost.
+    LinkLost,
+}
+
+impl FailureReason {
+    /// Human-readable reason.
+    pub fn describe(self) -> &'static str {
+        match self {
+            FailureReason::Crash => "crashed (altitude below zero)",
+            FailureReason::Stall => "stalled (speed below 30 m/s)",
+            FailureReason::Timeout => "time limit reached before burnout",
+            FailureReason::NonFinite => "state became non-finite",
+            FailureReason::PropellantExhausted => "propellant exhausted (mass below 5% of TOGW)",
+            FailureReason::BadConfig => "guidance configuration rejected",
+            FailureReason::BadTables => "compiled-in reference tables rejected",
+            FailureReason::LinkLost => "link to the guidance node lost",
+        }
+    }
+}
+
+impl core::fmt::Display for FailureReason {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.describe())
+    }
+}
+
+impl std::error::Error for FailureReason {}
+
+/// A failed mission: reason, time and phase.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, thiserror::Error)]
+#[error("{reason} at t = {time_s} s in {phase}")]
+pub struct Failure {
+    /// Reason.
+    pub reason: FailureReason,
+    /// Time of the failure, s.
+    pub time_s: f64,
+    /// Phase at the failure.
+    pub phase: &'static str,
+}
+
+/// One trajectory sample (per guidance step).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Phase code.
+    pub phase: u8,
+    /// Altitude, m.
+    pub h_m: f64,
+    /// Speed, m/s.
+    pub v_m_s: f64,
+    /// Mach.
+    pub mach: f64,
+    /// Dynamic pressure, Pa.
+    pub q_pa: f64,
+    /// Flight-path angle, deg.
+    pub gamma_deg: f64,
+    /// Angle of attack, deg.
+    pub alpha_deg: f64,
+    /// Air-breathing throttle φ.
+    pub phi: f64,
+    /// Turboramjet thrust, N.
+    pub thrust_turboramjet_n: f64,
+    /// Ram/scramjet thrust, N.
+    pub thrust_ramscramjet_n: f64,
+    /// Rocket thrust, N.
+    pub thrust_rocket_n: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Load factor.
+    pub load_factor: f64,
+}
+
+/// Propellant by phase, kg.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct PhasePropellant {
+    /// Initial ascent.
+    pub initial_ascent: f64,
+    /// Cruise.
+    pub cruise: f64,
+    /// Pull-up.
+    pub pull_up: f64,
+    /// Constant-pitch insertion.
+    pub constant_pitch: f64,
+    /// Circularization burn (filled by the insertion).
+    pub circularization: f64,
+}
+
+/// Result of the atmospheric trajectory up to burnout.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// `None` on success (burnout reached), else the failure.
+    pub failure: Option<Failure>,
+    /// Burnout (or failure) time, s.
+    pub burnout_time_s: f64,
+    /// Plant state at burnout (or at the failure).
+    pub state: PlantState,
+    /// Propellant by phase, kg.
+    pub by_phase: PhasePropellant,
+    /// Peak dynamic pressure, Pa.
+    pub max_q_pa: f64,
+    /// Peak load factor.
+    pub max_load_factor: f64,
+    /// Peak |α|, rad.
+    pub max_alpha_rad: f64,
+    /// Peak turboramjet thrust, N.
+    pub max_trj_thrust_n: f64,
+    /// Peak ram/scramjet thrust, N.
+    pub max_sj_thrust_n: f64,
+    /// Rocket ignition time, s (NaN if never).
+    pub rocket_ignition_s: f64,
+    /// Air-breathing shutdown (point E) time, s.
+    pub ab_shutdown_s: f64,
+    /// Pull-up start time, s.
+    pub pull_up_start_s: f64,
+    /// Turboramjet → ram/scramjet switch time, s.
+    pub switch_time_s: f64,
+    /// Mach at the switch.
+    pub switch_mach: f64,
+    /// Mach at the end of cruise.
+    pub cruise_end_mach: f64,
+    /// Scramjet + rocket overlap duration, s.
+    pub overlap_s: f64,
+    /// Guidance steps taken.
+    pub steps: u64,
+    /// Kernel fault flags seen (OR over the flight).
+    pub faults_seen: u32,
+    /// FNV-1a 64 over every guidance input and command.
+    pub digest: Fnv1a64,
+    /// Samples (if recorded).
+    pub samples: Vec<Sample>,
+    /// Why the guidance link was lost, when it was.
+    pub link_error: Option<String>,
+}
+
+/// Where the guidance commands come from: the kernel in this process, or a node behind a link.
+///
+/// The error is the link's message (kept in [`Trajectory::link_error`]); its type is owned by the
+/// HIL harness's transports and stays a `String` until those get their own error type.
+pub trait GuidanceLink {
+    /// One guidance step; `Err` (with a clear message) when the link is lost for good.
+    fn step(&mut self, nav: &NavInput) -> Result<Command, String>;
+}
+
+impl GuidanceLink for Guidance {
+    fn step(&mut self, nav: &NavInput) -> Result<Command, String> {
+        Ok(Guidance::step(self, nav))
+    }
+}
+
+/// The kernel a flight setup configures (the same one a guidance node builds).
+pub fn kernel_for(setup: &FlightSetup) -> Result<Guidance, guidance_core::ConfigError> {
+    Guidance::new(setup.guidance, setup.tables.clone())
+}
+
+fn phase_slot(by: &mut PhasePropellant, phase: Phase) -> &mut f64 {
+    match phase {
+        Phase::InitialAscent => &mut by.initial_ascent,
+        Phase::Cruise => &mut by.cruise,
+        Phase::PullUp => &mut by.pull_up,
+        Phase::OrbitInsertion | Phase::Coast => &mut by.constant_pitch,
+    }
+}
+
+/// Fly the atmospheric trajectory from the initial condition to burnout (or failure), with the
+/// kernel in this process.
+pub fn fly(setup: &FlightSetup) -> Trajectory {
+    match kernel_for(setup) {
+        Ok(mut k) => fly_with(setup, &mut k),
+        Err(_) => failed_trajectory(FailureReason::BadConfig),
+    }
+}
+
+/// A trajectory that failed before the first step (at t = 0 s, in the initial ascent).
+pub fn failed_trajectory(reason: FailureReason) -> Trajectory {
+    let mut t = empty_trajectory();
+    t.failure = Some(Failure {
+        reason,
+        time_s: 0.0,
+        phase: Phase::InitialAscent.name(),
+    });
+    t
+}
+
+fn empty_trajectory() -> Trajectory {
+    Trajectory {
+        failure: None,
+        burnout_time_s: 0.0,
+        state: PlantState::default(),
+        by_phase: PhasePropellant::default(),
+        max_q_pa: 0.0,
+        max_load_factor: 0.0,
+        max_alpha_rad: 0.0,
+        max_trj_thrust_n: 0.0,
+        max_sj_thrust_n: 0.0,
+        rocket_ignition_s: f64::NAN,
+        ab_shutdown_s: f64::NAN,
+        pull_up_start_s: f64::NAN,
+        switch_time_s: f64::NAN,
+        switch_mach: f64::NAN,
+        cruise_end_mach: f64::NAN,
+        overlap_s: 0.0,
+        steps: 0,
+        faults_seen: 0,
+        digest: Fnv1a64::new(),
+        samples: Vec::new(),
+        link_error: None,
+    }
+}
+
+/// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link).
+pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
+    let mut traj = empty_trajectory();
+    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet);
+    let dt = setup.dt_s;
+    let target = setup.target_orbit_altitude_m;
+    let mut y = PlantState::initial(setup.v0_m_s, setup.gamma0_rad, setup.h0_m, setup.togw_kg);
+    let max_ticks = (setup.max_time_s / dt) as u64 + 1;
+    let mut tick: u64 = 0;
+    let mut prev_phase = Phase::InitialAscent;
+    loop {
+        let t = tick as f64 * dt;
+        let fail = |reason| Failure {
+            reason,
+            time_s: t,
+            phase: prev_phase.name(),
+        };
+        if !y.is_finite() {
+            traj.failure = Some(fail(FailureReason::NonFinite));
+            break;
+        }
+        if y.altitude_m < 0.0 {
+            traj.failure = Some(fail(FailureReason::Crash));
+            break;
+        }
+        if y.speed_m_s < STALL_SPEED_M_S {
+            traj.failure = Some(fail(FailureReason::Stall));
+            break;
+        }
+        if y.mass_kg < 0.05 * setup.togw_kg {
+            traj.failure = Some(fail(FailureReason::PropellantExhausted));
+            break;
+        }
+        if tick >= max_ticks {
+            traj.failure = Some(fail(FailureReason::Timeout));
+            break;
+        }
+        let air = us76(y.altitude_m);
+        let nav = NavInput {
+            tick,
+            speed_m_s: y.speed_m_s,
+            gamma_rad: y.gamma_rad,
+            altitude_m: y.altitude_m,
+            range_m: y.range_m,
+            mass_kg: y.mass_kg,
+            mach: y.speed_m_s / air.speed_of_sound_m_s,
+            q_pa: 0.5 * air.density_kg_m3 * y.speed_m_s * y.speed_m_s,
+            static_pressure_pa: air.pressure_pa,
+            density_scale_height_m: air.density_scale_height_m,
+        };
+        let cmd = match guidance.step(&nav) {
+            Ok(c) => c,
+            Err(e) => {
+                traj.failure = Some(fail(FailureReason::LinkLost));
+                traj.link_error = Some(e);
+                break;
+            }
+        };
+        traj.digest.nav(&nav);
+        traj.digest.command(&cmd);
+        traj.steps += 1;
+        traj.faults_seen |= cmd.faults.bits();
+        if cmd.phase == Phase::Coast {
+            // The kernel cut off at the start of this step.
+            traj.burnout_time_s = t;
+            break;
+        }
+        let ev = plant.eval(&y, &cmd);
+        if cmd.phase != prev_phase {
+            match cmd.phase {
+                Phase::PullUp => {
+                    traj.pull_up_start_s = t;
+                    traj.cruise_end_mach = nav.mach;
+                }
+                Phase::OrbitInsertion => traj.ab_shutdown_s = t,
+                _ => {}
+            }
+            prev_phase = cmd.phase;
+        }
+        if traj.switch_time_s.is_nan() && cmd.ramscramjet_throttle > 0.0 {
+            traj.switch_time_s = t;
+            traj.switch_mach = nav.mach;
+        }
+        if cmd.rocket_on && traj.rocket_ignition_s.is_nan() {
+            traj.rocket_ignition_s = t;
+        }
+        if cmd.rocket_on && cmd.ramscramjet_throttle > 0.0 {
+            traj.overlap_s += dt;
+        }
+        traj.max_q_pa = traj.max_q_pa.max(ev.q_pa);
+        traj.max_load_factor = traj.max_load_factor.max(ev.load_factor);
+        traj.max_alpha_rad = traj.max_alpha_rad.max(cmd.alpha_rad.abs());
+        traj.max_trj_thrust_n = traj.max_trj_thrust_n.max(ev.turboramjet_thrust_n);
+        traj.max_sj_thrust_n = traj.max_sj_thrust_n.max(ev.ramscramjet_thrust_n);
+        if setup.record {
+            traj.samples.push(Sample {
+                t_s: t,
+                phase: cmd.phase.code(),
+                h_m: y.altitude_m,
+                v_m_s: y.speed_m_s,
+                mach: ev.mach,
+                q_pa: ev.q_pa,
+                gamma_deg: y.gamma_rad.to_degrees(),
+                alpha_deg: cmd.alpha_rad.to_degrees(),
+                phi: cmd.turboramjet_throttle + cmd.ramscramjet_throttle,
+                thrust_turboramjet_n: ev.turboramjet_thrust_n,
+                thrust_ramscramjet_n: ev.ramscramjet_thrust_n,
+                thrust_rocket_n: ev.rocket_thrust_n,
+                mass_kg: y.mass_kg,
+                load_factor: ev.load_factor,
+            });
+        }
+        let mut y1 = plant.rk4(&y, &cmd, dt);
+        let mut done = false;
+        if cmd.phase == Phase::OrbitInsertion
+            && cmd.rocket_on
+            && apogee_altitude_m(&y1, &setup.planet) >= target
+        {
+            // Locate burnout within the step.
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                let ym = plant.rk4(&y, &cmd, mid * dt);
+                if apogee_altitude_m(&ym, &setup.planet) >= target {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            y1 = plant.rk4(&y, &cmd, hi * dt);
+            traj.burnout_time_s = t + hi * dt;
+            done = true;
+        }
+        *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
+        y = y1;
+        tick += 1;
+        if done {
+            break;
+        }
+    }
+    if traj.failure.is_some() {
+        traj.burnout_time_s = tick as f64 * dt;
+    }
+    traj.state = y;
+    traj
+}
