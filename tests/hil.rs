@@ -129,6 +129,13 @@ fn hil_dead_node_ends_cleanly_with_a_message() {
         assert_eq!(code, Some(1), "{t}");
         assert!(err.contains("guidance node"), "{t}: {err}");
         assert!(err.contains("step 50"), "{t}: {err}");
+        // A stream closes with the node; a datagram socket does not, so UDP times out.
+        let expected = if t == "udp" {
+            "error: guidance node did not answer step 50 after 40 attempts of 10 ms"
+        } else {
+            "error: guidance node closed the link at step 50 (sequence 51)"
+        };
+        assert!(err.starts_with(expected), "{t}: {err}");
         assert!(took < Duration::from_secs(30), "{t} took {took:?}");
     }
 }
