@@ -1,8 +1,150 @@
-//! The paper's Table 1 and figure facts, and the side-by-side comparison table.
+//! Every number quoted from the seed paper, in one place, and the side-by-side comparison table.
 //!
-//! Values and tolerances from `shared/reference/paper-targets.md` (seed paper, Table 1, Figs. 7–12).
+//! The values and the acceptance tolerances come from `shared/reference/paper-targets.md`, which
+//! transcribes the seed paper:
+//!
+//! | item | paper source |
+//! |---|---|
+//! | [`DESIGN`]: the nine optimal design parameters | Table 1 (design), held by [`guidance_core::DesignParameters::TABLE_1`] |
+//! | [`TOGW_KG`]: take-off gross weight of the design | Table 1 (design condition) |
+//! | [`PAYLOAD_KG`] … [`COAST_TIME_S`]: the performances | Table 1 (performances) |
+//! | [`ENGINE_SWITCH_MACH`], [`CRUISE_END_MACH`]: engine switch and end of cruise | Fig. 8, Table 1 (`M_pull`) |
+//! | [`LH2_SHARE_PCT`], [`LOX_SHARE_PCT`]: propellant by kind | Fig. 9 |
+//! | [`INITIAL_ASCENT_SHARE_PCT`] … [`CIRCULARIZATION_SHARE_PCT`]: propellant by phase | Fig. 10 |
+//! | TOGW distribution: [`PAYLOAD_KG`], [`DRY_WEIGHT_KG`], [`PROPELLANT_KG`], reserves = rest | Fig. 11 (from Table 1) |
+//! | [`STRUCTURE_TPS_T`], [`TANKS_T`], [`ENGINES_T`]: dry-weight distribution | Fig. 12 |
+//!
+//! A [`Target`] pairs a paper value with the tolerance the model is accepted within: relative
+//! (`0.05` = ±5 %) for the Table 1 performances, absolute percentage points for the shares.
+//! [`rows`] compares a [`Summary`] with every target: the difference is
+//! `(model − paper) / paper`, or `model − paper` for shares, and a row is within tolerance when
+//! `|difference| ≤ tolerance`.
 
 use crate::evaluate::Summary;
+use guidance_core::DesignParameters;
+
+/// A value quoted from the paper with its acceptance tolerance: relative (`0.05` = ±5 %), or
+/// absolute percentage points when the value is a share in percent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    /// The paper's value, in the unit named by the constant.
+    pub value: f64,
+    /// Acceptance tolerance: relative [-], or percentage points for shares.
+    pub tolerance: f64,
+}
+
+/// The paper's optimal design (Table 1, design parameters; SI units).
+pub const DESIGN: DesignParameters = DesignParameters::TABLE_1;
+
+/// Take-off gross weight of the Table 1 design, kg.
+pub const TOGW_KG: f64 = 416_000.0;
+
+/// Table 1: payload, kg (±15 %).
+pub const PAYLOAD_KG: Target = Target {
+    value: 19_214.0,
+    tolerance: 0.15,
+};
+/// Table 1: total flight time to circular orbit, s (±10 %).
+pub const TOTAL_FLIGHT_TIME_S: Target = Target {
+    value: 6_775.0,
+    tolerance: 0.10,
+};
+/// Table 1: dry weight, kg (±5 %).
+pub const DRY_WEIGHT_KG: Target = Target {
+    value: 115_417.0,
+    tolerance: 0.05,
+};
+/// Table 1: propellant consumption, kg (±5 %).
+pub const PROPELLANT_KG: Target = Target {
+    value: 275_851.0,
+    tolerance: 0.05,
+};
+/// Table 1: average specific impulse, s (±10 %).
+pub const AVERAGE_ISP_S: Target = Target {
+    value: 699.0,
+    tolerance: 0.10,
+};
+/// Table 1: payload ratio (payload / TOGW) [-] (±15 %).
+pub const PAYLOAD_RATIO: Target = Target {
+    value: 0.0461,
+    tolerance: 0.15,
+};
+/// Table 1: mass ratio (TOGW / burnout mass) [-] (±5 %).
+pub const MASS_RATIO: Target = Target {
+    value: 2.968,
+    tolerance: 0.05,
+};
+/// Table 1: structural ratio (dry weight / TOGW) [-] (±5 %).
+pub const STRUCTURAL_RATIO: Target = Target {
+    value: 0.294,
+    tolerance: 0.05,
+};
+/// Table 1: propellant ratio (propellant / TOGW) [-] (±5 %).
+pub const PROPELLANT_RATIO: Target = Target {
+    value: 0.663,
+    tolerance: 0.05,
+};
+/// Table 1: vehicle length, m (±5 %).
+pub const VEHICLE_LENGTH_M: Target = Target {
+    value: 50.5,
+    tolerance: 0.05,
+};
+/// Table 1: atmospheric flight time (take-off to burnout), s (±15 %).
+pub const ATMOSPHERIC_FLIGHT_TIME_S: Target = Target {
+    value: 4_500.0,
+    tolerance: 0.15,
+};
+/// Table 1: coast time before circularization, s (±15 %).
+pub const COAST_TIME_S: Target = Target {
+    value: 2_260.0,
+    tolerance: 0.15,
+};
+/// Fig. 8: Mach number of the turboramjet → ram/scramjet switch [-] (±2 %).
+pub const ENGINE_SWITCH_MACH: Target = Target {
+    value: 3.0,
+    tolerance: 0.02,
+};
+/// Table 1 / Fig. 8: Mach number at the end of cruise, the design's `M_pull` [-] (±2 %).
+pub const CRUISE_END_MACH: Target = Target {
+    value: DESIGN.mach_pull,
+    tolerance: 0.02,
+};
+/// Fig. 9: LH2 share of the propellant consumed, % (±8 points).
+pub const LH2_SHARE_PCT: Target = Target {
+    value: 60.0,
+    tolerance: 8.0,
+};
+/// Fig. 9: LOX share of the propellant consumed, % (shown, not an acceptance row).
+pub const LOX_SHARE_PCT: f64 = 40.0;
+/// Fig. 10: initial-ascent share of the propellant, % (the rest of the other phases; shown, not
+/// an acceptance row).
+pub const INITIAL_ASCENT_SHARE_PCT: f64 = 2.0;
+/// Fig. 10: cruise share of the propellant, % (±8 points).
+pub const CRUISE_SHARE_PCT: Target = Target {
+    value: 48.0,
+    tolerance: 8.0,
+};
+/// Fig. 10: pull-up share of the propellant, % (±8 points).
+pub const PULL_UP_SHARE_PCT: Target = Target {
+    value: 22.0,
+    tolerance: 8.0,
+};
+/// Fig. 10: constant-pitch share of the propellant, % (±8 points).
+pub const CONSTANT_PITCH_SHARE_PCT: Target = Target {
+    value: 27.0,
+    tolerance: 8.0,
+};
+/// Fig. 10: circularization-burn share of the propellant, % (±8 points).
+pub const CIRCULARIZATION_SHARE_PCT: Target = Target {
+    value: 1.0,
+    tolerance: 8.0,
+};
+/// Fig. 12: structure + thermal protection, t (approximate; shown, not an acceptance row).
+pub const STRUCTURE_TPS_T: f64 = 35.0;
+/// Fig. 12: tanks, t (approximate; shown, not an acceptance row).
+pub const TANKS_T: f64 = 40.0;
+/// Fig. 12: engines, t (approximate; shown, not an acceptance row).
+pub const ENGINES_T: f64 = 40.0;
 
 /// One comparison row: name, unit, model value, paper value, tolerance (relative, or absolute
 /// percentage points when `points` is true).
@@ -43,89 +185,99 @@ fn pct(x: f64, total: f64) -> f64 {
 
 /// Every acceptance row for a summary.
 pub fn rows(s: &Summary) -> Vec<Row> {
-    let r = |name, unit, model, paper, tolerance| Row {
+    let r = |name, unit, model, t: Target| Row {
         name,
         unit,
         model,
-        paper,
-        tolerance,
+        paper: t.value,
+        tolerance: t.tolerance,
         points: false,
     };
-    let p = |name, model, paper, tolerance| Row {
+    let p = |name, model, t: Target| Row {
         name,
         unit: "%",
         model,
-        paper,
-        tolerance,
+        paper: t.value,
+        tolerance: t.tolerance,
         points: true,
     };
     let ph = &s.propellant_by_phase_kg;
     let tot = s.propellant_kg;
     vec![
-        r("payload", "kg", s.payload_kg, 19_214.0, 0.15),
+        r("payload", "kg", s.payload_kg, PAYLOAD_KG),
         r(
             "total flight time",
             "s",
             s.total_flight_time_s,
-            6_775.0,
-            0.10,
+            TOTAL_FLIGHT_TIME_S,
         ),
-        r("dry weight", "kg", s.dry_mass_kg, 115_417.0, 0.05),
+        r("dry weight", "kg", s.dry_mass_kg, DRY_WEIGHT_KG),
         r(
             "propellant consumption",
             "kg",
             s.propellant_kg,
-            275_851.0,
-            0.05,
+            PROPELLANT_KG,
         ),
         r(
             "average specific impulse",
             "s",
             s.average_isp_s,
-            699.0,
-            0.10,
+            AVERAGE_ISP_S,
         ),
-        r("payload ratio", "-", s.payload_ratio, 0.0461, 0.15),
-        r("mass ratio", "-", s.mass_ratio, 2.968, 0.05),
-        r("structural ratio", "-", s.structural_ratio, 0.294, 0.05),
-        r("propellant ratio", "-", s.propellant_ratio, 0.663, 0.05),
-        r("vehicle length", "m", s.vehicle_length_m, 50.5, 0.05),
+        r("payload ratio", "-", s.payload_ratio, PAYLOAD_RATIO),
+        r("mass ratio", "-", s.mass_ratio, MASS_RATIO),
+        r(
+            "structural ratio",
+            "-",
+            s.structural_ratio,
+            STRUCTURAL_RATIO,
+        ),
+        r(
+            "propellant ratio",
+            "-",
+            s.propellant_ratio,
+            PROPELLANT_RATIO,
+        ),
+        r("vehicle length", "m", s.vehicle_length_m, VEHICLE_LENGTH_M),
         r(
             "atmospheric flight time",
             "s",
             s.atmospheric_flight_time_s,
-            4_500.0,
-            0.15,
+            ATMOSPHERIC_FLIGHT_TIME_S,
         ),
-        r("coast time", "s", s.coast_time_s, 2_260.0, 0.15),
+        r("coast time", "s", s.coast_time_s, COAST_TIME_S),
         r(
             "engine switch Mach",
             "-",
             s.engine_switch_mach.unwrap_or(f64::NAN),
-            3.0,
-            0.02,
+            ENGINE_SWITCH_MACH,
         ),
         r(
             "cruise end Mach",
             "-",
             s.cruise_end_mach.unwrap_or(f64::NAN),
-            14.919,
-            0.02,
+            CRUISE_END_MACH,
         ),
-        p("LH2 share of propellant", pct(s.lh2_kg, tot), 60.0, 8.0),
-        p("cruise propellant share", pct(ph.cruise, tot), 48.0, 8.0),
-        p("pull-up propellant share", pct(ph.pull_up, tot), 22.0, 8.0),
+        p("LH2 share of propellant", pct(s.lh2_kg, tot), LH2_SHARE_PCT),
+        p(
+            "cruise propellant share",
+            pct(ph.cruise, tot),
+            CRUISE_SHARE_PCT,
+        ),
+        p(
+            "pull-up propellant share",
+            pct(ph.pull_up, tot),
+            PULL_UP_SHARE_PCT,
+        ),
         p(
             "constant-pitch propellant share",
             pct(ph.constant_pitch, tot),
-            27.0,
-            8.0,
+            CONSTANT_PITCH_SHARE_PCT,
         ),
         p(
             "circularization propellant share",
             pct(ph.circularization, tot),
-            1.0,
-            8.0,
+            CIRCULARIZATION_SHARE_PCT,
         ),
     ]
 }
