@@ -1,124 +1,14 @@
-//! Output helpers of the `ssto` command-line program (atomic writes, text reports, the HTML report).
+//! The `ssto` command-line program's library: simulation output ([`output`], re-exported at the
+//! crate root), the HTML report ([`report`]), and the `hil`, `optimize`, `report` and `sweep`
+//! commands.
+#![deny(missing_docs)]
 
+pub mod output;
 pub mod report;
 
-use host_sim::evaluate::Evaluation;
-use std::io::Write;
+pub use output::*;
+
 use std::path::Path;
-
-/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-}
-
-/// The trajectory CSV text.
-pub fn trajectory_csv(ev: &Evaluation) -> String {
-    let mut s = String::from(
-        "t_s,phase,h_m,v_m_s,mach,q_pa,gamma_deg,alpha_deg,phi,thrust_turboramjet_n,thrust_ramscramjet_n,thrust_rocket_n,mass_kg,load_factor\n",
-    );
-    for x in &ev.samples {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            x.t_s,
-            x.phase,
-            x.h_m,
-            x.v_m_s,
-            x.mach,
-            x.q_pa,
-            x.gamma_deg,
-            x.alpha_deg,
-            x.phi,
-            x.thrust_turboramjet_n,
-            x.thrust_ramscramjet_n,
-            x.thrust_rocket_n,
-            x.mass_kg,
-            x.load_factor
-        ));
-    }
-    s
-}
-
-/// Write `trajectory.csv` and `summary.json` into `dir` (created if needed), each atomically.
-pub fn write_outputs(dir: &Path, ev: &Evaluation) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
-    let json = serde_json::to_string_pretty(&ev.summary).map_err(|e| e.to_string())?;
-    write_atomic(&dir.join("trajectory.csv"), trajectory_csv(ev).as_bytes())
-        .map_err(|e| format!("{}: {e}", dir.join("trajectory.csv").display()))?;
-    write_atomic(&dir.join("summary.json"), json.as_bytes())
-        .map_err(|e| format!("{}: {e}", dir.join("summary.json").display()))?;
-    Ok(())
-}
-
-/// The `ssto simulate` text report: status, side-by-side table, shape facts.
-pub fn simulate_report(ev: &Evaluation) -> String {
-    let s = &ev.summary;
-    let mut out = String::new();
-    out.push_str(&format!(
-        "status: {}{}\n",
-        s.status,
-        s.failure
-            .map(|f| format!(
-                " — {} at t = {:.1} s in {}",
-                f.reason.describe(),
-                f.time_s,
-                f.phase
-            ))
-            .unwrap_or_default()
-    ));
-    out.push_str(&format!(
-        "vehicle scale s = {:.4} ({} sizing iterations{}), guidance steps {}, digest {}\n\n",
-        s.vehicle_scale,
-        s.sizing_iterations,
-        if s.sizing_converged {
-            ""
-        } else {
-            ", NOT converged"
-        },
-        s.guidance_steps,
-        s.trajectory_digest
-    ));
-    out.push_str(&host_sim::paper::table(s));
-    let b = &s.dry_mass_breakdown_kg;
-    out.push_str(&format!(
-        "\ndry mass: structure {:.0} kg, TPS {:.0} kg, tanks {:.0} kg, engines {:.0} kg, subsystems {:.0} kg\n",
-        b.structure, b.tps, b.tanks, b.engines, b.subsystems
-    ));
-    let p = &s.propellant_by_phase_kg;
-    out.push_str(&format!(
-        "propellant by phase: ascent {:.0}, cruise {:.0}, pull-up {:.0}, constant pitch {:.0}, circularization {:.0} kg\n",
-        p.initial_ascent, p.cruise, p.pull_up, p.constant_pitch, p.circularization
-    ));
-    let t = |x: Option<f64>| x.map(|v| format!("{v:.1} s")).unwrap_or_else(|| "-".into());
-    out.push_str(&format!(
-        "events: engine switch {} (M {:.2}), pull-up {}, rocket ignition {}, air-breathing shutdown {}, overlap {:.1} s\n",
-        t(s.engine_switch_time_s),
-        s.engine_switch_mach.unwrap_or(f64::NAN),
-        t(s.pull_up_start_time_s),
-        t(s.rocket_ignition_time_s),
-        t(s.airbreathing_shutdown_time_s),
-        s.scramjet_rocket_overlap_s
-    ));
-    out.push_str(&format!(
-        "peaks: q {:.0} Pa, load factor {:.2}, alpha {:.2} deg; circularization dv {:.1} m/s, perigee {:.1} km\n",
-        s.max_dynamic_pressure_pa,
-        s.max_load_factor,
-        s.max_alpha_deg,
-        s.circularization_dv_m_s,
-        s.perigee_altitude_m / 1000.0
-    ));
-    out
-}
 
 /// Parse the `ssto hil` options.
 pub fn hil_options(

@@ -1,10 +1,78 @@
 //! `ssto` — design and ascent-guidance prototyping tool for air-breathing SSTO spaceplanes.
+//!
+//! Exit codes: 0 on success; [`BAD_INPUT`] (2) for a bad mission file, `--set` value or option,
+//! and for the failures of `simulate`, `optimize`, `report` and `sweep`; [`RUNTIME`] (1) when a
+//! `hil` run or the guidance node fails. Errors go to stderr as `error: …` (`guidance node: …`
+//! for the node), and nothing is written on stdout.
 
 use clap::{Parser, Subcommand};
 use host_sim::config::Mission;
 use host_sim::evaluate::evaluate;
+use std::fmt::Display;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Exit code of a bad input (mission file, `--set`, option value) and of a failed command.
+const BAD_INPUT: u8 = 2;
+/// Exit code of a failed `hil` run or guidance node.
+const RUNTIME: u8 = 1;
+
+/// Errors of the command line itself (inputs it parses before handing over to a command).
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    /// The mission file or a `--set` override is invalid (the message names file and key).
+    #[error(transparent)]
+    Mission(#[from] host_sim::config::ConfigError),
+    /// `--scale-bits` is not the 16 hex digits of an f64.
+    #[error("--scale-bits {value}: expected 16 hex digits")]
+    ScaleBits {
+        /// The argument as given.
+        value: String,
+    },
+    /// `--transport` is not pipe, udp or tcp.
+    #[error("{0}")]
+    Transport(String),
+    /// The summary could not be serialized to JSON.
+    #[error(transparent)]
+    Json(#[from] serde_json::Error),
+}
+
+/// Print `error: {e}` on stderr and return exit code `code`.
+fn fail(e: impl Display, code: u8) -> ExitCode {
+    fail_as("error", e, code)
+}
+
+/// Print `{who}: {e}` on stderr and return exit code `code`.
+fn fail_as(who: &str, e: impl Display, code: u8) -> ExitCode {
+    eprintln!("{who}: {e}");
+    ExitCode::from(code)
+}
+
+/// The mission: a mission file, or the embedded reference mission, with the `--set` overrides.
+fn load(mission: &Option<PathBuf>, sets: &[String]) -> Result<Mission, CliError> {
+    Ok(match mission {
+        Some(p) => Mission::from_file(p, sets)?,
+        None => Mission::from_toml_str(
+            host_sim::config::REFERENCE_MISSION_TOML,
+            "<embedded reference mission>",
+            sets,
+        )?,
+    })
+}
+
+/// The node's link and vehicle scale from `--transport` and `--scale-bits`.
+fn node_link(
+    transport: &str,
+    scale_bits: &str,
+) -> Result<(host_sim::hil::Transport, f64), CliError> {
+    let transport = transport
+        .parse::<host_sim::hil::Transport>()
+        .map_err(CliError::Transport)?;
+    let bits = u64::from_str_radix(scale_bits, 16).map_err(|_| CliError::ScaleBits {
+        value: scale_bits.to_string(),
+    })?;
+    Ok((transport, f64::from_bits(bits)))
+}
 
 #[derive(Parser)]
 #[command(
@@ -139,18 +207,6 @@ enum Cmd {
     },
 }
 
-fn load(mission: &Option<PathBuf>, sets: &[String]) -> Result<Mission, String> {
-    match mission {
-        Some(p) => Mission::from_file(p, sets).map_err(|e| e.to_string()),
-        None => Mission::from_toml_str(
-            host_sim::config::REFERENCE_MISSION_TOML,
-            "<embedded reference mission>",
-            sets,
-        )
-        .map_err(|e| e.to_string()),
-    }
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -165,10 +221,7 @@ fn main() -> ExitCode {
         } => {
             let m = match ssto::load_initial(&mission, &sets) {
                 Ok(m) => m,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(e) => return fail(e, BAD_INPUT),
             };
             match ssto::run_optimize(
                 &m,
@@ -179,10 +232,7 @@ fn main() -> ExitCode {
                 json,
             ) {
                 Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
-                }
+                Err(e) => fail(e, BAD_INPUT),
             }
         }
         Cmd::Report { dir, out } => match ssto::run_report(&dir, out.as_deref()) {
@@ -190,10 +240,7 @@ fn main() -> ExitCode {
                 println!("report written to {}", p.display());
                 ExitCode::SUCCESS
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(2)
-            }
+            Err(e) => fail(e, BAD_INPUT),
         },
         Cmd::Sweep {
             param,
@@ -205,20 +252,14 @@ fn main() -> ExitCode {
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(e) => return fail(e, BAD_INPUT),
             };
             match ssto::run_sweep(&m, &param, from, to, points) {
                 Ok(text) => {
                     print!("{text}");
                     ExitCode::SUCCESS
                 }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
-                }
+                Err(e) => fail(e, BAD_INPUT),
             }
         }
         Cmd::Hil {
@@ -234,18 +275,12 @@ fn main() -> ExitCode {
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(e) => return fail(e, BAD_INPUT),
             };
             let options =
                 match ssto::hil_options(&transport, &injections, seed, timeout_ms, budget_us) {
                     Ok(o) => o,
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        return ExitCode::from(2);
-                    }
+                    Err(e) => return fail(e, BAD_INPUT),
                 };
             match ssto::run_hil(&m, mission.as_deref(), &sets, options, node_exit_after) {
                 Ok(report) => {
@@ -256,10 +291,7 @@ fn main() -> ExitCode {
                     }
                     ExitCode::SUCCESS
                 }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
+                Err(e) => fail(e, RUNTIME),
             }
         }
         Cmd::Node {
@@ -270,26 +302,11 @@ fn main() -> ExitCode {
             budget_us,
             exit_after,
         } => {
-            let m = match load(&mission, &sets) {
-                Ok(m) => m,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let (transport, scale) = match (
-                transport.parse::<host_sim::hil::Transport>(),
-                u64::from_str_radix(&scale_bits, 16),
-            ) {
-                (Ok(t), Ok(b)) => (t, f64::from_bits(b)),
-                (Err(e), _) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-                (_, Err(_)) => {
-                    eprintln!("error: --scale-bits {scale_bits}: expected 16 hex digits");
-                    return ExitCode::from(2);
-                }
+            let (m, (transport, scale)) = match load(&mission, &sets)
+                .and_then(|m| Ok((m, node_link(&transport, &scale_bits)?)))
+            {
+                Ok(x) => x,
+                Err(e) => return fail(e, BAD_INPUT),
             };
             let opts = host_sim::hil::NodeOptions {
                 transport,
@@ -299,10 +316,7 @@ fn main() -> ExitCode {
             };
             match host_sim::hil::run_node(&m, &opts) {
                 Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("guidance node: {e}");
-                    ExitCode::from(1)
-                }
+                Err(e) => fail_as("guidance node", e, RUNTIME),
             }
         }
         Cmd::Simulate {
@@ -313,25 +327,18 @@ fn main() -> ExitCode {
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
+                Err(e) => return fail(e, BAD_INPUT),
             };
             let ev = evaluate(&m, out.is_some());
             if let Some(dir) = &out {
                 if let Err(e) = ssto::write_outputs(dir, &ev) {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
+                    return fail(e, BAD_INPUT);
                 }
             }
             if json {
                 match serde_json::to_string_pretty(&ev.summary) {
                     Ok(s) => println!("{s}"),
-                    Err(e) => {
-                        eprintln!("error: {e}");
-                        return ExitCode::from(2);
-                    }
+                    Err(e) => return fail(CliError::from(e), BAD_INPUT),
                 }
             } else {
                 print!("{}", ssto::simulate_report(&ev));
