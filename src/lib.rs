@@ -349,6 +349,7 @@ fn write_optimize_report(
             design: &design,
         },
     )
+    .map_err(|e| e.to_string())
 }
 
 /// `ssto report DIR`: rebuild the report of a finished run from DIR/result.json.

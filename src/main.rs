@@ -302,9 +302,11 @@ fn main() -> ExitCode {
             budget_us,
             exit_after,
         } => {
-            let (m, (transport, scale)) = match load(&mission, &sets)
-                .and_then(|m| Ok((m, node_link(&transport, &scale_bits)?)))
-            {
+            let m = match load(&mission, &sets) {
+                Ok(m) => m,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            let (transport, scale) = match node_link(&transport, &scale_bits) {
                 Ok(x) => x,
                 Err(e) => return fail(e, BAD_INPUT),
             };

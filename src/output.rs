@@ -150,4 +150,3 @@ pub fn simulate_report(ev: &Evaluation) -> String {
     ));
     out
 }
-

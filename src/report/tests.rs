@@ -1,0 +1,176 @@
+//! Unit tests of the report: decimation, escaping and formatting, and complete reports.
+
+use super::data::{decimate, fmt_value, grouped};
+use super::html::esc;
+use super::*;
+
+#[test]
+fn decimate_keeps_extremes_and_bounds() {
+    let pts: Vec<(f64, f64)> = (0..10_000)
+        .map(|i| {
+            let t = f64::from(i);
+            (t, if i == 4321 { 100.0 } else { (t / 50.0).sin() })
+        })
+        .collect();
+    let d = decimate(&pts, 500);
+    assert!(d.len() <= 500, "{}", d.len());
+    assert!(d.contains(&(4321.0, 100.0)));
+    assert_eq!(d.first(), pts.first());
+    assert_eq!(d.last(), pts.last());
+    assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+}
+
+#[test]
+fn escape_and_formatting() {
+    assert_eq!(
+        esc("<a href=\"x\">&'</a>"),
+        "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;"
+    );
+    assert_eq!(grouped(1_234_567.4), "1,234,567");
+    assert_eq!(grouped(999.0), "999");
+    assert_eq!(fmt_value(0.00118), "1.180e-3");
+    assert_eq!(fmt_value(0.0461), "0.0461");
+    assert_eq!(fmt_value(f64::NAN), "–");
+}
+
+#[test]
+fn degenerate_input_still_writes_every_file() {
+    let m = host_sim::config::Mission::reference();
+    let mut ev = host_sim::evaluate::evaluate(&m, false);
+    ev.samples.clear();
+    ev.summary.propellant_kg = 0.0;
+    ev.summary.lh2_kg = 0.0;
+    ev.summary.lox_kg = 0.0;
+    ev.summary.payload_kg = f64::NAN;
+    let initial = ev.summary.clone();
+    let dir = std::env::temp_dir().join(format!("ssto_report_empty_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let input = ReportInput {
+        optimum: &ev,
+        initial: &initial,
+        history: &[],
+        design: &[],
+    };
+    write_report(&dir, &input).expect("report written");
+    for f in [
+        "index.html",
+        "fig6.svg",
+        "fig7.svg",
+        "fig8.svg",
+        "fig9.svg",
+        "fig10.svg",
+        "fig11.svg",
+        "fig12.svg",
+    ] {
+        let text = std::fs::read_to_string(dir.join(f)).expect(f);
+        assert!(text.len() > 200, "{f}");
+    }
+    let fig7 = std::fs::read_to_string(dir.join("fig7.svg")).expect("fig7");
+    assert!(fig7.contains("no trajectory samples recorded"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn writes_report_with_figures() {
+    let m = host_sim::config::Mission::reference();
+    let ev = host_sim::evaluate::evaluate(&m, true);
+    assert!(!ev.samples.is_empty());
+    let mut initial = ev.summary.clone();
+    initial.payload_kg *= 0.5;
+    let history: Vec<(u32, f64)> = (0..=8)
+        .map(|i| {
+            let x = f64::from(i) / 8.0;
+            (
+                i,
+                initial.payload_kg + (ev.summary.payload_kg - initial.payload_kg) * x.sqrt(),
+            )
+        })
+        .collect();
+    let design = vec![
+        (
+            "cruise dynamic pressure <q>".to_string(),
+            "Pa".to_string(),
+            80_000.0,
+            90_000.0,
+        ),
+        (
+            "pull-up rate".to_string(),
+            "rad/s".to_string(),
+            1e-5,
+            1.02e-5,
+        ),
+    ];
+    let dir = std::env::temp_dir().join(format!("ssto_report_test_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let input = ReportInput {
+        optimum: &ev,
+        initial: &initial,
+        history: &history,
+        design: &design,
+    };
+    write_report(&dir, &input).expect("report written");
+
+    let html = std::fs::read_to_string(dir.join("index.html")).expect("index.html");
+    assert!(html.len() > 3000);
+    assert!(html.contains("cruise dynamic pressure &lt;q&gt;"));
+    assert!(!html.contains("<q>"));
+    assert!(html.contains("payload"));
+    assert!(html.contains("19,214"));
+    for n in 6..=12 {
+        assert!(html.contains(&format!("<img src=\"fig{n}.svg\"")), "fig{n}");
+        assert!(html.contains(&format!("paper Fig. {n}")), "fig{n}");
+    }
+
+    let expect: [(&str, &[&str]); 7] = [
+        ("fig6", &["SQP iteration [-]", "payload [kg]", "Fig. 6"]),
+        (
+            "fig7",
+            &[
+                "time [s]",
+                "altitude [km]",
+                "Mach [-]",
+                "dyn. pressure [kPa]",
+                "flight-path angle [deg]",
+                "angle of attack [deg]",
+            ],
+        ),
+        (
+            "fig8",
+            &[
+                "time [s]",
+                "thrust [MN]",
+                "altitude [km]",
+                "turboramjet",
+                "ram/scramjet",
+                "rocket",
+                "initial ascent",
+                "cruise",
+                "pull-up",
+                "constant pitch",
+            ],
+        ),
+        ("fig9", &["share of propellant [%]", "LH2", "LOX"]),
+        (
+            "fig10",
+            &["share of total propellant [%]", "cruise", "circularization"],
+        ),
+        ("fig11", &["share of TOGW [%]", "payload", "reserves"]),
+        (
+            "fig12",
+            &["mass [t]", "structure", "TPS", "tanks", "engines"],
+        ),
+    ];
+    for (name, labels) in expect {
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).expect(name);
+        assert!(svg.starts_with("<svg"), "{name}");
+        assert!(svg.trim_end().ends_with("</svg>"), "{name}");
+        assert!(svg.len() > 2000, "{name}: {} bytes", svg.len());
+        assert!(svg.len() < 400_000, "{name}: {} bytes", svg.len());
+        for l in labels {
+            assert!(svg.contains(l), "{name} lacks {l:?}");
+        }
+    }
+    if std::env::var_os("SSTO_REPORT_KEEP").is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
