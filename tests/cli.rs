@@ -108,3 +108,41 @@ fn simulate_out_writes_csv_and_json() {
     assert_eq!(j["status"], "orbit");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bad_node_options_and_unwritable_output_exit_2_with_the_reason() {
+    let out = ssto()
+        .args(["node", "--scale-bits", "zz"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("error: --scale-bits zz: expected 16 hex digits"),
+        "{err}"
+    );
+    let out = ssto()
+        .args(["node", "--transport", "bogus", "--scale-bits", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown transport `bogus`"));
+
+    // The output directory's parent is a regular file: the directory cannot be created.
+    let file = std::env::temp_dir().join(format!("ssto_cli_file_{}", std::process::id()));
+    std::fs::write(&file, "not a directory").unwrap();
+    let dir = file.join("out");
+    let out = ssto()
+        .args(["simulate", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty(), "report printed despite the error");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("{}: cannot create:", dir.display())),
+        "{err}"
+    );
+    let _ = std::fs::remove_file(&file);
+}

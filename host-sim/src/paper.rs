@@ -320,3 +320,20 @@ pub fn table(s: &Summary) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_1_rows_carry_the_named_targets() {
+        let s = crate::evaluate::evaluate(&crate::config::Mission::reference(), false).summary;
+        let rows = rows(&s);
+        let find = |name: &str| rows.iter().find(|r| r.name == name).map(|r| r.paper);
+        assert_eq!(find("payload"), Some(PAYLOAD_KG.value));
+        assert_eq!(find("dry weight"), Some(DRY_WEIGHT_KG.value));
+        assert_eq!(find("propellant consumption"), Some(PROPELLANT_KG.value));
+        assert_eq!(find("cruise end Mach"), Some(DESIGN.mach_pull));
+        assert_eq!(rows.len(), 19);
+    }
+}

@@ -174,3 +174,27 @@ fn writes_report_with_figures() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+#[test]
+fn uncreatable_directory_is_a_typed_error_naming_it() {
+    let m = host_sim::config::Mission::reference();
+    let ev = host_sim::evaluate::evaluate(&m, false);
+    let file = std::env::temp_dir().join(format!("ssto_report_file_{}", std::process::id()));
+    std::fs::write(&file, "not a directory").expect("temp file");
+    let dir = file.join("report");
+    let input = ReportInput {
+        optimum: &ev,
+        initial: &ev.summary,
+        history: &[],
+        design: &[],
+    };
+    let e = write_report(&dir, &input).expect_err("cannot create under a file");
+    assert!(
+        matches!(&e, ReportError::CreateDir { dir: d, .. } if d == &dir),
+        "{e:?}"
+    );
+    assert!(e
+        .to_string()
+        .starts_with(&format!("{}: cannot create: ", dir.display())));
+    let _ = std::fs::remove_file(&file);
+}
