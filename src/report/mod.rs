@@ -8,9 +8,9 @@
 //!
 //! | file | paper figure | content |
 //! |---|---|---|
-//! | `fig6.svg` | Fig. 6 | payload [kg] vs SQP iteration |
+//! | `fig6.svg` | Fig. 6 | payload \[kg\] vs SQP iteration |
 //! | `fig7.svg` | Fig. 7 | altitude, Mach, dynamic pressure, flight-path angle, angle of attack, throttle vs time |
-//! | `fig8.svg` | Fig. 8 | thrust of each engine [MN] and altitude [km] vs time, phases shaded |
+//! | `fig8.svg` | Fig. 8 | thrust of each engine \[MN\] and altitude \[km\] vs time, phases shaded |
 //! | `fig9.svg` | Fig. 9 | propellant by kind (LH2, LOX) |
 //! | `fig10.svg` | Fig. 10 | propellant by flight phase |
 //! | `fig11.svg` | Fig. 11 | TOGW distribution |
