@@ -25,7 +25,7 @@ fn bench(c: &mut Criterion) {
     // One SQP gradient: the base design and its nine finite-difference perturbations, in parallel.
     let mut mi = m;
     mi.design = host_sim::optimize::INITIAL_DESIGN.into();
-    let x0 = host_sim::optimize::DESIGN_SPACE.scale(&host_sim::optimize::INITIAL_DESIGN);
+    let x0 = host_sim::design::param::scale(&host_sim::optimize::INITIAL_DESIGN);
     c.bench_function("optimize/gradient", |b| {
         b.iter(|| black_box(host_sim::optimize::gradient_at(black_box(&mi), &x0)))
     });

@@ -34,8 +34,8 @@ pub struct ReportInput<'a> {
     pub initial: &'a Summary,
     /// (iteration, payload kg) of the optimizer; iteration 0 is the initial design.
     pub history: &'a [(u32, f64)],
-    /// (parameter name, unit, initial value, optimum value).
-    pub design: &'a [(String, String, f64, f64)],
+    /// The design table, one row per parameter ([`host_sim::design::param::design_rows`]).
+    pub design: &'a [host_sim::design::param::DesignRow],
 }
 
 /// At most this many points are plotted per trajectory series.
@@ -1071,7 +1071,8 @@ fn index_html(input: &ReportInput) -> String {
         "<h2>Design parameters — initial design vs optimum</h2>\n<table>\n\
          <tr><th>parameter</th><th>unit</th><th>initial</th><th>optimum</th><th>change</th></tr>\n",
     );
-    for (name, unit, a, b) in input.design {
+    for row in input.design {
+        let (name, unit, a, b) = (&row.name, &row.unit, &row.initial, &row.optimum);
         let change = if *a != 0.0 && a.is_finite() && b.is_finite() {
             format!("{:+.1} %", 100.0 * (b - a) / a.abs())
         } else {
@@ -1278,19 +1279,15 @@ mod tests {
                 )
             })
             .collect();
+        let row = |name: &str, unit: &str, initial, optimum| host_sim::design::param::DesignRow {
+            name: name.to_string(),
+            unit: unit.to_string(),
+            initial,
+            optimum,
+        };
         let design = vec![
-            (
-                "cruise dynamic pressure <q>".to_string(),
-                "Pa".to_string(),
-                80_000.0,
-                90_000.0,
-            ),
-            (
-                "pull-up rate".to_string(),
-                "rad/s".to_string(),
-                1e-5,
-                1.02e-5,
-            ),
+            row("cruise dynamic pressure <q>", "Pa", 80_000.0, 90_000.0),
+            row("pull-up rate", "rad/s", 1e-5, 1.02e-5),
         ];
         let dir = std::env::temp_dir().join(format!("ssto_report_test_{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);

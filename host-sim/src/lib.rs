@@ -10,15 +10,17 @@
 
 pub mod atmosphere;
 pub mod config;
+pub mod design;
 pub mod digest;
 pub mod evaluate;
 pub mod flight;
 pub mod hil;
 pub mod insertion;
 pub mod math;
-pub mod optimize;
 pub mod paper;
 pub mod rocket;
-pub mod sqp;
 pub mod tables;
 pub mod weights;
+
+// Old paths, kept while the other modules move (the coordinator removes them).
+pub use design::{optimize, sqp};

@@ -1,0 +1,62 @@
+//! The memo of design evaluations, keyed on the exact bits of the scaled design vector x.
+//!
+//! Objective and constraints share one simulation, the line search's trial points are reused
+//! by the gradient stencil, and a resumed run answers the evaluations of its history from here.
+//! `BTreeMap` order is the bit order of x: fixed, independent of threads and of hashing.
+
+use super::problem::Record;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The memo key of x: the bits of each entry.
+pub fn key(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Records by the bits of x, and the distinct points requested in this run.
+#[derive(Debug, Clone, Default)]
+pub struct Memo {
+    records: BTreeMap<Vec<u64>, Record>,
+    requested: BTreeSet<Vec<u64>>,
+    evaluations: u32,
+}
+
+impl Memo {
+    /// A memo holding `records` (e.g. replayed from a history file); nothing requested yet.
+    pub fn with_records(records: BTreeMap<Vec<u64>, Record>) -> Self {
+        Memo {
+            records,
+            ..Memo::default()
+        }
+    }
+    /// Counts the points not requested before in this run.
+    pub fn request(&mut self, points: &[Vec<f64>]) {
+        for p in points {
+            if self.requested.insert(key(p)) {
+                self.evaluations += 1;
+            }
+        }
+    }
+    /// Distinct designs requested in this run (each a full sized mission, answered by a
+    /// simulation or from a resumed history).
+    pub fn evaluations(&self) -> u32 {
+        self.evaluations
+    }
+    /// The points without a record, each once, in the bit order of x.
+    pub fn missing(&self, points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let mut seen = BTreeMap::new();
+        for p in points {
+            if !self.records.contains_key(&key(p)) {
+                seen.entry(key(p)).or_insert_with(|| p.clone());
+            }
+        }
+        seen.into_values().collect()
+    }
+    /// Stores the record of x.
+    pub fn insert(&mut self, x: &[f64], r: Record) {
+        self.records.insert(key(x), r);
+    }
+    /// The record of x, if any.
+    pub fn get(&self, x: &[f64]) -> Option<Record> {
+        self.records.get(&key(x)).copied()
+    }
+}

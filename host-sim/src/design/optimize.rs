@@ -1,0 +1,269 @@
+//! The design optimizer: SQP ([`super::sqp`]) over the nine Table 1 parameters
+//! ([`super::param`]), maximizing payload at fixed TOGW (the paper's main loop, Fig. 5).
+//!
+//! [`optimize`] wires the parts together: the [`DesignProblem`] (x → f, c and the FD stencil),
+//! the [`Memo`] (every evaluation once, keyed on the bits of x), the [`History`] file and the
+//! [`ProgressReporter`]. Cache look-ups and insertions and the history writes happen serially
+//! in the fixed point order, the simulations of one stencil in parallel (rayon), so the
+//! results are bit-identical for any number of worker threads.
+
+use super::history::{History, HistoryError};
+use super::memo::Memo;
+use super::param::{scale, unscale, N};
+use super::problem::{DesignProblem, Record, N_CONSTRAINTS, PAYLOAD_REF_KG};
+use super::progress::ProgressReporter;
+use super::sqp::{self, PointEval, SqpError, SqpStatus};
+use crate::config::Mission;
+use crate::evaluate::{evaluate, Evaluation};
+use guidance_core::DesignParameters;
+use std::path::PathBuf;
+
+pub use super::history::load_history;
+pub use super::param::{DesignParam, DESIGN_PARAMS};
+pub use super::problem::{CONSTRAINT_MARGIN, FAILED_OBJECTIVE};
+pub use super::progress::{Progress, STALL_STEP};
+pub use super::sweep::sweep;
+
+/// The embedded initial design of `ssto optimize`: the paper's Table 1 design with an oversized
+/// ram/scramjet inlet (34 m², the top of its range) — a physically sensible first guess (it reaches
+/// orbit with 26.8 t of payload, about half of the optimum found from it); `docs/model.md`.
+pub const INITIAL_DESIGN: DesignParameters = DesignParameters {
+    ramscramjet_inlet_area_m2: 34.0,
+    ..DesignParameters::TABLE_1
+};
+
+/// Why an optimization could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum OptimizeError {
+    /// The run directory or its history file could not be created, read or written.
+    #[error(transparent)]
+    History(#[from] HistoryError),
+}
+
+/// Optimizer settings.
+#[derive(Debug, Clone)]
+pub struct OptimizeOptions {
+    /// Iteration bound of the SQP.
+    pub max_iterations: u32,
+    /// SQP tolerance (relative, see [`sqp::Options::tolerance`]).
+    pub tolerance: f64,
+    /// Directory of `history.jsonl` (None: no history).
+    pub dir: Option<PathBuf>,
+    /// Load the existing history first.
+    pub resume: bool,
+}
+
+/// How an optimization ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OptimizeStatus {
+    /// The SQP's KKT test passed, or the steps stalled below [`STALL_STEP`].
+    Converged,
+    /// The line search failed at the gradient's noise level.
+    Stalled,
+    /// The iteration bound was reached.
+    MaxIterations,
+    /// The SQP could not go on.
+    Failed,
+}
+
+impl OptimizeStatus {
+    /// The status of an SQP run.
+    pub fn of(s: &SqpStatus) -> Self {
+        match s {
+            SqpStatus::Converged | SqpStatus::Stopped => OptimizeStatus::Converged,
+            SqpStatus::MaxIterations => OptimizeStatus::MaxIterations,
+            SqpStatus::Failed(SqpError::LineSearch { .. }) => OptimizeStatus::Stalled,
+            SqpStatus::Failed(_) => OptimizeStatus::Failed,
+        }
+    }
+    /// The name in `result.json`: `converged`, `stalled`, `max_iterations` or `failed`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            OptimizeStatus::Converged => "converged",
+            OptimizeStatus::Stalled => "stalled",
+            OptimizeStatus::MaxIterations => "max_iterations",
+            OptimizeStatus::Failed => "failed",
+        }
+    }
+}
+
+impl std::fmt::Display for OptimizeStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Result of an optimization.
+#[derive(Debug, Clone)]
+pub struct OptimizeResult {
+    /// Exit status.
+    pub status: OptimizeStatus,
+    /// The SQP's own status (what ended the run).
+    pub sqp_status: SqpStatus,
+    /// SQP iterations.
+    pub iterations: u32,
+    /// Distinct designs evaluated.
+    pub evaluations: u32,
+    /// The optimum design.
+    pub design: DesignParameters,
+    /// The initial design.
+    pub initial_design: DesignParameters,
+    /// The initial design's evaluation.
+    pub initial: Evaluation,
+    /// The optimum's evaluation (trajectory recorded).
+    pub optimum: Evaluation,
+    /// Payload per iteration (iteration, kg).
+    pub trace: Vec<(u32, f64)>,
+}
+
+impl OptimizeResult {
+    /// What ended the run, in words.
+    pub fn status_detail(&self) -> String {
+        match &self.sqp_status {
+            SqpStatus::Converged => "SQP KKT test met".to_string(),
+            SqpStatus::Stopped => {
+                format!("step below {STALL_STEP} (scaled) in two successive iterations")
+            }
+            SqpStatus::MaxIterations => "iteration bound reached".to_string(),
+            SqpStatus::Failed(e) => e.to_string(),
+        }
+    }
+}
+
+/// The SQP's view of the design problem: problem, memo, history and progress together.
+struct Optimizer<'a> {
+    problem: DesignProblem<'a>,
+    memo: Memo,
+    history: History,
+    progress: ProgressReporter<'a>,
+}
+
+impl Optimizer<'_> {
+    /// Records of many points: memo first, the rest simulated in parallel, inserted (and
+    /// written to the history) in the bit order of x.
+    fn records(&mut self, points: &[Vec<f64>]) -> Vec<Record> {
+        self.memo.request(points);
+        let missing = self.memo.missing(points);
+        let new = self.problem.simulate(&missing);
+        for (p, r) in missing.iter().zip(new) {
+            self.history.append_eval(p, &r);
+            self.memo.insert(p, r);
+        }
+        points
+            .iter()
+            .map(|p| self.memo.get(p).unwrap_or(Record::FAILED))
+            .collect()
+    }
+    /// The record of one point.
+    fn record(&mut self, x: &[f64]) -> Record {
+        self.records(&[x.to_vec()])
+            .first()
+            .copied()
+            .unwrap_or(Record::FAILED)
+    }
+}
+
+impl sqp::Problem for Optimizer<'_> {
+    fn dim(&self) -> usize {
+        N
+    }
+    fn n_ineq(&self) -> usize {
+        N_CONSTRAINTS
+    }
+    fn evaluate(&mut self, x: &[f64]) -> PointEval {
+        let mut points = self.problem.fd_points(x);
+        let mut recs = self.records(&points);
+        // A failed forward point: use the backward one instead.
+        let retry = self.problem.backward_retries(x, &points, &recs);
+        if !retry.is_empty() {
+            let pts: Vec<Vec<f64>> = retry.iter().map(|r| r.1.clone()).collect();
+            let rr = self.records(&pts);
+            for ((i, xb), r) in retry.into_iter().zip(rr) {
+                points[i + 1] = xb;
+                recs[i + 1] = r;
+            }
+        }
+        self.problem.assemble(x, &points, &recs)
+    }
+    fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
+        let r = self.record(x);
+        let (f, c) = self.problem.f_c(&r);
+        Some((f, c.to_vec()))
+    }
+    fn iteration(&mut self, it: u32, x: &[f64], f: f64, viol: f64, step: f64) -> bool {
+        let r = self.memo.get(x);
+        let payload = r.map(|r| r.payload_kg).unwrap_or(-f * PAYLOAD_REF_KG);
+        let evaluations = self.memo.evaluations();
+        self.history
+            .append_iteration(it, payload, viol, step, evaluations);
+        self.progress.report(it, payload, viol, step, evaluations)
+    }
+}
+
+/// Optimize `mission`'s design (its `[design]` is the initial design).
+pub fn optimize(
+    mission: &Mission,
+    options: &OptimizeOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<OptimizeResult, OptimizeError> {
+    let initial_design = mission.design_parameters();
+    let x0 = scale(&initial_design);
+    let (history, records) = match &options.dir {
+        Some(dir) => History::open(dir, options.resume)?,
+        None => (History::none(), Default::default()),
+    };
+    let mut opt = Optimizer {
+        problem: DesignProblem::new(mission),
+        memo: Memo::with_records(records),
+        history,
+        progress: ProgressReporter::new(progress, options.max_iterations),
+    };
+    // Iteration 0: the initial design.
+    let r0 = opt.record(&x0);
+    let (_, c0) = r0.f_c(mission);
+    let v0 = c0.iter().fold(0.0f64, |a, c| a.max(-c));
+    sqp::Problem::iteration(&mut opt, 0, &x0, r0.f_c(mission).0, v0, 0.0);
+    let lower = vec![0.0; N];
+    let upper = vec![1.0; N];
+    let out = sqp::minimize(
+        &mut opt,
+        &x0,
+        &lower,
+        &upper,
+        &sqp::Options {
+            max_iterations: options.max_iterations,
+            tolerance: options.tolerance,
+            ..sqp::Options::default()
+        },
+    );
+    let design = unscale(&out.x, &initial_design);
+    let mut m_opt = *mission;
+    m_opt.design = design.into();
+    let optimum = evaluate(&m_opt, true);
+    let initial = evaluate(mission, true);
+    Ok(OptimizeResult {
+        status: OptimizeStatus::of(&out.status),
+        sqp_status: out.status,
+        iterations: out.iterations,
+        evaluations: opt.memo.evaluations(),
+        design,
+        initial_design,
+        initial,
+        optimum,
+        trace: opt.progress.into_trace(),
+    })
+}
+
+/// The objective, constraints and their finite-difference derivatives at scaled point `x` (one
+/// base evaluation plus the nine perturbed ones, in parallel, no memo from earlier calls): the
+/// unit of work of one SQP gradient, for benchmarks.
+pub fn gradient_at(mission: &Mission, x: &[f64]) -> PointEval {
+    let mut quiet = |_: &Progress| {};
+    let mut opt = Optimizer {
+        problem: DesignProblem::new(mission),
+        memo: Memo::default(),
+        history: History::none(),
+        progress: ProgressReporter::new(&mut quiet, 0),
+    };
+    sqp::Problem::evaluate(&mut opt, x)
+}

@@ -1,0 +1,181 @@
+//! The design problem: a point of the scaled design space plus the mission give one sized
+//! mission evaluation ([`Record`]), and from it the objective f and the constraints c; the
+//! finite-difference stencil of the gradients.
+//!
+//! ```text
+//! f(x)    = −payload(x)/P_ref                   P_ref = 20 000 kg (PAYLOAD_REF_KG)
+//! c_orbit = +1 if the mission reaches burnout and the orbit, −1 otherwise
+//! c_q     = 1 − δ − q_max/q_limit
+//! c_n     = 1 − δ − n_max/n_limit
+//! c_α     = 1 − δ − α_max/α_limit               δ = 1e-3 (CONSTRAINT_MARGIN)
+//! ```
+//!
+//! A design whose trajectory fails scores `f = +5` ([`FAILED_OBJECTIVE`], payload −100 t) with
+//! every constraint at −1. Gradients are forward differences with the per-parameter steps
+//! [`DesignParam::fd_step`](super::param::DesignParam::fd_step) (scaled units), backward when
+//! the forward point lies beyond the upper bound or fails; the orbit constraint's derivative is
+//! set to 0 (a step, not a slope).
+
+use super::param::{unscale, DESIGN_PARAMS, N};
+use super::sqp::PointEval;
+use crate::config::Mission;
+use crate::evaluate::{evaluate, Summary};
+use rayon::prelude::*;
+
+/// Payload normalization of the objective, kg.
+pub const PAYLOAD_REF_KG: f64 = 20_000.0;
+/// Back-off of the trajectory constraints (fraction of each limit), so that an optimum the SQP
+/// leaves within its feasibility tolerance still respects the mission's limits.
+pub const CONSTRAINT_MARGIN: f64 = 1e-3;
+/// Objective value of a failed evaluation (payload −100 t).
+pub const FAILED_OBJECTIVE: f64 = 5.0;
+/// Number of inequality constraints: orbit, dynamic pressure, load factor, angle of attack.
+pub const N_CONSTRAINTS: usize = 4;
+
+/// The one place that decides whether a mission summary counts as "in orbit".
+pub fn reached_orbit(s: &Summary) -> bool {
+    s.status == "orbit"
+}
+
+/// What the optimizer keeps of one evaluation (exact bits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Record {
+    /// The mission reached the orbit.
+    pub ok: bool,
+    /// Payload, kg.
+    pub payload_kg: f64,
+    /// Peak dynamic pressure, Pa.
+    pub q_max_pa: f64,
+    /// Peak load factor [-].
+    pub n_max: f64,
+    /// Peak angle of attack, deg.
+    pub alpha_max_deg: f64,
+}
+
+impl Record {
+    /// A failed evaluation (no orbit, NaN values).
+    pub const FAILED: Record = Record {
+        ok: false,
+        payload_kg: f64::NAN,
+        q_max_pa: f64::NAN,
+        n_max: f64::NAN,
+        alpha_max_deg: f64::NAN,
+    };
+
+    /// The record of a mission summary.
+    pub fn of(s: &Summary) -> Self {
+        Self {
+            ok: reached_orbit(s) && s.payload_kg.is_finite(),
+            payload_kg: s.payload_kg,
+            q_max_pa: s.max_dynamic_pressure_pa,
+            n_max: s.max_load_factor,
+            alpha_max_deg: s.max_alpha_deg,
+        }
+    }
+    /// Objective f (to minimize, [-]) and constraints c (≥ 0 feasible, [-]) for `mission`'s
+    /// limits.
+    pub fn f_c(&self, mission: &Mission) -> (f64, [f64; N_CONSTRAINTS]) {
+        if !self.ok {
+            return (FAILED_OBJECTIVE, [-1.0; N_CONSTRAINTS]);
+        }
+        let l = &mission.limits;
+        (
+            -self.payload_kg / PAYLOAD_REF_KG,
+            [
+                1.0,
+                1.0 - CONSTRAINT_MARGIN - self.q_max_pa / l.max_dynamic_pressure_pa,
+                1.0 - CONSTRAINT_MARGIN - self.n_max / l.max_load_factor,
+                1.0 - CONSTRAINT_MARGIN - self.alpha_max_deg / l.max_alpha_deg,
+            ],
+        )
+    }
+}
+
+/// The design problem: the mission whose `[design]` is replaced by the unscaled design vector.
+#[derive(Debug, Clone, Copy)]
+pub struct DesignProblem<'a> {
+    mission: &'a Mission,
+}
+
+impl<'a> DesignProblem<'a> {
+    /// The problem around `mission` (its `[design]` is the base of [`unscale`]).
+    pub fn new(mission: &'a Mission) -> Self {
+        DesignProblem { mission }
+    }
+    /// The mission.
+    pub fn mission(&self) -> &'a Mission {
+        self.mission
+    }
+    /// The mission with the design of scaled point `x`.
+    pub fn design_mission(&self, x: &[f64]) -> Mission {
+        let mut m = *self.mission;
+        m.design = unscale(x, &self.mission.design_parameters()).into();
+        m
+    }
+    /// Evaluates the scaled points in parallel (one sized mission each); results in order.
+    pub fn simulate(&self, points: &[Vec<f64>]) -> Vec<Record> {
+        points
+            .par_iter()
+            .map(|p| Record::of(&evaluate(&self.design_mission(p), false).summary))
+            .collect()
+    }
+    /// Objective and constraints of a record.
+    pub fn f_c(&self, r: &Record) -> (f64, [f64; N_CONSTRAINTS]) {
+        r.f_c(self.mission)
+    }
+    /// The base point `x` and its `N` forward perturbations (backward at the upper bound).
+    pub fn fd_points(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        let mut points = vec![x.to_vec()];
+        for (i, p) in DESIGN_PARAMS.iter().enumerate() {
+            let mut xp = x.to_vec();
+            xp[i] = if x[i] + p.fd_step <= 1.0 {
+                x[i] + p.fd_step
+            } else {
+                x[i] - p.fd_step
+            };
+            points.push(xp);
+        }
+        points
+    }
+    /// The backward points `(i, x − h_i e_i)` to use where the forward point failed but the
+    /// base point did not (and the backward point is inside the range).
+    pub fn backward_retries(
+        &self,
+        x: &[f64],
+        points: &[Vec<f64>],
+        recs: &[Record],
+    ) -> Vec<(usize, Vec<f64>)> {
+        let mut retry = Vec::new();
+        for (i, p) in DESIGN_PARAMS.iter().enumerate() {
+            if !recs[i + 1].ok && recs[0].ok && points[i + 1][i] > x[i] && x[i] - p.fd_step >= 0.0 {
+                let mut xb = x.to_vec();
+                xb[i] = x[i] - p.fd_step;
+                retry.push((i, xb));
+            }
+        }
+        retry
+    }
+    /// f, c and their finite-difference derivatives from the records of the stencil `points`
+    /// (base point first).
+    pub fn assemble(&self, x: &[f64], points: &[Vec<f64>], recs: &[Record]) -> PointEval {
+        let (f0, c0) = self.f_c(&recs[0]);
+        let mut grad = vec![0.0; N];
+        let mut jac = vec![vec![0.0; N]; N_CONSTRAINTS];
+        for i in 0..N {
+            let (fi, ci) = self.f_c(&recs[i + 1]);
+            let h = points[i + 1][i] - x[i];
+            grad[i] = (fi - f0) / h;
+            for j in 0..N_CONSTRAINTS {
+                jac[j][i] = (ci[j] - c0[j]) / h;
+            }
+        }
+        // The orbit constraint is a step, not a slope: its FD derivative says nothing useful.
+        jac[0] = vec![0.0; N];
+        PointEval {
+            f: f0,
+            grad,
+            c: c0.to_vec(),
+            jac,
+        }
+    }
+}
