@@ -1,6 +1,6 @@
 //! `ssto optimize`: from the embedded initial design to the optimum (release builds only: a full
 //! optimization is ~150 sized missions; `.ci/run` runs this file with `--release`).
-//! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/src/sqp.rs`.
+//! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/tests/sqp_hs.rs`.
 
 use std::process::Command;
 
@@ -78,9 +78,9 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
 #[test]
 #[cfg_attr(debug_assertions, ignore = "optimizer iterations: run with --release")]
 fn regress_optimizer_bits_identical_for_1_and_2_threads() {
-    use host_sim::optimize::{optimize, OptimizeOptions};
+    use host_sim::design::optimize::{optimize, OptimizeOptions, INITIAL_DESIGN};
     let mut m = host_sim::config::Mission::reference();
-    m.design = host_sim::optimize::INITIAL_DESIGN.into();
+    m.design = INITIAL_DESIGN.into();
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
