@@ -9,8 +9,9 @@
 
 use super::history::{History, HistoryError};
 use super::memo::Memo;
-use super::param::{scale, unscale, N};
-use super::problem::{DesignProblem, Record, N_CONSTRAINTS, PAYLOAD_REF_KG};
+use super::param::{scale, unscale};
+pub use super::problem::Record;
+use super::problem::{DesignProblem, N_CONSTRAINTS};
 use super::progress::ProgressReporter;
 use super::sqp::{self, PointEval, SqpError, SqpStatus};
 use crate::config::Mission;
@@ -19,8 +20,8 @@ use guidance_core::DesignParameters;
 use std::path::PathBuf;
 
 pub use super::history::load_history;
-pub use super::param::{DesignParam, DESIGN_PARAMS};
-pub use super::problem::{CONSTRAINT_MARGIN, FAILED_OBJECTIVE};
+pub use super::param::{DesignParam, DESIGN_PARAMS, N};
+pub use super::problem::{CONSTRAINT_MARGIN, FAILED_OBJECTIVE, PAYLOAD_REF_KG};
 pub use super::progress::{Progress, STALL_STEP};
 pub use super::sweep::sweep;
 
