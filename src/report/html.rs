@@ -112,7 +112,8 @@ pub(super) fn index_html(input: &ReportInput) -> String {
         "<h2>Design parameters — initial design vs optimum</h2>\n<table>\n\
          <tr><th>parameter</th><th>unit</th><th>initial</th><th>optimum</th><th>change</th></tr>\n",
     );
-    for (name, unit, a, b) in input.design {
+    for row in input.design {
+        let (name, unit, a, b) = (&row.name, &row.unit, &row.initial, &row.optimum);
         let change = if *a != 0.0 && a.is_finite() && b.is_finite() {
             format!("{:+.1} %", 100.0 * (b - a) / a.abs())
         } else {

@@ -73,8 +73,8 @@ pub struct ReportInput<'a> {
     pub initial: &'a Summary,
     /// (iteration, payload kg) of the optimizer; iteration 0 is the initial design.
     pub history: &'a [(u32, f64)],
-    /// (parameter name, unit, initial value, optimum value).
-    pub design: &'a [(String, String, f64, f64)],
+    /// The design table, one row per parameter ([`host_sim::design::param::design_rows`]).
+    pub design: &'a [host_sim::design::param::DesignRow],
 }
 
 /// At most this many points are plotted per trajectory series.

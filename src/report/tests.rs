@@ -86,19 +86,15 @@ fn writes_report_with_figures() {
             )
         })
         .collect();
+    let row = |name: &str, unit: &str, initial, optimum| host_sim::design::param::DesignRow {
+        name: name.to_string(),
+        unit: unit.to_string(),
+        initial,
+        optimum,
+    };
     let design = vec![
-        (
-            "cruise dynamic pressure <q>".to_string(),
-            "Pa".to_string(),
-            80_000.0,
-            90_000.0,
-        ),
-        (
-            "pull-up rate".to_string(),
-            "rad/s".to_string(),
-            1e-5,
-            1.02e-5,
-        ),
+        row("cruise dynamic pressure <q>", "Pa", 80_000.0, 90_000.0),
+        row("pull-up rate", "rad/s", 1e-5, 1.02e-5),
     ];
     let dir = std::env::temp_dir().join(format!("ssto_report_test_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
