@@ -239,7 +239,7 @@ pub fn optimize(
     );
     let design = unscale(&out.x, &initial_design);
     let mut m_opt = *mission;
-    m_opt.design = design.into();
+    m_opt.design = design;
     let optimum = evaluate(&m_opt, true);
     let initial = evaluate(mission, true);
     Ok(OptimizeResult {

@@ -109,7 +109,7 @@ impl<'a> DesignProblem<'a> {
     /// The mission with the design of scaled point `x`.
     pub fn design_mission(&self, x: &[f64]) -> Mission {
         let mut m = *self.mission;
-        m.design = unscale(x, &self.mission.design_parameters()).into();
+        m.design = unscale(x, &self.mission.design_parameters());
         m
     }
     /// Evaluates the scaled points in parallel (one sized mission each); results in order.

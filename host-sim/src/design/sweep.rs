@@ -31,7 +31,7 @@ pub fn sweep(
         .par_iter()
         .map(|v| {
             let mut m = *mission;
-            m.design = param.with(&base, *v).into();
+            m.design = param.with(&base, *v);
             (*v, evaluate(&m, false).summary)
         })
         .collect()
