@@ -24,10 +24,10 @@ fn bench(c: &mut Criterion) {
     });
     // One SQP gradient: the base design and its nine finite-difference perturbations, in parallel.
     let mut mi = m;
-    mi.design = host_sim::optimize::INITIAL_DESIGN;
-    let x0 = host_sim::design::param::scale(&host_sim::optimize::INITIAL_DESIGN);
+    mi.design = host_sim::design::optimize::INITIAL_DESIGN;
+    let x0 = host_sim::design::param::scale(&host_sim::design::optimize::INITIAL_DESIGN);
     c.bench_function("optimize/gradient", |b| {
-        b.iter(|| black_box(host_sim::optimize::gradient_at(black_box(&mi), &x0)))
+        b.iter(|| black_box(host_sim::design::optimize::gradient_at(black_box(&mi), &x0)))
     });
 }
 

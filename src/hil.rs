@@ -5,8 +5,8 @@
 //! Errors are typed: [`OptionError`] for bad options (the CLI exits with code 2) and [`HilError`]
 //! for a failed run (exit code 1), with the messages the harness has always printed.
 
-use host_sim::config::Mission;
 use host_sim::hil::{HilError, HilOptions, Injection, OptionError, RemoteGuidance};
+use host_sim::mission::config::Mission;
 use std::path::Path;
 
 /// Parse the `ssto hil` options: transport name, `KIND:RATE` injections, injector seed, attempt
@@ -91,7 +91,7 @@ pub fn run_hil(
     options: HilOptions,
     node_exit_after: Option<u64>,
 ) -> Result<HilReport, HilError> {
-    use host_sim::evaluate::{evaluate, evaluate_flight};
+    use host_sim::mission::evaluate::{evaluate, evaluate_flight};
     let local = evaluate(m, false).summary;
     let exe = std::env::current_exe().map_err(|source| HilError::CurrentExe { source })?;
     let args = node_args(

@@ -6,8 +6,8 @@
 //! for the node), and nothing is written on stdout.
 
 use clap::{Parser, Subcommand};
-use host_sim::config::Mission;
-use host_sim::evaluate::evaluate;
+use host_sim::mission::config::Mission;
+use host_sim::mission::evaluate::evaluate;
 use std::fmt::Display;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +22,7 @@ const RUNTIME: u8 = 1;
 enum CliError {
     /// The mission file or a `--set` override is invalid (the message names file and key).
     #[error(transparent)]
-    Mission(#[from] host_sim::config::MissionError),
+    Mission(#[from] host_sim::mission::config::MissionError),
     /// `--scale-bits` is not the 16 hex digits of an f64.
     #[error("--scale-bits {value}: expected 16 hex digits")]
     ScaleBits {
@@ -53,7 +53,7 @@ fn load(mission: &Option<PathBuf>, sets: &[String]) -> Result<Mission, CliError>
     Ok(match mission {
         Some(p) => Mission::from_file(p, sets)?,
         None => Mission::from_toml_str(
-            host_sim::config::REFERENCE_MISSION_TOML,
+            host_sim::mission::config::REFERENCE_MISSION_TOML,
             "<embedded reference mission>",
             sets,
         )?,

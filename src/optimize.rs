@@ -7,10 +7,10 @@
 
 use crate::{report, write_atomic};
 use guidance_core::DesignParameters;
-use host_sim::config::{Mission, MissionError};
 use host_sim::design::optimize::{optimize, OptimizeError, OptimizeOptions, Progress};
 use host_sim::design::param::{self, design_rows, DESIGN_PARAMS};
-use host_sim::evaluate::{Evaluation, Summary};
+use host_sim::mission::config::{Mission, MissionError};
+use host_sim::mission::evaluate::{Evaluation, Summary};
 use std::path::{Path, PathBuf};
 
 /// Why `ssto optimize`, `ssto report` or `ssto sweep` failed (the CLI prints it and exits 2).
@@ -330,8 +330,8 @@ pub fn run_report(dir: &Path, out: Option<&Path>) -> Result<PathBuf, DesignCmdEr
         d1 = set_param(d1, i, val);
     }
     m1.design = d1;
-    let optimum = host_sim::evaluate::evaluate(&m1, true);
-    let initial = host_sim::evaluate::evaluate(&m0, false).summary;
+    let optimum = host_sim::mission::evaluate::evaluate(&m1, true);
+    let initial = host_sim::mission::evaluate::evaluate(&m0, false).summary;
     let trace: Vec<(u32, f64)> = serde_json::from_value(v["trace"].clone()).unwrap_or_default();
     let out = out
         .map(Path::to_path_buf)

@@ -5,7 +5,7 @@
 //! then renamed), so a failed run never leaves a half-written file behind. The text report puts
 //! the model beside the paper's Table 1 ([`host_sim::paper::table`]).
 
-use host_sim::evaluate::Evaluation;
+use host_sim::mission::evaluate::Evaluation;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

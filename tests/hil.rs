@@ -110,7 +110,17 @@ fn hil_late_replies_are_detected_and_counted() {
     let l = fault_run("late", "pipe");
     let n = l["injected_late"].as_u64().unwrap();
     assert!(n > 0);
-    assert_eq!(l["late_replies"].as_u64().unwrap(), n);
+    // The plant waits past its deadline before reading an injected-late reply, so each one is
+    // either counted late (it had arrived) or, if the node was slower still, ends in a timeout
+    // and a retransmission. Replies can also be late without injection on a loaded machine, so
+    // the counts are bounded from below, not equal (the digest check above is the exact one).
+    let late = l["late_replies"].as_u64().unwrap();
+    let timeouts = l["timeouts"].as_u64().unwrap();
+    assert!(late > 0, "late replies detected: {l}");
+    assert!(
+        late + timeouts >= n,
+        "every injected late reply accounted for: {l}"
+    );
 }
 
 #[test]

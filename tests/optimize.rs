@@ -32,7 +32,7 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
     let opt = v["optimum"]["payload_kg"].as_f64().unwrap();
     assert_eq!(v["optimum"]["status"], "orbit");
     assert!(opt >= 1.8 * init, "optimum {opt} vs initial {init}");
-    let m = host_sim::config::Mission::reference().unwrap();
+    let m = host_sim::mission::config::Mission::reference().unwrap();
     assert!(
         v["optimum"]["max_dynamic_pressure_pa"].as_f64().unwrap()
             <= m.limits.max_dynamic_pressure_pa
@@ -79,7 +79,7 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
 #[cfg_attr(debug_assertions, ignore = "optimizer iterations: run with --release")]
 fn regress_optimizer_bits_identical_for_1_and_2_threads() {
     use host_sim::design::optimize::{optimize, OptimizeOptions, INITIAL_DESIGN};
-    let mut m = host_sim::config::Mission::reference().unwrap();
+    let mut m = host_sim::mission::config::Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
     let run = |threads| {
         let pool = rayon::ThreadPoolBuilder::new()

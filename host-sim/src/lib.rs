@@ -13,6 +13,18 @@
 //! - [`paper`]: every number quoted from the seed paper (Table 1, Figs. 8–12), in one place.
 //! - [`math`]: the kernel's door to libm, re-exported.
 #![deny(missing_docs)]
+// Failures are values in the host too: no unwrap, expect, panic or unreachable outside tests.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
 
 pub mod design;
 pub mod hil;
@@ -20,9 +32,3 @@ pub mod math;
 pub mod mission;
 pub mod paper;
 pub mod physics;
-
-// Transitional re-exports at the pre-refactor paths (issue 8), so code not yet moved compiles
-// unchanged; the coordinator removes them once every caller uses the new paths.
-pub use design::{optimize, sqp};
-pub use mission::{config, digest, evaluate, flight, tables};
-pub use physics::{atmosphere, insertion, rocket, weights};

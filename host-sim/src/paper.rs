@@ -20,7 +20,7 @@
 //! `(model − paper) / paper`, or `model − paper` for shares, and a row is within tolerance when
 //! `|difference| ≤ tolerance`.
 
-use crate::evaluate::Summary;
+use crate::mission::evaluate::Summary;
 use guidance_core::DesignParameters;
 
 /// A value quoted from the paper with its acceptance tolerance: relative (`0.05` = ±5 %), or
@@ -327,8 +327,11 @@ mod tests {
 
     #[test]
     fn table_1_rows_carry_the_named_targets() {
-        let s =
-            crate::evaluate::evaluate(&crate::config::Mission::reference().unwrap(), false).summary;
+        let s = crate::mission::evaluate::evaluate(
+            &crate::mission::config::Mission::reference().unwrap(),
+            false,
+        )
+        .summary;
         let rows = rows(&s);
         let find = |name: &str| rows.iter().find(|r| r.name == name).map(|r| r.paper);
         assert_eq!(find("payload"), Some(PAYLOAD_KG.value));

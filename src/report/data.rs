@@ -5,7 +5,7 @@
 //! and maximum in time order, plus the first and last points: every peak and trough survives.
 
 use super::{Area, Res, C_TEXT, FONT};
-use host_sim::flight::Sample;
+use host_sim::mission::flight::Sample;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 

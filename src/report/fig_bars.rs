@@ -5,7 +5,7 @@
 
 use super::data::{axis_range, grouped, no_data, pct};
 use super::{Area, Res, BAR_COLORS, C_GRID, C_PAPER, C_TEXT, FONT};
-use host_sim::evaluate::Summary;
+use host_sim::mission::evaluate::Summary;
 use host_sim::paper;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

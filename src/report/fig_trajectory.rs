@@ -5,7 +5,7 @@
 
 use super::data::{axis_range, no_data, phase_bands, running, series, tick, time_range};
 use super::{phase_style, Area, Res, C_ALT, C_GRID, C_RK, C_SJ, C_TEXT, C_TRJ, FONT};
-use host_sim::flight::Sample;
+use host_sim::mission::flight::Sample;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 

@@ -30,7 +30,7 @@ mod tests;
 use fig_bars::{fig10, fig11, fig12, fig9};
 use fig_history::fig6;
 use fig_trajectory::{fig7, fig8};
-use host_sim::evaluate::{Evaluation, Summary};
+use host_sim::mission::evaluate::{Evaluation, Summary};
 use html::index_html;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -35,8 +35,8 @@ fn escape_and_formatting() {
 
 #[test]
 fn degenerate_input_still_writes_every_file() {
-    let m = host_sim::config::Mission::reference().unwrap();
-    let mut ev = host_sim::evaluate::evaluate(&m, false);
+    let m = host_sim::mission::config::Mission::reference().unwrap();
+    let mut ev = host_sim::mission::evaluate::evaluate(&m, false);
     ev.samples.clear();
     ev.summary.propellant_kg = 0.0;
     ev.summary.lh2_kg = 0.0;
@@ -72,8 +72,8 @@ fn degenerate_input_still_writes_every_file() {
 
 #[test]
 fn writes_report_with_figures() {
-    let m = host_sim::config::Mission::reference().unwrap();
-    let ev = host_sim::evaluate::evaluate(&m, true);
+    let m = host_sim::mission::config::Mission::reference().unwrap();
+    let ev = host_sim::mission::evaluate::evaluate(&m, true);
     assert!(!ev.samples.is_empty());
     let mut initial = ev.summary.clone();
     initial.payload_kg *= 0.5;
@@ -173,8 +173,8 @@ fn writes_report_with_figures() {
 
 #[test]
 fn uncreatable_directory_is_a_typed_error_naming_it() {
-    let m = host_sim::config::Mission::reference().unwrap();
-    let ev = host_sim::evaluate::evaluate(&m, false);
+    let m = host_sim::mission::config::Mission::reference().unwrap();
+    let ev = host_sim::mission::evaluate::evaluate(&m, false);
     let file = std::env::temp_dir().join(format!("ssto_report_file_{}", std::process::id()));
     std::fs::write(&file, "not a directory").expect("temp file");
     let dir = file.join("report");

@@ -14,8 +14,8 @@ pub use super::problem::Record;
 use super::problem::{DesignProblem, N_CONSTRAINTS};
 use super::progress::ProgressReporter;
 use super::sqp::{self, PointEval, SqpError, SqpStatus};
-use crate::config::Mission;
-use crate::evaluate::{evaluate, Evaluation};
+use crate::mission::config::Mission;
+use crate::mission::evaluate::{evaluate, Evaluation};
 use guidance_core::DesignParameters;
 use std::path::PathBuf;
 

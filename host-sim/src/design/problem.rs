@@ -18,8 +18,8 @@
 
 use super::param::{unscale, DESIGN_PARAMS, N};
 use super::sqp::PointEval;
-use crate::config::Mission;
-use crate::evaluate::{evaluate, Summary};
+use crate::mission::config::Mission;
+use crate::mission::evaluate::{evaluate, Summary};
 use rayon::prelude::*;
 
 /// Payload normalization of the objective, kg.

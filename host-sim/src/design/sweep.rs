@@ -4,8 +4,8 @@
 //! sweeps.
 
 use super::param::DesignParam;
-use crate::config::Mission;
-use crate::evaluate::{evaluate, Summary};
+use crate::mission::config::Mission;
+use crate::mission::evaluate::{evaluate, Summary};
 use rayon::prelude::*;
 
 /// Sweeps `param` over `from..=to` (in its unit) in `points` steps; evaluations run in

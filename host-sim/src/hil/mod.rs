@@ -9,7 +9,7 @@
 //!
 //! * this file: the public API — [`Transport`], [`HilOptions`], [`LinkStats`] and the re-exports;
 //! * `error`: the typed errors [`HilError`] and [`OptionError`];
-//! * `remote`: [`RemoteGuidance`], the plant's side (a [`GuidanceLink`](crate::flight::GuidanceLink)),
+//! * `remote`: [`RemoteGuidance`], the plant's side (a [`GuidanceLink`](crate::mission::flight::GuidanceLink)),
 //!   lockstep and retransmission;
 //! * `node`: the guidance node ([`run_node`]): one kernel step per new sequence number, the held
 //!   command on corrupt, duplicate or stale frames;

@@ -19,9 +19,9 @@
 use super::error::HilError;
 use super::timing::TimingStats;
 use super::{transport, Transport};
-use crate::config::Mission;
-use crate::evaluate::{calibrated_tables, flight_setup};
-use crate::flight::kernel_for;
+use crate::mission::config::Mission;
+use crate::mission::evaluate::{calibrated_tables, flight_setup};
+use crate::mission::flight::kernel_for;
 use guidance_core::link::{
     decode_bye, decode_nav, encode_cmd, encode_stats, CMD_FRAME_LEN, STATS_FRAME_LEN,
 };

@@ -14,7 +14,7 @@ use super::inject::Injector;
 use super::timing::TimingStats;
 use super::transport::{self, Writer};
 use super::{HilOptions, LinkStats};
-use crate::flight::GuidanceLink;
+use crate::mission::flight::{GuidanceLink, LinkLost};
 use guidance_core::link::{decode_cmd, decode_stats, encode_bye, encode_nav, NAV_FRAME_LEN};
 use guidance_core::{Command, NavInput};
 use std::process::{Child, Stdio};
@@ -263,12 +263,12 @@ impl RemoteGuidance {
 
 impl GuidanceLink for RemoteGuidance {
     /// [`RemoteGuidance::exchange`]; on failure the typed error is kept for
-    /// [`RemoteGuidance::take_error`] and its message returned (the trait's error type).
-    fn step(&mut self, nav: &NavInput) -> Result<Command, String> {
+    /// [`RemoteGuidance::take_error`] and its message returned as a [`LinkLost`].
+    fn step(&mut self, nav: &NavInput) -> Result<Command, LinkLost> {
         self.exchange(nav).map_err(|e| {
             let message = e.to_string();
             self.error = Some(e);
-            message
+            LinkLost { message }
         })
     }
 }

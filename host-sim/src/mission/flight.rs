@@ -194,7 +194,7 @@ pub struct Trajectory {
     /// Guidance steps taken.
     pub steps: u64,
     /// Kernel fault flags seen (OR over the flight).
-    pub faults_seen: u32,
+    pub faults_seen: guidance_core::Faults,
     /// FNV-1a 64 over every guidance input and command.
     pub digest: Fnv1a64,
     /// Samples (if recorded).
@@ -203,17 +203,24 @@ pub struct Trajectory {
     pub link_error: Option<String>,
 }
 
+/// Why a guidance link was lost for good: the link's own message (for a node behind a wire link,
+/// the Display of its typed error, which the link keeps; see `hil::RemoteGuidance::take_error`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{message}")]
+pub struct LinkLost {
+    /// What happened, naming the step (e.g. "guidance node closed the link at step 50").
+    pub message: String,
+}
+
 /// Where the guidance commands come from: the kernel in this process, or a node behind a link.
-///
-/// The error is the link's message (kept in [`Trajectory::link_error`]); its type is owned by the
-/// HIL harness's transports and stays a `String` until those get their own error type.
 pub trait GuidanceLink {
-    /// One guidance step; `Err` (with a clear message) when the link is lost for good.
-    fn step(&mut self, nav: &NavInput) -> Result<Command, String>;
+    /// One guidance step; `Err` when the link is lost for good (the flight then ends with
+    /// [`FailureReason::LinkLost`] and the message in [`Trajectory::link_error`]).
+    fn step(&mut self, nav: &NavInput) -> Result<Command, LinkLost>;
 }
 
 impl GuidanceLink for Guidance {
-    fn step(&mut self, nav: &NavInput) -> Result<Command, String> {
+    fn step(&mut self, nav: &NavInput) -> Result<Command, LinkLost> {
         Ok(Guidance::step(self, nav))
     }
 }
@@ -271,7 +278,7 @@ fn empty_trajectory() -> Trajectory {
         cruise_end_mach: f64::NAN,
         overlap_s: 0.0,
         steps: 0,
-        faults_seen: 0,
+        faults_seen: guidance_core::Faults::empty(),
         digest: Fnv1a64::new(),
         samples: Vec::new(),
         link_error: None,
@@ -332,14 +339,14 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             Ok(c) => c,
             Err(e) => {
                 traj.failure = Some(fail(FailureReason::LinkLost));
-                traj.link_error = Some(e);
+                traj.link_error = Some(e.message);
                 break;
             }
         };
         traj.digest.nav(&nav);
         traj.digest.command(&cmd);
         traj.steps += 1;
-        traj.faults_seen |= cmd.faults.bits();
+        traj.faults_seen |= cmd.faults;
         if cmd.phase == Phase::Coast {
             // The kernel cut off at the start of this step.
             traj.burnout_time_s = t;

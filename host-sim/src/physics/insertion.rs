@@ -9,7 +9,7 @@
 //! The orbit itself (elements, anomalies, time to apogee, circularization Δv, Hohmann transfer,
 //! [`OrbitError`], the constants μ, g0, R_E) lives in the kernel's one orbit module,
 //! [`guidance_core::orbit`], with its equations, numerical notes and sources; it is re-exported
-//! here so that `host_sim::insertion::osculating` and friends keep working. This module adds the
+//! here so that `host_sim::physics::insertion::osculating` and friends keep working. This module adds the
 //! propellant bookkeeping of the burn-coast-burn.
 //!
 //! # Equations
