@@ -31,8 +31,8 @@ fn val_reference_mission_reproduces_table_1_and_figure_facts() {
         s.scramjet_rocket_overlap_s > 0.0,
         "no scramjet + rocket overlap"
     );
-    assert!((s.engine_switch_mach.unwrap() - 3.0).abs() < 0.05);
-    assert!(s.cruise_end_mach.unwrap() >= 14.919);
+    assert!((s.engine_switch_mach.unwrap() - paper::ENGINE_SWITCH_MACH.value).abs() < 0.05);
+    assert!(s.cruise_end_mach.unwrap() >= paper::CRUISE_END_MACH.value);
     let ign = s.rocket_ignition_time_s.unwrap();
     let pull = s.pull_up_start_time_s.unwrap();
     let e = s.airbreathing_shutdown_time_s.unwrap();
