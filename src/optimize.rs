@@ -42,10 +42,7 @@ pub enum DesignCmdError {
         key: String,
     },
     /// The HTML report could not be written.
-    Report {
-        /// What went wrong.
-        message: String,
-    },
+    Report(report::ReportError),
     /// `ssto sweep` got a name that is not a design parameter.
     UnknownParameter {
         /// The name given.
@@ -71,7 +68,7 @@ impl std::fmt::Display for DesignCmdError {
             DesignCmdError::MissingKey { path, key } => {
                 write!(f, "{}: {key} missing", path.display())
             }
-            DesignCmdError::Report { message } => write!(f, "{message}"),
+            DesignCmdError::Report(e) => write!(f, "{e}"),
             DesignCmdError::UnknownParameter { name } => write!(
                 f,
                 "unknown design parameter `{name}`: expected one of {}",
@@ -89,6 +86,7 @@ impl std::error::Error for DesignCmdError {
             DesignCmdError::Optimize(e) => Some(e),
             DesignCmdError::Io { source, .. } => Some(source),
             DesignCmdError::Json { source, .. } => Some(source),
+            DesignCmdError::Report(e) => Some(e),
             _ => None,
         }
     }
@@ -294,9 +292,7 @@ fn write_optimize_report(
             design: &design,
         },
     )
-    .map_err(|e| DesignCmdError::Report {
-        message: e.to_string(),
-    })
+    .map_err(DesignCmdError::Report)
 }
 
 /// `ssto report DIR`: rebuild the report of a finished run from DIR/result.json.
