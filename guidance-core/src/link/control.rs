@@ -1,0 +1,136 @@
+//! BYE / STATS control frames: the end-of-run handshake of a HIL run. The plant sends a BYE frame
+//! (in the NAV stream, NAV length) and the guidance node answers with a STATS frame carrying its
+//! [`NodeStats`] (in the CMD stream, CMD length). Header, CRC and decoding order are those of the
+//! NAV / CMD frames; the layouts are in the [link module docs](super).
+
+use super::codec::{open, seal, Writer};
+use super::{LinkError, CMD_FRAME_LEN, CRC_LEN, HEADER_LEN, NAV_FRAME_LEN};
+
+/// Kind byte (offset 3) of a **BYE** control frame (plant → guidance node: the run is over,
+/// report your statistics and exit), ASCII `'B'`. Layout in the [module docs](super) (BYE frame):
+/// [`BYE_FRAME_LEN`] = [`NAV_FRAME_LEN`] = 92 bytes, header, 80 reserved zero bytes, CRC-32.
+pub const KIND_BYE: u8 = b'B';
+
+/// Kind byte (offset 3) of a **STATS** control frame (guidance node → plant: the node's
+/// end-of-run report, [`NodeStats`]), ASCII `'S'`. Layout in the [module docs](super) (STATS
+/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 112 bytes, header, nine `u64` LE fields,
+/// 28 reserved zero bytes, CRC-32.
+pub const KIND_STATS: u8 = b'S';
+
+/// Length of a BYE frame, bytes (92, the NAV frame length).
+pub const BYE_FRAME_LEN: usize = NAV_FRAME_LEN;
+
+/// Length of a STATS frame, bytes (112, the CMD frame length).
+pub const STATS_FRAME_LEN: usize = CMD_FRAME_LEN;
+
+/// Reserved (zero) bytes of a BYE frame after the header (80).
+const BYE_RESERVED_LEN: usize = BYE_FRAME_LEN - HEADER_LEN - CRC_LEN;
+
+/// Number of `u64` fields of a STATS frame.
+const STATS_FIELDS: usize = 9;
+
+/// Reserved (zero) bytes of a STATS frame after its fields (28).
+const STATS_RESERVED_LEN: usize = STATS_FRAME_LEN - HEADER_LEN - 8 * STATS_FIELDS - CRC_LEN;
+
+const _: () = assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 28);
+
+/// The guidance node's end-of-run report, the payload of a STATS frame: the timing of its kernel
+/// steps against a budget and the frames it rejected.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct NodeStats {
+    /// Kernel steps timed, count.
+    pub steps: u64,
+    /// Shortest kernel step, ns.
+    pub step_min_ns: u64,
+    /// Median kernel step (nearest rank), ns.
+    pub step_median_ns: u64,
+    /// 99th-percentile kernel step (nearest rank), ns.
+    pub step_p99_ns: u64,
+    /// Longest kernel step, ns.
+    pub step_max_ns: u64,
+    /// Kernel steps longer than the budget, count.
+    pub overruns: u64,
+    /// Kernel step budget, ns.
+    pub budget_ns: u64,
+    /// Frames the node rejected as corrupt (length, CRC, header, fields), count.
+    pub corrupt_frames: u64,
+    /// NAV frames the node saw with a sequence number not newer than the last one it stepped
+    /// (duplicated, reordered, retransmitted), count.
+    pub stale_frames: u64,
+}
+
+/// Encode a BYE frame with sequence number `seq` (count); layout in the [module docs](super).
+#[must_use]
+pub fn encode_bye(seq: u32) -> [u8; BYE_FRAME_LEN] {
+    let mut frame = [0u8; BYE_FRAME_LEN];
+    let mut w = Writer::header(&mut frame, KIND_BYE, seq);
+    w.bytes([0u8; BYE_RESERVED_LEN]);
+    seal(&mut frame);
+    frame
+}
+
+/// Decode a BYE frame: its sequence number (count), or why the frame was rejected (checked in the
+/// order of the module docs).
+///
+/// # Errors
+///
+/// [`LinkError::Length`] unless `frame` is [`BYE_FRAME_LEN`] bytes long, then [`LinkError::Crc`],
+/// [`LinkError::Magic`], [`LinkError::Version`], [`LinkError::Kind`] (not [`KIND_BYE`]; a NAV
+/// frame gives `Kind { found: KIND_NAV }`), and [`LinkError::Field`] for a non-zero reserved byte.
+pub fn decode_bye(frame: &[u8]) -> Result<u32, LinkError> {
+    let (seq, mut r) = open(frame, BYE_FRAME_LEN, KIND_BYE)?;
+    if r.bytes::<BYE_RESERVED_LEN>()? != [0u8; BYE_RESERVED_LEN] {
+        return Err(LinkError::Field);
+    }
+    r.finish()?;
+    Ok(seq)
+}
+
+/// Encode `stats` with sequence number `seq` (count) as a STATS frame; layout in the
+/// [module docs](super).
+#[must_use]
+pub fn encode_stats(seq: u32, stats: &NodeStats) -> [u8; STATS_FRAME_LEN] {
+    let mut frame = [0u8; STATS_FRAME_LEN];
+    let mut w = Writer::header(&mut frame, KIND_STATS, seq);
+    w.u64(stats.steps);
+    w.u64(stats.step_min_ns);
+    w.u64(stats.step_median_ns);
+    w.u64(stats.step_p99_ns);
+    w.u64(stats.step_max_ns);
+    w.u64(stats.overruns);
+    w.u64(stats.budget_ns);
+    w.u64(stats.corrupt_frames);
+    w.u64(stats.stale_frames);
+    w.bytes([0u8; STATS_RESERVED_LEN]);
+    seal(&mut frame);
+    frame
+}
+
+/// Decode a STATS frame: the sequence number (count) and the node's report, or why the frame was
+/// rejected (checked in the order of the module docs).
+///
+/// # Errors
+///
+/// [`LinkError::Length`] unless `frame` is [`STATS_FRAME_LEN`] bytes long, then
+/// [`LinkError::Crc`], [`LinkError::Magic`], [`LinkError::Version`], [`LinkError::Kind`] (not
+/// [`KIND_STATS`]; a CMD frame gives `Kind { found: KIND_CMD }`), and [`LinkError::Field`] for a
+/// non-zero reserved byte.
+pub fn decode_stats(frame: &[u8]) -> Result<(u32, NodeStats), LinkError> {
+    let (seq, mut r) = open(frame, STATS_FRAME_LEN, KIND_STATS)?;
+    let stats = NodeStats {
+        steps: r.u64()?,
+        step_min_ns: r.u64()?,
+        step_median_ns: r.u64()?,
+        step_p99_ns: r.u64()?,
+        step_max_ns: r.u64()?,
+        overruns: r.u64()?,
+        budget_ns: r.u64()?,
+        corrupt_frames: r.u64()?,
+        stale_frames: r.u64()?,
+    };
+    if r.bytes::<STATS_RESERVED_LEN>()? != [0u8; STATS_RESERVED_LEN] {
+        return Err(LinkError::Field);
+    }
+    r.finish()?;
+    Ok((seq, stats))
+}

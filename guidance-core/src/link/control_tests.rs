@@ -1,0 +1,193 @@
+//! Tests of the BYE / STATS control frames: wire layout pinned against a hand-built frame,
+//! round trips, cross-kind rejection and error detection.
+
+use super::*;
+use std::collections::HashSet;
+
+fn stats() -> NodeStats {
+    NodeStats {
+        steps: 21_384,
+        step_min_ns: 1_200,
+        step_median_ns: 2_500,
+        step_p99_ns: 9_000,
+        step_max_ns: u64::MAX,
+        overruns: 3,
+        budget_ns: 1_000_000,
+        corrupt_frames: 17,
+        stale_frames: 0x0123_4567_89AB_CDEF,
+    }
+}
+
+fn flip(f: &[u8], bit: usize) -> Vec<u8> {
+    let mut g = f.to_vec();
+    g[bit / 8] ^= 1 << (bit % 8);
+    g
+}
+
+fn resealed(mut f: Vec<u8>, edit: impl FnOnce(&mut [u8])) -> Vec<u8> {
+    edit(&mut f);
+    seal(&mut f);
+    f
+}
+
+/// The layout the HIL harness used before these frames moved here, built by hand: "SG",
+/// version, kind, zero sequence number, `u64` LE fields from offset 8, zeros, CRC-32 LE.
+fn legacy(kind: u8, len: usize, body: &[u64]) -> Vec<u8> {
+    let mut f = vec![0u8; len];
+    f[0..2].copy_from_slice(b"SG");
+    f[2] = 1;
+    f[3] = kind;
+    for (i, v) in body.iter().enumerate() {
+        f[8 + 8 * i..16 + 8 * i].copy_from_slice(&v.to_le_bytes());
+    }
+    let crc = crc32(&f[..len - 4]);
+    f[len - 4..].copy_from_slice(&crc.to_le_bytes());
+    f
+}
+
+#[test]
+fn bye_round_trip_and_wire_layout() {
+    for seq in [0u32, 1, 0xDEAD_BEEF, u32::MAX] {
+        let f = encode_bye(seq);
+        assert_eq!(f.len(), BYE_FRAME_LEN);
+        assert_eq!(crc32(&f), CRC32_RESIDUE);
+        assert_eq!(decode_bye(&f), Ok(seq));
+    }
+    assert_eq!(encode_bye(0).to_vec(), legacy(KIND_BYE, NAV_FRAME_LEN, &[]));
+}
+
+#[test]
+fn stats_round_trip_and_wire_layout() {
+    let s = stats();
+    for seq in [0u32, 7, u32::MAX] {
+        let f = encode_stats(seq, &s);
+        assert_eq!(f.len(), STATS_FRAME_LEN);
+        assert_eq!(crc32(&f), CRC32_RESIDUE);
+        assert_eq!(decode_stats(&f), Ok((seq, s)));
+    }
+    let body = [
+        s.steps,
+        s.step_min_ns,
+        s.step_median_ns,
+        s.step_p99_ns,
+        s.step_max_ns,
+        s.overruns,
+        s.budget_ns,
+        s.corrupt_frames,
+        s.stale_frames,
+    ];
+    assert_eq!(
+        encode_stats(0, &s).to_vec(),
+        legacy(KIND_STATS, CMD_FRAME_LEN, &body)
+    );
+    let z = NodeStats::default();
+    assert_eq!(decode_stats(&encode_stats(0, &z)), Ok((0, z)));
+}
+
+#[test]
+fn control_frames_never_pass_as_data_frames_or_each_other() {
+    let bye = encode_bye(0);
+    let st = encode_stats(0, &stats());
+    assert_eq!(
+        decode_nav(&bye).map(|_| ()),
+        Err(LinkError::Kind { found: KIND_BYE })
+    );
+    assert_eq!(
+        decode_cmd(&st).map(|_| ()),
+        Err(LinkError::Kind { found: KIND_STATS })
+    );
+    let nav = encode_nav(
+        1,
+        &NavInput {
+            tick: 1,
+            speed_m_s: 0.0,
+            gamma_rad: 0.0,
+            altitude_m: 0.0,
+            range_m: 0.0,
+            mass_kg: 0.0,
+            mach: 0.0,
+            q_pa: 0.0,
+            static_pressure_pa: 0.0,
+            density_scale_height_m: 0.0,
+        },
+    );
+    assert_eq!(decode_bye(&nav), Err(LinkError::Kind { found: KIND_NAV }));
+    assert!(matches!(decode_stats(&bye), Err(LinkError::Length { .. })));
+    assert!(matches!(decode_bye(&st), Err(LinkError::Length { .. })));
+}
+
+#[test]
+fn every_single_bit_flip_of_a_control_frame_is_detected() {
+    let bye = encode_bye(0);
+    for bit in 0..BYE_FRAME_LEN * 8 {
+        let e = decode_bye(&flip(&bye, bit));
+        assert!(
+            matches!(e, Err(LinkError::Crc { .. })),
+            "bye bit {bit}: {e:?}"
+        );
+    }
+    let st = encode_stats(0, &stats());
+    for bit in 0..STATS_FRAME_LEN * 8 {
+        let e = decode_stats(&flip(&st, bit));
+        assert!(
+            matches!(e, Err(LinkError::Crc { .. })),
+            "stats bit {bit}: {e:?}"
+        );
+    }
+}
+
+/// Every error of 1 to 4 flipped bits anywhere in `frame` (CRC field included) is detected:
+/// by linearity a pattern passes the check iff the XOR of its bits' syndromes is 0, so the
+/// syndromes must be non-zero, pairwise distinct, no pair may XOR to a third and no two pairs
+/// may XOR alike.
+fn assert_errors_up_to_4_bits_detected(frame: &[u8]) {
+    let base = crc32(frame);
+    let s: Vec<u32> = (0..frame.len() * 8)
+        .map(|bit| crc32(&flip(frame, bit)) ^ base)
+        .collect();
+    assert!(s.iter().all(|&x| x != 0));
+    let singles: HashSet<u32> = s.iter().copied().collect();
+    assert_eq!(singles.len(), s.len(), "undetected 2-bit error");
+    let mut pairs = Vec::with_capacity(s.len() * (s.len() - 1) / 2);
+    for i in 0..s.len() {
+        for j in i + 1..s.len() {
+            let x = s[i] ^ s[j];
+            assert!(!singles.contains(&x), "undetected 3-bit error");
+            pairs.push(x);
+        }
+    }
+    pairs.sort_unstable();
+    assert!(
+        pairs.windows(2).all(|w| w[0] != w[1]),
+        "undetected 4-bit error"
+    );
+}
+
+#[test]
+fn all_errors_up_to_4_bits_are_detected_in_control_frames() {
+    assert_errors_up_to_4_bits_detected(&encode_bye(0));
+    assert_errors_up_to_4_bits_detected(&encode_stats(0, &stats()));
+}
+
+#[test]
+fn control_frame_header_and_reserved_errors() {
+    let f = resealed(encode_bye(0).to_vec(), |f| f[0] = b'X');
+    assert_eq!(decode_bye(&f), Err(LinkError::Magic));
+    let f = resealed(encode_bye(0).to_vec(), |f| f[2] = 2);
+    assert_eq!(decode_bye(&f), Err(LinkError::Version { found: 2 }));
+    for i in [8, 50, BYE_FRAME_LEN - 5] {
+        let f = resealed(encode_bye(0).to_vec(), |f| f[i] = 1);
+        assert_eq!(decode_bye(&f), Err(LinkError::Field), "byte {i}");
+    }
+    for i in [80, 95, STATS_FRAME_LEN - 5] {
+        let f = resealed(encode_stats(0, &stats()).to_vec(), |f| f[i] = 0x80);
+        assert_eq!(decode_stats(&f), Err(LinkError::Field), "byte {i}");
+    }
+    assert_eq!(
+        decode_stats(&[0u8; 3]),
+        Err(LinkError::Length {
+            expected: STATS_FRAME_LEN,
+            found: 3
+        })
+    );
+}
