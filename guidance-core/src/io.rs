@@ -22,6 +22,7 @@
 //! | 7 | [`Faults::INPUT_REJECTED`] | the input was rejected and the previous command held |
 //! | 8 | [`Faults::LOW_SPEED`] | speed below [`MIN_SPEED_M_S`] (the equations divide by V) |
 
+use crate::law::SolveStatus;
 use crate::phase::Phase;
 use core::fmt;
 use core::ops::{BitOr, BitOrAssign};
@@ -59,7 +60,12 @@ pub struct NavInput {
 pub struct Telemetry {
     /// Commanded γ̇, rad/s.
     pub gamma_dot_cmd_rad_s: f64,
-    /// Commanded V̇ (or the model's V̇ when the throttle is saturated), m/s².
+    /// V̇ of the phase law, m/s². The 2×2 (α, φ) solves report their commanded V̇ even on a tick
+    /// where the solve saturates φ: `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)` in the initial ascent,
+    /// a_cruise in the cruise while the ram/scramjet throttle is free. The 1-D α solves at
+    /// fixed φ report the model's V̇ at the returned α: the cruise at φ = 1 (turboramjet, the
+    /// ram/scramjet once latched saturated, no air-breather) and the pull-up. 0 in the orbit
+    /// insertion and coast, and when the value is not finite.
     pub v_dot_cmd_m_s2: f64,
     /// Commanded q̇, Pa/s.
     pub q_dot_cmd_pa_s: f64,
@@ -73,8 +79,21 @@ pub struct Telemetry {
     pub pitch_rad: f64,
     /// Newton iterations of this step's solve.
     pub solve_iterations: u32,
-    /// Solve status code: 0 none, 1 converged, 2 φ saturated, 3 φ at minimum, 4 α limited, 5 fallback.
+    /// Solve status code, [`SolveStatus::code`] of this step's solve: 1 converged, 2 φ saturated,
+    /// 3 φ at minimum, 4 α limited, 5 fallback; 0 "no solve" (only in [`Telemetry::default`],
+    /// e.g. the command held when the very first input is rejected). Kept as the raw `u8` because
+    /// the wire format and the digest carry it; [`Telemetry::solve_status()`] gives it typed.
     pub solve_status: u8,
+}
+
+impl Telemetry {
+    /// The typed solve status, [`SolveStatus::from_code`] of the `solve_status` field: `None`
+    /// for 0 ("no solve") or any code that names no status (possible on a decoded CMD frame,
+    /// which carries the byte unjudged).
+    #[must_use]
+    pub fn solve_status(&self) -> Option<SolveStatus> {
+        SolveStatus::from_code(self.solve_status)
+    }
 }
 
 /// Command of one guidance step.

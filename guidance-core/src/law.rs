@@ -26,20 +26,50 @@
 //!
 //! # The solve
 //!
-//! 2×2: Newton on `F(α, φ) = (γ̇(α, φ) − γ̇_c, V̇(α, φ) − V̇_c) = 0` with the analytic Jacobian of
-//! [`crate::model::rates`], solved by nalgebra's LU of the 2×2 matrix; the α step is limited to
-//! ±[`MAX_ALPHA_STEP_RAD`]; at most [`MAX_ITERATIONS`] iterations; converged when
-//! |γ̇ residual| ≤ [`TOL_GAMMA_DOT`] and |V̇ residual| ≤ [`TOL_V_DOT`]. φ is left free during the
-//! iteration; if the converged φ lies above 1 (or below φ_min) it is *saturated*: φ is clamped and
-//! α re-solved from the γ̇ equation alone (1-D Newton, same bounds).
+//! Both solves are Newton iterations with at most [`MAX_ITERATIONS`] steps. Convergence is tested
+//! at the top of each iteration, *before* its Newton step, so the iterate produced by the last
+//! allowed step is never tested inside the loop (only the 1-D solve looks at it again, below).
+//! [`Solution::iterations`] counts the Newton steps attempted, both stages summed (so
+//! at most 2·[`MAX_ITERATIONS`]).
 //!
-//! 1-D: Newton on `f(α) = γ̇(α) − γ̇_c(α)` with derivative `∂γ̇/∂α − ∂γ̇_c/∂α`.
+//! **1-D** ([`solve_alpha`], φ fixed): Newton on `f(α) = γ̇(α) − γ̇_c(V̇(α))` with derivative
+//! `∂γ̇/∂α − (∂γ̇_c/∂V̇)·∂V̇/∂α`, started from the guess clamped to [α_min, α_max] (0 if the guess
+//! is NaN).
 //!
-//! **Fallback** when a solve does not converge within its bound (singular Jacobian, non-finite
-//! iterate, iteration limit): the command is the last iterate if it is finite and its residual is
-//! smaller than the starting guess's, otherwise the starting guess (the previous step's command);
-//! either way it is then clamped to the actuator limits and the
-//! [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK) fault is raised.
+//! * converged when |f| ≤ [`TOL_GAMMA_DOT`] → [`SolveStatus::Converged`];
+//! * each step is limited to ±[`MAX_ALPHA_STEP_RAD`]; a step that reaches or crosses an α limit
+//!   moves α onto the limit, and if f has the same sign there as at the current iterate (the root
+//!   lies beyond the limit) the solve stops with [`SolveStatus::AlphaLimited`];
+//! * it stops early, keeping the current iterate, when the derivative is not finite or
+//!   |derivative| ≤ 1e-300, or when the next iterate is not finite;
+//! * **post-loop acceptance**: a solve that ended without a status (iteration limit or early stop)
+//!   is re-evaluated at its last iterate and counts as [`SolveStatus::Converged`] if
+//!   |f| ≤ 1e3·[`TOL_GAMMA_DOT`] = 1e-7 rad/s; otherwise it is [`SolveStatus::Fallback`].
+//!
+//! **2×2** ([`solve_alpha_phi`]): Newton on `F(α, φ) = (γ̇(α, φ) − γ̇_c, V̇(α, φ) − V̇_c) = 0` with
+//! the analytic Jacobian of [`crate::model::rates`], solved by nalgebra's LU of the 2×2 matrix,
+//! started from the guess (α clamped to ±[`ALPHA_SEARCH_RAD`], 0 if NaN; φ = 0.5 if not
+//! finite). Converged when |γ̇ residual| ≤ [`TOL_GAMMA_DOT`] and |V̇ residual| ≤ [`TOL_V_DOT`];
+//! there is no post-loop acceptance. The α step is limited to ±[`MAX_ALPHA_STEP_RAD`] and the φ
+//! step scaled by the same factor (the Newton direction is kept); α stays within
+//! ±[`ALPHA_SEARCH_RAD`] (not the actuator limits) and φ is left free. The iteration stops early,
+//! keeping the current iterate, on a singular Jacobian or a non-finite next iterate. Then, with
+//! (α, φ) the last iterate:
+//!
+//! * converged, φ in [φ_min, 1] and α in [α_min, α_max] → that (α, φ), [`SolveStatus::Converged`];
+//! * **not converged, φ in [φ_min, 1]** → α is re-solved by the 1-D solve at that φ from that α,
+//!   and the status is [`SolveStatus::Fallback`] **whatever the 1-D re-solve gives**, even when
+//!   it converges;
+//! * φ > 1 or φ < φ_min (converged or not) → *saturation*: φ is clamped to 1 or φ_min and α
+//!   re-solved by the 1-D solve; if that converges the status is [`SolveStatus::PhiSaturated`] or
+//!   [`SolveStatus::PhiAtMinimum`], otherwise the 1-D's own status (α limited or fallback);
+//! * converged with φ in range but α outside [α_min, α_max] → the 1-D re-solve at that φ; if it
+//!   converges the status is [`SolveStatus::AlphaLimited`], otherwise the 1-D's own status.
+//!
+//! **Fallback.** A [`SolveStatus::Fallback`] solution is simply the last iterate (of the 1-D
+//! solve or re-solve): there is no comparison with the starting guess and no return to it. The
+//! kernel step then clamps α to [α_min, α_max] and φ to [φ_min, 1] (the actuator clamp it applies
+//! to every command) and raises [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK).
 
 use crate::math;
 use crate::model::{rates, FlightCondition, ForceModel, Rates};
@@ -141,13 +171,14 @@ pub enum SolveStatus {
     PhiAtMinimum,
     /// α hit a limit: the commanded rate is not reachable.
     AlphaLimited,
-    /// Did not converge: fallback command (module docs).
+    /// Did not converge: the last iterate is returned (module docs, "Fallback").
     Fallback,
 }
 
 impl SolveStatus {
-    /// The telemetry code ([`crate::Telemetry::solve_status`]): 1 converged, 2 φ saturated,
-    /// 3 φ at minimum, 4 α limited, 5 fallback (0 is reserved for "no solve").
+    /// The telemetry code ([`Telemetry::solve_status`](field@crate::Telemetry::solve_status)):
+    /// 1 converged, 2 φ saturated, 3 φ at minimum, 4 α limited, 5 fallback (0 is reserved for
+    /// "no solve").
     pub fn code(self) -> u8 {
         match self {
             SolveStatus::Converged => 1,
@@ -155,6 +186,19 @@ impl SolveStatus {
             SolveStatus::PhiAtMinimum => 3,
             SolveStatus::AlphaLimited => 4,
             SolveStatus::Fallback => 5,
+        }
+    }
+    /// The status of a telemetry code (the inverse of [`SolveStatus::code`]); `None` for 0
+    /// ("no solve") and every unknown code.
+    #[must_use]
+    pub fn from_code(code: u8) -> Option<Self> {
+        match code {
+            1 => Some(SolveStatus::Converged),
+            2 => Some(SolveStatus::PhiSaturated),
+            3 => Some(SolveStatus::PhiAtMinimum),
+            4 => Some(SolveStatus::AlphaLimited),
+            5 => Some(SolveStatus::Fallback),
+            _ => None,
         }
     }
 }
@@ -425,6 +469,28 @@ mod tests {
         let r = rates(&fc(), &fm(), s.alpha_rad, 1.0);
         let (gc, _) = qh.command(r.v_dot_m_s2);
         assert!((r.gamma_dot_rad_s - gc).abs() < 1e-10);
+    }
+
+    #[test]
+    fn status_codes_round_trip() {
+        for s in [
+            SolveStatus::Converged,
+            SolveStatus::PhiSaturated,
+            SolveStatus::PhiAtMinimum,
+            SolveStatus::AlphaLimited,
+            SolveStatus::Fallback,
+        ] {
+            assert_eq!(SolveStatus::from_code(s.code()), Some(s));
+            let t = crate::Telemetry {
+                solve_status: s.code(),
+                ..Default::default()
+            };
+            assert_eq!(t.solve_status(), Some(s));
+        }
+        for c in [0u8, 6, 255] {
+            assert_eq!(SolveStatus::from_code(c), None);
+        }
+        assert_eq!(crate::Telemetry::default().solve_status(), None);
     }
 
     #[test]
