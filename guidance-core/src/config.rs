@@ -14,8 +14,10 @@
 //! * `alpha_min_rad < alpha_max_rad` and `phi_min < 1`.
 //!
 //! The design parameters are those of the seed paper's Table 1; the law parameters are
-//! documented in `docs/model.md`; the planet constants are WGS-84 / EGM96 ([`crate::orbit`]
-//! holds the same values as plain constants).
+//! documented in `docs/model.md` (a mission's values come from its file, e.g.
+//! `tables/reference_mission.toml`; [`LawParameters::REFERENCE`] is a kernel test fixture, not the
+//! mission's); the planet constants are WGS-84 / EGM96 ([`crate::orbit`] holds the same values as
+//! plain constants).
 
 use crate::orbit::{EARTH_EQUATORIAL_RADIUS_M, G0_M_S2, MU_EARTH_M3_S2};
 
@@ -68,7 +70,11 @@ pub struct VehicleModel {
     pub reference_area_m2: f64,
     /// Rocket vacuum thrust, N.
     pub rocket_vacuum_thrust_n: f64,
-    /// Rocket nozzle exit area, m² (for the ambient-pressure correction).
+    /// *Effective* rocket exit area η_F·A_e, m²: the nozzle thrust-efficiency factor η_F [-]
+    /// times the geometric exit area A_e = ε·A_t, m². It is the area of the ambient-pressure
+    /// correction of the onboard estimate `T_rk = max(F_vac − p·η_F·A_e, 0)`, so that estimate
+    /// matches the host plant's rocket; the host passes `thrust_efficiency × exit_area_m2`
+    /// (`host_sim::mission::evaluate::flight_setup`).
     pub rocket_exit_area_m2: f64,
     /// Calibration factor on the turboramjet C_T table [-].
     pub turboramjet_ct_factor: f64,
@@ -108,8 +114,13 @@ pub struct LawParameters {
 }
 
 impl LawParameters {
-    /// The reference law parameters (documented in `docs/model.md`; calibrated on the
-    /// reference mission).
+    /// A fixed set of law constants for the kernel's tests, parity pins and benchmark (through
+    /// [`crate::reference::config`]); **not** the reference mission's `[law]` section. The
+    /// mission (`tables/reference_mission.toml`, read by the host) flies τ_q = 100 s,
+    /// q̇_max = 300 Pa/s, a_cruise = 1.1 m/s², γ_q,max = 20° and q_ab,min = 60 kPa, where this
+    /// fixture has τ_q = 60 s, q̇_max = 1000 Pa/s, a_cruise = 1.0 m/s², γ_q,max = 0.35 rad and
+    /// q_ab,min = 10 kPa (τ_γ, M_switch, M_ab,max, the α limits −5°/15°, φ_min and the 400 km
+    /// target agree). The pinned kernel tests depend on these values; do not change them.
     pub const REFERENCE: LawParameters = LawParameters {
         tau_q_s: 60.0,
         q_dot_max_pa_s: 1_000.0,

@@ -10,7 +10,8 @@
 //!    reasons ([`crate::io`] lists the flags);
 //! 2. **schedule** the engines ([`crate::schedule`]: Mach-3 switch, THR rocket ignition) and build
 //!    the onboard model at the input ([`crate::model`]): full air-breathing thrust
-//!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)`, the q
+//!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)` (A_exit
+//!    the effective exit area η_F·A_e, [`crate::VehicleModel::rocket_exit_area_m2`]), the q
 //!    command `q̇_c = clamp((q_cruise − q)/τ_q, ±q̇_max)`;
 //! 3. run the **phase law** of the current phase, one private function each in the private
 //!    submodule `laws`, each returning a named `LawOutput` (equations in

@@ -24,7 +24,8 @@
 //!   elements for the host's insertion).
 //! * [`table`], [`table_text`]: fixed-capacity 1-D tables and their text format; [`reference`](mod@reference):
 //!   the compiled-in reference tables and the reference configuration fixture.
-//! * [`link`]: the hardware-in-the-loop wire protocol.
+//! * [`link`]: the hardware-in-the-loop wire protocol (NAV / CMD step frames, BYE / STATS
+//!   control frames and [`link::NodeStats`], CRC-32).
 //! * [`math`]: the only door to transcendental math (libm).
 //!
 //! **Totality.** Every input, NaN and infinities included, gives a finite command within the

@@ -18,7 +18,9 @@
 //! # Rocket (onboard estimate)
 //!
 //! `T_rk = max(F_vac − p_a·A_exit, 0)`: the fixed-nozzle ambient correction, a conservative
-//! estimate of the plug nozzle (the host truth model uses the full nozzle relations).
+//! estimate of the plug nozzle (the host truth model uses the full nozzle relations). A_exit is
+//! the *effective* exit area η_F·A_e ([`crate::VehicleModel::rocket_exit_area_m2`]: nozzle
+//! thrust-efficiency factor times geometric exit area).
 //!
 //! # Point-mass equations (Vinh, equatorial plane, heading east, spherical rotating Earth)
 //!

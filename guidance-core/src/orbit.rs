@@ -1,5 +1,6 @@
 //! Two-body (Kepler) orbits in the equatorial plane: the one orbit module of the project, used
-//! onboard (the burnout cut-off) and by the host (burn-coast-burn insertion, `host_sim::insertion`).
+//! onboard (the burnout cut-off) and by the host (burn-coast-burn insertion,
+//! `host_sim::physics::insertion`).
 //!
 //! The state is the vehicle's inertial state in the equatorial plane: radius `r` (m) from the
 //! Earth's centre, inertial radial velocity `v_r` (m/s, positive up) and inertial horizontal
@@ -72,12 +73,12 @@ use core::f64::consts::PI;
 /// Earth's gravitational parameter `μ` (m³/s², WGS 84 / EGM 96 value).
 pub const MU_EARTH_M3_S2: f64 = 3.986004418e14;
 
-/// Standard gravity `g0` (m/s²), used in the rocket equation (`host_sim::insertion`) and as
-/// [`Planet::EARTH`](crate::Planet::EARTH)`.g0_m_s2`.
+/// Standard gravity `g0` (m/s²), used in the rocket equation (`host_sim::physics::insertion`) and
+/// as [`Planet::EARTH`](crate::Planet::EARTH)`.g0_m_s2`.
 pub const G0_M_S2: f64 = 9.80665;
 
 /// Earth's equatorial radius (m, WGS 84); a convenient `earth_radius_m` for
-/// `host_sim::insertion::burn_coast_burn`.
+/// `host_sim::physics::insertion::burn_coast_burn`.
 pub const EARTH_EQUATORIAL_RADIUS_M: f64 = 6_378_137.0;
 
 /// Eccentricity (dimensionless) below which an orbit is treated as circular: true anomaly `0` and

@@ -6,9 +6,10 @@
 //!   `f64::from_bits` arrays, so the compiled-in values equal the parsed ones bit for bit.
 //! * [`config`]: the one reference [`GuidanceConfig`] fixture the kernel tests, the link tests
 //!   and the kernel benchmark (`benches/guidance.rs`) share (Table 1 design, reference law parameters,
-//!   Earth, and a round-number vehicle model). It is *not* the sized vehicle of a mission: the
-//!   host builds that one from the mission file (`host_sim::evaluate::flight_setup`), with the
-//!   reference area, vacuum thrust and exit area of the sized vehicle.
+//!   Earth, and a round-number vehicle model). It is *not* the sized vehicle of a mission, nor
+//!   the mission's law parameters: the host builds that configuration from the mission file
+//!   (`host_sim::mission::evaluate::flight_setup`), with the mission's `[law]` values and the
+//!   reference area, vacuum thrust and effective exit area η_F·A_e of the sized vehicle.
 
 include!(concat!(env!("OUT_DIR"), "/reference_tables.rs"));
 
@@ -35,7 +36,7 @@ pub fn tables() -> Result<OnboardTables, TableError> {
 
 /// The reference kernel configuration (test and benchmark fixture, module docs):
 /// [`DesignParameters::TABLE_1`], [`LawParameters::REFERENCE`], [`Planet::EARTH`], a vehicle of
-/// S = 450 m², F_vac = 1.3 MN, A_exit = 6 m² and uncalibrated (1.0) C_T factors. The kernel's
+/// S = 450 m², F_vac = 1.3 MN, effective exit area 6 m² and uncalibrated (1.0) C_T factors. The kernel's
 /// per-phase parity pins are taken with it.
 pub const fn config() -> GuidanceConfig {
     GuidanceConfig {

@@ -8,8 +8,14 @@
 //!   thrust-to-weight ratio falls to the THR parameter, read as a percentage:
 //!
 //!   ```text
-//!   100 · T_ab,est / (m · g0) ≤ THR          T_ab,est = φ·C_T(M)·q·A_inlet
+//!   100 · T_ab,est / (m · g0) ≤ THR          T_ab,est = C_T(M)·k_T·q·A_inlet
 //!   ```
+//!
+//!   T_ab,est is the **full-throttle** (φ = 1) thrust of the selected air-breather, whatever its
+//!   commanded throttle: C_T from the engine table, k_T its calibration factor
+//!   ([`VehicleModel`](crate::VehicleModel) `*_ct_factor`), q the input dynamic pressure and
+//!   A_inlet the engine's inlet area (design parameter); m·g0 is the weight, N. A NaN ratio
+//!   counts as "fallen to THR" (the rocket lights).
 //!
 //!   With THR = 27.277 the rocket lights once the scramjet's thrust has decayed to 27% of the
 //!   vehicle's weight, which happens during the pull-up as the air thins. The rocket is also lit

@@ -56,7 +56,8 @@ pub(super) struct LawOutput {
     pub(super) iterations: u32,
     /// Commanded γ̇, rad/s.
     pub(super) gamma_dot_cmd_rad_s: f64,
-    /// Commanded V̇ (or the model's V̇ when the throttle is saturated), m/s².
+    /// V̇ reported in telemetry, m/s²: the commanded V̇_c of a 2×2 solve (even when it saturates
+    /// φ), the model's V̇ at the returned α of a 1-D solve, 0 for the open-loop laws.
     pub(super) v_dot_cmd_m_s2: f64,
 }
 

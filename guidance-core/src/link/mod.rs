@@ -79,7 +79,7 @@
 //! | 100 | 4 | [`Telemetry::solve_iterations`] | count, `u32` LE |
 //! | 104 | 1 | [`Command::phase`] | [`Phase::code`](crate::Phase::code), `u8` 1..=5 |
 //! | 105 | 1 | [`Command::rocket_on`] | `u8` 0 = off, 1 = on |
-//! | 106 | 1 | [`Telemetry::solve_status`] | [`SolveStatus::code`](crate::law::SolveStatus::code), `u8` (any value is carried) |
+//! | 106 | 1 | [`Telemetry::solve_status`](field@Telemetry::solve_status) | [`SolveStatus::code`](crate::law::SolveStatus::code), `u8` (any value is carried) |
 //! | 107 | 1 | reserved | `u8`, must be 0 |
 //! | 108 | 4 | CRC-32 of bytes 0..108 | `u32` LE |
 //!

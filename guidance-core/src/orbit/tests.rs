@@ -1,5 +1,5 @@
 //! Tests of the orbit module: the onboard closed-form apogee and the robust Kepler elements
-//! (moved with the code from `host_sim::insertion`).
+//! (moved with the code from `host_sim::physics::insertion`).
 
 use super::*;
 
