@@ -14,13 +14,14 @@ pub(super) struct Writer<'a> {
 }
 
 impl<'a> Writer<'a> {
-    /// A writer at the start of `frame`, with the header of `kind` and `seq` written.
-    pub(super) fn header(frame: &'a mut [u8], kind: u8, seq: u32) -> Self {
+    /// A writer at the start of `frame`, with the header of `kind`, `seq` and `session` written.
+    pub(super) fn header(frame: &'a mut [u8], kind: u8, seq: u32, session: u64) -> Self {
         let mut w = Writer { rest: frame };
         w.bytes(MAGIC);
         w.u8(PROTOCOL_VERSION);
         w.u8(kind);
         w.u32(seq);
+        w.u64(session);
         w
     }
     pub(super) fn bytes<const N: usize>(&mut self, value: [u8; N]) {
@@ -99,9 +100,31 @@ impl Reader<'_> {
     }
 }
 
-/// Check length, CRC, magic, version and kind (in this order); return the sequence number and a
-/// reader positioned at the payload (the CRC field excluded).
-pub(super) fn open(frame: &[u8], len: usize, kind: u8) -> Result<(u32, Reader<'_>), LinkError> {
+/// Check length, CRC, magic, version, kind and session (in this order); return the sequence
+/// number and a reader positioned at the payload (the CRC field excluded).
+pub(super) fn open(
+    frame: &[u8],
+    len: usize,
+    kind: u8,
+    session: u64,
+) -> Result<(u32, Reader<'_>), LinkError> {
+    let (seq, found, r) = open_any(frame, len, kind)?;
+    if found != session {
+        return Err(LinkError::Session {
+            expected: session,
+            found,
+        });
+    }
+    Ok((seq, r))
+}
+
+/// [`open`] without the session check: the sequence number, the session nonce carried and the
+/// payload reader.
+pub(super) fn open_any(
+    frame: &[u8],
+    len: usize,
+    kind: u8,
+) -> Result<(u32, u64, Reader<'_>), LinkError> {
     if frame.len() != len {
         return Err(LinkError::Length {
             expected: len,
@@ -135,5 +158,6 @@ pub(super) fn open(frame: &[u8], len: usize, kind: u8) -> Result<(u32, Reader<'_
         return Err(LinkError::Kind { found });
     }
     let seq = r.u32()?;
-    Ok((seq, r))
+    let session = r.u64()?;
+    Ok((seq, session, r))
 }

@@ -1,38 +1,65 @@
-//! BYE / STATS control frames: the end-of-run handshake of a HIL run. The plant sends a BYE frame
-//! (in the NAV stream, NAV length) and the guidance node answers with a STATS frame carrying its
-//! [`NodeStats`] (in the CMD stream, CMD length). Header, CRC and decoding order are those of the
-//! NAV / CMD frames; the layouts are in the [link module docs](super).
+//! Control frames: the session handshake and the end-of-run handshake of a HIL run.
+//!
+//! * **HELLO** (plant → node, in the NAV stream, NAV length) proposes a session nonce; the node
+//!   answers with **WELCOME** (in the CMD stream, CMD length) carrying the same nonce. Every later
+//!   frame of either side carries that nonce and a receiver rejects any other
+//!   ([`LinkError::Session`]).
+//! * **BYE** (plant → node) ends the run and the node answers with **STATS** carrying its
+//!   [`NodeStats`].
+//!
+//! Header, CRC and decoding order are those of the NAV / CMD frames; the layouts are in the
+//! [link module docs](super).
 
-use super::codec::{open, seal, Writer};
+use super::codec::{open, open_any, seal, Writer};
 use super::{LinkError, CMD_FRAME_LEN, CRC_LEN, HEADER_LEN, NAV_FRAME_LEN};
 
 /// Kind byte (offset 3) of a **BYE** control frame (plant → guidance node: the run is over,
 /// report your statistics and exit), ASCII `'B'`. Layout in the [module docs](super) (BYE frame):
-/// [`BYE_FRAME_LEN`] = [`NAV_FRAME_LEN`] = 92 bytes, header, 80 reserved zero bytes, CRC-32.
+/// [`BYE_FRAME_LEN`] = [`NAV_FRAME_LEN`] = 100 bytes, header, 80 reserved zero bytes, CRC-32.
 pub const KIND_BYE: u8 = b'B';
 
 /// Kind byte (offset 3) of a **STATS** control frame (guidance node → plant: the node's
 /// end-of-run report, [`NodeStats`]), ASCII `'S'`. Layout in the [module docs](super) (STATS
-/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 112 bytes, header, nine `u64` LE fields,
-/// 28 reserved zero bytes, CRC-32.
+/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 120 bytes, header, ten `u64` LE fields,
+/// 20 reserved zero bytes, CRC-32.
 pub const KIND_STATS: u8 = b'S';
 
-/// Length of a BYE frame, bytes (92, the NAV frame length).
+/// Kind byte (offset 3) of a **HELLO** control frame (plant → guidance node: open a session with
+/// the nonce in the header), ASCII `'H'`. [`HELLO_FRAME_LEN`] = [`NAV_FRAME_LEN`] = 100 bytes,
+/// header, 80 reserved zero bytes, CRC-32.
+pub const KIND_HELLO: u8 = b'H';
+
+/// Kind byte (offset 3) of a **WELCOME** control frame (guidance node → plant: the session of the
+/// nonce in the header is open), ASCII `'W'`. [`WELCOME_FRAME_LEN`] = [`CMD_FRAME_LEN`] =
+/// 120 bytes, header, 100 reserved zero bytes, CRC-32.
+pub const KIND_WELCOME: u8 = b'W';
+
+/// Length of a HELLO frame, bytes (100, the NAV frame length).
+pub const HELLO_FRAME_LEN: usize = NAV_FRAME_LEN;
+
+/// Length of a WELCOME frame, bytes (120, the CMD frame length).
+pub const WELCOME_FRAME_LEN: usize = CMD_FRAME_LEN;
+
+/// Reserved (zero) bytes of a WELCOME frame after the header (100).
+const WELCOME_RESERVED_LEN: usize = WELCOME_FRAME_LEN - HEADER_LEN - CRC_LEN;
+
+/// Length of a BYE frame, bytes (100, the NAV frame length).
 pub const BYE_FRAME_LEN: usize = NAV_FRAME_LEN;
 
-/// Length of a STATS frame, bytes (112, the CMD frame length).
+/// Length of a STATS frame, bytes (120, the CMD frame length).
 pub const STATS_FRAME_LEN: usize = CMD_FRAME_LEN;
 
 /// Reserved (zero) bytes of a BYE frame after the header (80).
 const BYE_RESERVED_LEN: usize = BYE_FRAME_LEN - HEADER_LEN - CRC_LEN;
 
 /// Number of `u64` fields of a STATS frame.
-const STATS_FIELDS: usize = 9;
+const STATS_FIELDS: usize = 10;
 
-/// Reserved (zero) bytes of a STATS frame after its fields (28).
+/// Reserved (zero) bytes of a STATS frame after its fields (20).
 const STATS_RESERVED_LEN: usize = STATS_FRAME_LEN - HEADER_LEN - 8 * STATS_FIELDS - CRC_LEN;
 
-const _: () = assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 28);
+const _: () =
+    assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 20 && WELCOME_RESERVED_LEN == 100);
 
 /// The guidance node's end-of-run report, the payload of a STATS frame: the timing of its kernel
 /// steps against a budget and the frames it rejected.
@@ -57,28 +84,86 @@ pub struct NodeStats {
     /// NAV frames the node saw with a sequence number not newer than the last one it stepped
     /// (duplicated, reordered, retransmitted), count.
     pub stale_frames: u64,
+    /// Frames or datagrams the node ignored because they came from outside its session (another
+    /// address or connection, another session nonce, or before the handshake), count.
+    pub foreign_frames: u64,
 }
 
-/// Encode a BYE frame with sequence number `seq` (count); layout in the [module docs](super).
+/// Encode a HELLO frame proposing session nonce `nonce` (non-zero), sequence number `seq`
+/// (count); layout in the [module docs](super).
 #[must_use]
-pub fn encode_bye(seq: u32) -> [u8; BYE_FRAME_LEN] {
-    let mut frame = [0u8; BYE_FRAME_LEN];
-    let mut w = Writer::header(&mut frame, KIND_BYE, seq);
+pub fn encode_hello(nonce: u64, seq: u32) -> [u8; HELLO_FRAME_LEN] {
+    let mut frame = [0u8; HELLO_FRAME_LEN];
+    let mut w = Writer::header(&mut frame, KIND_HELLO, seq, nonce);
     w.bytes([0u8; BYE_RESERVED_LEN]);
     seal(&mut frame);
     frame
 }
 
-/// Decode a BYE frame: its sequence number (count), or why the frame was rejected (checked in the
-/// order of the module docs).
+/// Decode a HELLO frame: its sequence number (count) and the session nonce it proposes.
+///
+/// # Errors
+///
+/// [`LinkError::Length`], [`LinkError::Crc`], [`LinkError::Magic`], [`LinkError::Version`],
+/// [`LinkError::Kind`] (not [`KIND_HELLO`]), and [`LinkError::Field`] for a non-zero reserved
+/// byte or a zero nonce (0 means "no session").
+pub fn decode_hello(frame: &[u8]) -> Result<(u32, u64), LinkError> {
+    let (seq, nonce, mut r) = open_any(frame, HELLO_FRAME_LEN, KIND_HELLO)?;
+    if r.bytes::<BYE_RESERVED_LEN>()? != [0u8; BYE_RESERVED_LEN] || nonce == 0 {
+        return Err(LinkError::Field);
+    }
+    r.finish()?;
+    Ok((seq, nonce))
+}
+
+/// Encode a WELCOME frame accepting session nonce `nonce`, sequence number `seq` (count); layout
+/// in the [module docs](super).
+#[must_use]
+pub fn encode_welcome(nonce: u64, seq: u32) -> [u8; WELCOME_FRAME_LEN] {
+    let mut frame = [0u8; WELCOME_FRAME_LEN];
+    let mut w = Writer::header(&mut frame, KIND_WELCOME, seq, nonce);
+    w.bytes([0u8; WELCOME_RESERVED_LEN]);
+    seal(&mut frame);
+    frame
+}
+
+/// Decode a WELCOME frame of session `nonce`: its sequence number (count).
+///
+/// # Errors
+///
+/// [`LinkError::Length`], [`LinkError::Crc`], [`LinkError::Magic`], [`LinkError::Version`],
+/// [`LinkError::Kind`] (not [`KIND_WELCOME`]), [`LinkError::Session`] (not `nonce`), and
+/// [`LinkError::Field`] for a non-zero reserved byte.
+pub fn decode_welcome(frame: &[u8], nonce: u64) -> Result<u32, LinkError> {
+    let (seq, mut r) = open(frame, WELCOME_FRAME_LEN, KIND_WELCOME, nonce)?;
+    if r.bytes::<WELCOME_RESERVED_LEN>()? != [0u8; WELCOME_RESERVED_LEN] {
+        return Err(LinkError::Field);
+    }
+    r.finish()?;
+    Ok(seq)
+}
+
+/// Encode a BYE frame of session `session` with sequence number `seq` (count); layout in the
+/// [module docs](super).
+#[must_use]
+pub fn encode_bye(session: u64, seq: u32) -> [u8; BYE_FRAME_LEN] {
+    let mut frame = [0u8; BYE_FRAME_LEN];
+    let mut w = Writer::header(&mut frame, KIND_BYE, seq, session);
+    w.bytes([0u8; BYE_RESERVED_LEN]);
+    seal(&mut frame);
+    frame
+}
+
+/// Decode a BYE frame of session `session`: its sequence number (count), or why the frame was
+/// rejected (checked in the order of the module docs; [`LinkError::Session`] after the kind).
 ///
 /// # Errors
 ///
 /// [`LinkError::Length`] unless `frame` is [`BYE_FRAME_LEN`] bytes long, then [`LinkError::Crc`],
 /// [`LinkError::Magic`], [`LinkError::Version`], [`LinkError::Kind`] (not [`KIND_BYE`]; a NAV
 /// frame gives `Kind { found: KIND_NAV }`), and [`LinkError::Field`] for a non-zero reserved byte.
-pub fn decode_bye(frame: &[u8]) -> Result<u32, LinkError> {
-    let (seq, mut r) = open(frame, BYE_FRAME_LEN, KIND_BYE)?;
+pub fn decode_bye(frame: &[u8], session: u64) -> Result<u32, LinkError> {
+    let (seq, mut r) = open(frame, BYE_FRAME_LEN, KIND_BYE, session)?;
     if r.bytes::<BYE_RESERVED_LEN>()? != [0u8; BYE_RESERVED_LEN] {
         return Err(LinkError::Field);
     }
@@ -86,12 +171,12 @@ pub fn decode_bye(frame: &[u8]) -> Result<u32, LinkError> {
     Ok(seq)
 }
 
-/// Encode `stats` with sequence number `seq` (count) as a STATS frame; layout in the
-/// [module docs](super).
+/// Encode `stats` of session `session` with sequence number `seq` (count) as a STATS frame;
+/// layout in the [module docs](super).
 #[must_use]
-pub fn encode_stats(seq: u32, stats: &NodeStats) -> [u8; STATS_FRAME_LEN] {
+pub fn encode_stats(session: u64, seq: u32, stats: &NodeStats) -> [u8; STATS_FRAME_LEN] {
     let mut frame = [0u8; STATS_FRAME_LEN];
-    let mut w = Writer::header(&mut frame, KIND_STATS, seq);
+    let mut w = Writer::header(&mut frame, KIND_STATS, seq, session);
     w.u64(stats.steps);
     w.u64(stats.step_min_ns);
     w.u64(stats.step_median_ns);
@@ -101,12 +186,13 @@ pub fn encode_stats(seq: u32, stats: &NodeStats) -> [u8; STATS_FRAME_LEN] {
     w.u64(stats.budget_ns);
     w.u64(stats.corrupt_frames);
     w.u64(stats.stale_frames);
+    w.u64(stats.foreign_frames);
     w.bytes([0u8; STATS_RESERVED_LEN]);
     seal(&mut frame);
     frame
 }
 
-/// Decode a STATS frame: the sequence number (count) and the node's report, or why the frame was
+/// Decode a STATS frame of session `session`: the sequence number (count) and the node's report, or why the frame was
 /// rejected (checked in the order of the module docs).
 ///
 /// # Errors
@@ -115,8 +201,8 @@ pub fn encode_stats(seq: u32, stats: &NodeStats) -> [u8; STATS_FRAME_LEN] {
 /// [`LinkError::Crc`], [`LinkError::Magic`], [`LinkError::Version`], [`LinkError::Kind`] (not
 /// [`KIND_STATS`]; a CMD frame gives `Kind { found: KIND_CMD }`), and [`LinkError::Field`] for a
 /// non-zero reserved byte.
-pub fn decode_stats(frame: &[u8]) -> Result<(u32, NodeStats), LinkError> {
-    let (seq, mut r) = open(frame, STATS_FRAME_LEN, KIND_STATS)?;
+pub fn decode_stats(frame: &[u8], session: u64) -> Result<(u32, NodeStats), LinkError> {
+    let (seq, mut r) = open(frame, STATS_FRAME_LEN, KIND_STATS, session)?;
     let stats = NodeStats {
         steps: r.u64()?,
         step_min_ns: r.u64()?,
@@ -127,6 +213,7 @@ pub fn decode_stats(frame: &[u8]) -> Result<(u32, NodeStats), LinkError> {
         budget_ns: r.u64()?,
         corrupt_frames: r.u64()?,
         stale_frames: r.u64()?,
+        foreign_frames: r.u64()?,
     };
     if r.bytes::<STATS_RESERVED_LEN>()? != [0u8; STATS_RESERVED_LEN] {
         return Err(LinkError::Field);

@@ -4,6 +4,9 @@
 use super::*;
 use std::collections::HashSet;
 
+/// Session nonce of the test frames.
+const S: u64 = 0x5E55_1011_C0DE_0001;
+
 fn stats() -> NodeStats {
     NodeStats {
         steps: 21_384,
@@ -15,6 +18,7 @@ fn stats() -> NodeStats {
         budget_ns: 1_000_000,
         corrupt_frames: 17,
         stale_frames: 0x0123_4567_89AB_CDEF,
+        foreign_frames: 5,
     }
 }
 
@@ -35,10 +39,11 @@ fn resealed(mut f: Vec<u8>, edit: impl FnOnce(&mut [u8])) -> Vec<u8> {
 fn legacy(kind: u8, len: usize, body: &[u64]) -> Vec<u8> {
     let mut f = vec![0u8; len];
     f[0..2].copy_from_slice(b"SG");
-    f[2] = 1;
+    f[2] = 2;
     f[3] = kind;
+    f[8..16].copy_from_slice(&S.to_le_bytes());
     for (i, v) in body.iter().enumerate() {
-        f[8 + 8 * i..16 + 8 * i].copy_from_slice(&v.to_le_bytes());
+        f[16 + 8 * i..24 + 8 * i].copy_from_slice(&v.to_le_bytes());
     }
     let crc = crc32(&f[..len - 4]);
     f[len - 4..].copy_from_slice(&crc.to_le_bytes());
@@ -48,22 +53,25 @@ fn legacy(kind: u8, len: usize, body: &[u64]) -> Vec<u8> {
 #[test]
 fn bye_round_trip_and_wire_layout() {
     for seq in [0u32, 1, 0xDEAD_BEEF, u32::MAX] {
-        let f = encode_bye(seq);
+        let f = encode_bye(S, seq);
         assert_eq!(f.len(), BYE_FRAME_LEN);
         assert_eq!(crc32(&f), CRC32_RESIDUE);
-        assert_eq!(decode_bye(&f), Ok(seq));
+        assert_eq!(decode_bye(&f, S), Ok(seq));
     }
-    assert_eq!(encode_bye(0).to_vec(), legacy(KIND_BYE, NAV_FRAME_LEN, &[]));
+    assert_eq!(
+        encode_bye(S, 0).to_vec(),
+        legacy(KIND_BYE, NAV_FRAME_LEN, &[])
+    );
 }
 
 #[test]
 fn stats_round_trip_and_wire_layout() {
     let s = stats();
     for seq in [0u32, 7, u32::MAX] {
-        let f = encode_stats(seq, &s);
+        let f = encode_stats(S, seq, &s);
         assert_eq!(f.len(), STATS_FRAME_LEN);
         assert_eq!(crc32(&f), CRC32_RESIDUE);
-        assert_eq!(decode_stats(&f), Ok((seq, s)));
+        assert_eq!(decode_stats(&f, S), Ok((seq, s)));
     }
     let body = [
         s.steps,
@@ -75,28 +83,30 @@ fn stats_round_trip_and_wire_layout() {
         s.budget_ns,
         s.corrupt_frames,
         s.stale_frames,
+        s.foreign_frames,
     ];
     assert_eq!(
-        encode_stats(0, &s).to_vec(),
+        encode_stats(S, 0, &s).to_vec(),
         legacy(KIND_STATS, CMD_FRAME_LEN, &body)
     );
     let z = NodeStats::default();
-    assert_eq!(decode_stats(&encode_stats(0, &z)), Ok((0, z)));
+    assert_eq!(decode_stats(&encode_stats(S, 0, &z), S), Ok((0, z)));
 }
 
 #[test]
 fn control_frames_never_pass_as_data_frames_or_each_other() {
-    let bye = encode_bye(0);
-    let st = encode_stats(0, &stats());
+    let bye = encode_bye(S, 0);
+    let st = encode_stats(S, 0, &stats());
     assert_eq!(
-        decode_nav(&bye).map(|_| ()),
+        decode_nav(&bye, S).map(|_| ()),
         Err(LinkError::Kind { found: KIND_BYE })
     );
     assert_eq!(
-        decode_cmd(&st).map(|_| ()),
+        decode_cmd(&st, S).map(|_| ()),
         Err(LinkError::Kind { found: KIND_STATS })
     );
     let nav = encode_nav(
+        S,
         1,
         &NavInput {
             tick: 1,
@@ -111,24 +121,44 @@ fn control_frames_never_pass_as_data_frames_or_each_other() {
             density_scale_height_m: 0.0,
         },
     );
-    assert_eq!(decode_bye(&nav), Err(LinkError::Kind { found: KIND_NAV }));
-    assert!(matches!(decode_stats(&bye), Err(LinkError::Length { .. })));
-    assert!(matches!(decode_bye(&st), Err(LinkError::Length { .. })));
+    assert_eq!(
+        decode_bye(&nav, S),
+        Err(LinkError::Kind { found: KIND_NAV })
+    );
+    assert!(matches!(
+        decode_stats(&bye, S),
+        Err(LinkError::Length { .. })
+    ));
+    assert!(matches!(decode_bye(&st, S), Err(LinkError::Length { .. })));
 }
 
 #[test]
 fn every_single_bit_flip_of_a_control_frame_is_detected() {
-    let bye = encode_bye(0);
+    let bye = encode_bye(S, 0);
     for bit in 0..BYE_FRAME_LEN * 8 {
-        let e = decode_bye(&flip(&bye, bit));
+        let e = decode_bye(&flip(&bye, bit), S);
         assert!(
             matches!(e, Err(LinkError::Crc { .. })),
             "bye bit {bit}: {e:?}"
         );
     }
-    let st = encode_stats(0, &stats());
+    let h = encode_hello(S, 0);
+    let w = encode_welcome(S, 0);
+    for bit in 0..HELLO_FRAME_LEN * 8 {
+        assert!(matches!(
+            decode_hello(&flip(&h, bit)),
+            Err(LinkError::Crc { .. })
+        ));
+    }
+    for bit in 0..WELCOME_FRAME_LEN * 8 {
+        assert!(matches!(
+            decode_welcome(&flip(&w, bit), S),
+            Err(LinkError::Crc { .. })
+        ));
+    }
+    let st = encode_stats(S, 0, &stats());
     for bit in 0..STATS_FRAME_LEN * 8 {
-        let e = decode_stats(&flip(&st, bit));
+        let e = decode_stats(&flip(&st, bit), S);
         assert!(
             matches!(e, Err(LinkError::Crc { .. })),
             "stats bit {bit}: {e:?}"
@@ -165,29 +195,95 @@ fn assert_errors_up_to_4_bits_detected(frame: &[u8]) {
 
 #[test]
 fn all_errors_up_to_4_bits_are_detected_in_control_frames() {
-    assert_errors_up_to_4_bits_detected(&encode_bye(0));
-    assert_errors_up_to_4_bits_detected(&encode_stats(0, &stats()));
+    assert_errors_up_to_4_bits_detected(&encode_bye(S, 0));
+    assert_errors_up_to_4_bits_detected(&encode_stats(S, 0, &stats()));
+    assert_errors_up_to_4_bits_detected(&encode_hello(S, 0));
+    assert_errors_up_to_4_bits_detected(&encode_welcome(S, 0));
 }
 
 #[test]
 fn control_frame_header_and_reserved_errors() {
-    let f = resealed(encode_bye(0).to_vec(), |f| f[0] = b'X');
-    assert_eq!(decode_bye(&f), Err(LinkError::Magic));
-    let f = resealed(encode_bye(0).to_vec(), |f| f[2] = 2);
-    assert_eq!(decode_bye(&f), Err(LinkError::Version { found: 2 }));
-    for i in [8, 50, BYE_FRAME_LEN - 5] {
-        let f = resealed(encode_bye(0).to_vec(), |f| f[i] = 1);
-        assert_eq!(decode_bye(&f), Err(LinkError::Field), "byte {i}");
+    let f = resealed(encode_bye(S, 0).to_vec(), |f| f[0] = b'X');
+    assert_eq!(decode_bye(&f, S), Err(LinkError::Magic));
+    let f = resealed(encode_bye(S, 0).to_vec(), |f| f[2] = 1);
+    assert_eq!(decode_bye(&f, S), Err(LinkError::Version { found: 1 }));
+    for i in [16, 50, BYE_FRAME_LEN - 5] {
+        let f = resealed(encode_bye(S, 0).to_vec(), |f| f[i] = 1);
+        assert_eq!(decode_bye(&f, S), Err(LinkError::Field), "byte {i}");
     }
-    for i in [80, 95, STATS_FRAME_LEN - 5] {
-        let f = resealed(encode_stats(0, &stats()).to_vec(), |f| f[i] = 0x80);
-        assert_eq!(decode_stats(&f), Err(LinkError::Field), "byte {i}");
+    for i in [96, 110, STATS_FRAME_LEN - 5] {
+        let f = resealed(encode_stats(S, 0, &stats()).to_vec(), |f| f[i] = 0x80);
+        assert_eq!(decode_stats(&f, S), Err(LinkError::Field), "byte {i}");
     }
     assert_eq!(
-        decode_stats(&[0u8; 3]),
+        decode_stats(&[0u8; 3], S),
         Err(LinkError::Length {
             expected: STATS_FRAME_LEN,
             found: 3
         })
+    );
+}
+
+#[test]
+fn hello_and_welcome_round_trip_and_wire_layout() {
+    for seq in [0u32, 1, u32::MAX] {
+        let h = encode_hello(S, seq);
+        assert_eq!(h.len(), HELLO_FRAME_LEN);
+        assert_eq!(crc32(&h), CRC32_RESIDUE);
+        assert_eq!(decode_hello(&h), Ok((seq, S)));
+        let w = encode_welcome(S, seq);
+        assert_eq!(w.len(), WELCOME_FRAME_LEN);
+        assert_eq!(decode_welcome(&w, S), Ok(seq));
+    }
+    assert_eq!(
+        encode_hello(S, 0).to_vec(),
+        legacy(KIND_HELLO, NAV_FRAME_LEN, &[])
+    );
+    assert_eq!(
+        encode_welcome(S, 0).to_vec(),
+        legacy(KIND_WELCOME, CMD_FRAME_LEN, &[])
+    );
+}
+
+#[test]
+fn session_nonce_is_checked_by_every_decoder_but_hello() {
+    let other = S ^ 0x8000_0000_0000_0000;
+    let wrong: Result<(), LinkError> = Err(LinkError::Session {
+        expected: other,
+        found: S,
+    });
+    assert_eq!(decode_bye(&encode_bye(S, 0), other).map(|_| ()), wrong);
+    assert_eq!(
+        decode_welcome(&encode_welcome(S, 0), other).map(|_| ()),
+        wrong
+    );
+    assert_eq!(
+        decode_stats(&encode_stats(S, 0, &stats()), other).map(|_| ()),
+        wrong
+    );
+    // a zero nonce proposes no session; reserved bytes are checked
+    assert_eq!(decode_hello(&encode_hello(0, 0)), Err(LinkError::Field));
+    let h = resealed(encode_hello(S, 0).to_vec(), |f| f[40] = 1);
+    assert_eq!(decode_hello(&h), Err(LinkError::Field));
+    let w = resealed(encode_welcome(S, 0).to_vec(), |f| f[40] = 1);
+    assert_eq!(decode_welcome(&w, S), Err(LinkError::Field));
+    // cross-kind: a HELLO is never a NAV or a BYE, a WELCOME never a CMD or STATS
+    assert_eq!(
+        decode_nav(&encode_hello(S, 0), S).map(|_| ()),
+        Err(LinkError::Kind { found: KIND_HELLO })
+    );
+    assert_eq!(
+        decode_bye(&encode_hello(S, 0), S),
+        Err(LinkError::Kind { found: KIND_HELLO })
+    );
+    assert_eq!(
+        decode_cmd(&encode_welcome(S, 0), S).map(|_| ()),
+        Err(LinkError::Kind {
+            found: KIND_WELCOME
+        })
+    );
+    assert_eq!(
+        decode_hello(&encode_bye(S, 0)),
+        Err(LinkError::Kind { found: KIND_BYE })
     );
 }

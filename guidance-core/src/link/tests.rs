@@ -5,6 +5,9 @@ use super::*;
 use crate::Phase;
 use proptest::prelude::*;
 
+/// Session nonce of the test frames.
+const S: u64 = 0x5E55_1011_C0DE_0001;
+
 // ---------------------------------------------------------------- helpers
 
 fn nav_bits(n: &NavInput) -> [u64; 10] {
@@ -166,8 +169,8 @@ fn crc32_check_values() {
 
 #[test]
 fn crc_over_whole_frame_is_the_residue() {
-    assert_eq!(crc32(&encode_nav(7, &ordinary_nav())), CRC32_RESIDUE);
-    assert_eq!(crc32(&encode_cmd(7, &ordinary_cmd())), CRC32_RESIDUE);
+    assert_eq!(crc32(&encode_nav(S, 7, &ordinary_nav())), CRC32_RESIDUE);
+    assert_eq!(crc32(&encode_cmd(S, 7, &ordinary_cmd())), CRC32_RESIDUE);
     let mut data = b"123456789".to_vec();
     data.extend_from_slice(&crc32(b"123456789").to_le_bytes());
     assert_eq!(crc32(&data), CRC32_RESIDUE);
@@ -177,10 +180,10 @@ fn crc_over_whole_frame_is_the_residue() {
 
 #[test]
 fn frame_lengths() {
-    assert_eq!(NAV_FRAME_LEN, 92);
-    assert_eq!(CMD_FRAME_LEN, 112);
-    assert_eq!(encode_nav(0, &ordinary_nav()).len(), NAV_FRAME_LEN);
-    assert_eq!(encode_cmd(0, &ordinary_cmd()).len(), CMD_FRAME_LEN);
+    assert_eq!(NAV_FRAME_LEN, 100);
+    assert_eq!(CMD_FRAME_LEN, 120);
+    assert_eq!(encode_nav(S, 0, &ordinary_nav()).len(), NAV_FRAME_LEN);
+    assert_eq!(encode_cmd(S, 0, &ordinary_cmd()).len(), CMD_FRAME_LEN);
 }
 
 fn at<const N: usize>(f: &[u8], off: usize) -> [u8; N] {
@@ -191,12 +194,13 @@ fn at<const N: usize>(f: &[u8], off: usize) -> [u8; N] {
 #[test]
 fn nav_layout_matches_docs() {
     let n = ordinary_nav();
-    let f = encode_nav(0xA1B2_C3D4, &n);
+    let f = encode_nav(S, 0xA1B2_C3D4, &n);
     assert_eq!(&f[0..2], b"SG");
-    assert_eq!(f[2], 1);
+    assert_eq!(f[2], 2);
     assert_eq!(f[3], b'N');
     assert_eq!(at::<4>(&f, 4), 0xA1B2_C3D4u32.to_le_bytes());
-    assert_eq!(at::<8>(&f, 8), n.tick.to_le_bytes());
+    assert_eq!(at::<8>(&f, 8), S.to_le_bytes());
+    assert_eq!(at::<8>(&f, 16), n.tick.to_le_bytes());
     let fields = [
         n.speed_m_s,
         n.gamma_rad,
@@ -210,12 +214,12 @@ fn nav_layout_matches_docs() {
     ];
     for (i, v) in fields.iter().enumerate() {
         assert_eq!(
-            at::<8>(&f, 16 + 8 * i),
+            at::<8>(&f, 24 + 8 * i),
             v.to_bits().to_le_bytes(),
             "field {i}"
         );
     }
-    assert_eq!(at::<4>(&f, 88), crc32(&f[..88]).to_le_bytes());
+    assert_eq!(at::<4>(&f, 96), crc32(&f[..96]).to_le_bytes());
 }
 
 #[test]
@@ -229,35 +233,36 @@ fn cmd_layout_matches_docs() {
         0x5A,
         [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0],
     );
-    let f = encode_cmd(9, &c);
+    let f = encode_cmd(S, 9, &c);
     assert_eq!(&f[0..2], b"SG");
-    assert_eq!(f[2], 1);
+    assert_eq!(f[2], 2);
     assert_eq!(f[3], b'C');
     assert_eq!(at::<4>(&f, 4), 9u32.to_le_bytes());
-    assert_eq!(at::<8>(&f, 8), c.tick.to_le_bytes());
+    assert_eq!(at::<8>(&f, 8), S.to_le_bytes());
+    assert_eq!(at::<8>(&f, 16), c.tick.to_le_bytes());
     let t = &c.telemetry;
     let fields = [
-        (16, c.alpha_rad),
-        (24, c.turboramjet_throttle),
-        (32, c.ramscramjet_throttle),
-        (40, t.gamma_dot_cmd_rad_s),
-        (48, t.v_dot_cmd_m_s2),
-        (56, t.q_dot_cmd_pa_s),
-        (64, t.ab_thrust_est_n),
-        (72, t.rocket_thrust_est_n),
-        (80, t.apogee_altitude_m),
-        (88, t.pitch_rad),
+        (24, c.alpha_rad),
+        (32, c.turboramjet_throttle),
+        (40, c.ramscramjet_throttle),
+        (48, t.gamma_dot_cmd_rad_s),
+        (56, t.v_dot_cmd_m_s2),
+        (64, t.q_dot_cmd_pa_s),
+        (72, t.ab_thrust_est_n),
+        (80, t.rocket_thrust_est_n),
+        (88, t.apogee_altitude_m),
+        (96, t.pitch_rad),
     ];
     for (off, v) in fields {
         assert_eq!(at::<8>(&f, off), v.to_bits().to_le_bytes(), "offset {off}");
     }
-    assert_eq!(at::<4>(&f, 96), 0xDEAD_BEEFu32.to_le_bytes());
-    assert_eq!(at::<4>(&f, 100), 0x1122_3344u32.to_le_bytes());
-    assert_eq!(f[104], 3);
-    assert_eq!(f[105], 1);
-    assert_eq!(f[106], 0x5A);
-    assert_eq!(f[107], 0);
-    assert_eq!(at::<4>(&f, 108), crc32(&f[..108]).to_le_bytes());
+    assert_eq!(at::<4>(&f, 104), 0xDEAD_BEEFu32.to_le_bytes());
+    assert_eq!(at::<4>(&f, 108), 0x1122_3344u32.to_le_bytes());
+    assert_eq!(f[112], 3);
+    assert_eq!(f[113], 1);
+    assert_eq!(f[114], 0x5A);
+    assert_eq!(f[115], 0);
+    assert_eq!(at::<4>(&f, 116), crc32(&f[..116]).to_le_bytes());
 }
 
 // ---------------------------------------------------------------- round trips
@@ -266,7 +271,7 @@ fn cmd_layout_matches_docs() {
 fn nav_round_trip_ordinary() {
     let n = ordinary_nav();
     for seq in [0, 1, 0x8000_0000, u32::MAX] {
-        let (s, d) = decode_nav(&encode_nav(seq, &n)).unwrap();
+        let (s, d) = decode_nav(&encode_nav(S, seq, &n), S).unwrap();
         assert_eq!(s, seq);
         assert_eq!(d, n);
         assert_eq!(nav_bits(&d), nav_bits(&n));
@@ -277,7 +282,7 @@ fn nav_round_trip_ordinary() {
 fn cmd_round_trip_ordinary() {
     let c = ordinary_cmd();
     for seq in [0, 1, 0x8000_0000, u32::MAX] {
-        let (s, d) = decode_cmd(&encode_cmd(seq, &c)).unwrap();
+        let (s, d) = decode_cmd(&encode_cmd(S, seq, &c), S).unwrap();
         assert_eq!(s, seq);
         assert_eq!(d, c);
         assert_eq!(cmd_bits(&d), cmd_bits(&c));
@@ -295,7 +300,7 @@ fn nav_round_trip_special_values_bit_exact() {
                 *slot = SPECIAL[(i + r + k) % SPECIAL.len()];
             }
             let n = nav_from_bits(b);
-            let (s, d) = decode_nav(&encode_nav(r as u32, &n)).unwrap();
+            let (s, d) = decode_nav(&encode_nav(S, r as u32, &n), S).unwrap();
             assert_eq!(s, r as u32);
             assert_eq!(nav_bits(&d), b);
         }
@@ -326,7 +331,7 @@ fn cmd_round_trip_special_values_bit_exact() {
                 [0, 5, u8::MAX][r % 3],
                 f,
             );
-            let (s, d) = decode_cmd(&encode_cmd(u32::MAX - r as u32, &c)).unwrap();
+            let (s, d) = decode_cmd(&encode_cmd(S, u32::MAX - r as u32, &c), S).unwrap();
             assert_eq!(s, u32::MAX - r as u32);
             assert_eq!(cmd_bits(&d), cmd_bits(&c));
         }
@@ -339,7 +344,7 @@ fn negative_zero_and_infinities_keep_their_sign() {
     n.gamma_rad = -0.0;
     n.speed_m_s = f64::INFINITY;
     n.altitude_m = f64::NEG_INFINITY;
-    let (_, d) = decode_nav(&encode_nav(1, &n)).unwrap();
+    let (_, d) = decode_nav(&encode_nav(S, 1, &n), S).unwrap();
     assert!(d.gamma_rad == 0.0 && d.gamma_rad.is_sign_negative());
     assert_eq!(d.speed_m_s, f64::INFINITY);
     assert_eq!(d.altitude_m, f64::NEG_INFINITY);
@@ -347,7 +352,7 @@ fn negative_zero_and_infinities_keep_their_sign() {
     c.alpha_rad = -0.0;
     c.telemetry.apogee_altitude_m = f64::INFINITY;
     c.telemetry.pitch_rad = f64::NEG_INFINITY;
-    let (_, d) = decode_cmd(&encode_cmd(1, &c)).unwrap();
+    let (_, d) = decode_cmd(&encode_cmd(S, 1, &c), S).unwrap();
     assert!(d.alpha_rad == 0.0 && d.alpha_rad.is_sign_negative());
     assert_eq!(d.telemetry.apogee_altitude_m, f64::INFINITY);
     assert_eq!(d.telemetry.pitch_rad, f64::NEG_INFINITY);
@@ -361,12 +366,12 @@ fn kernel_step_through_the_link() {
     let mut n = ordinary_nav();
     for seq in 0..5u32 {
         n.tick = u64::from(seq) + 1;
-        let (rs, rn) = decode_nav(&encode_nav(seq, &n)).unwrap();
+        let (rs, rn) = decode_nav(&encode_nav(S, seq, &n), S).unwrap();
         assert_eq!(rs, seq);
         let direct = g.clone().step(&n);
         let cmd = g.step(&rn);
         assert_eq!(cmd_bits(&cmd), cmd_bits(&direct));
-        let (cs, rc) = decode_cmd(&encode_cmd(rs, &cmd)).unwrap();
+        let (cs, rc) = decode_cmd(&encode_cmd(S, rs, &cmd), S).unwrap();
         assert_eq!(cs, seq);
         assert_eq!(cmd_bits(&rc), cmd_bits(&cmd));
     }
@@ -375,7 +380,7 @@ fn kernel_step_through_the_link() {
 proptest! {
     #[test]
     fn nav_round_trip_any_bits(seq in any::<u32>(), b in any::<[u64; 10]>()) {
-        let (s, d) = decode_nav(&encode_nav(seq, &nav_from_bits(b))).unwrap();
+        let (s, d) = decode_nav(&encode_nav(S, seq, &nav_from_bits(b)), S).unwrap();
         prop_assert_eq!(s, seq);
         prop_assert_eq!(nav_bits(&d), b);
     }
@@ -392,15 +397,15 @@ proptest! {
         f in any::<[u64; 10]>(),
     ) {
         let c = cmd_from(tick, Phase::from_code(code).unwrap(), rocket_on, faults, iters, status, f.map(f64::from_bits));
-        let (s, d) = decode_cmd(&encode_cmd(seq, &c)).unwrap();
+        let (s, d) = decode_cmd(&encode_cmd(S, seq, &c), S).unwrap();
         prop_assert_eq!(s, seq);
         prop_assert_eq!(cmd_bits(&d), cmd_bits(&c));
     }
 
     #[test]
     fn decoders_are_total_on_arbitrary_bytes(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
-        let _ = decode_nav(&bytes);
-        let _ = decode_cmd(&bytes);
+        let _ = decode_nav(&bytes, S);
+        let _ = decode_cmd(&bytes, S);
     }
 }
 
@@ -408,13 +413,14 @@ proptest! {
 
 #[test]
 fn every_single_bit_flip_of_a_nav_frame_is_detected() {
-    let f = encode_nav(0x0BAD_F00D, &ordinary_nav());
+    let f = encode_nav(S, 0x0BAD_F00D, &ordinary_nav());
     for bit in 0..NAV_FRAME_LEN * 8 {
-        let e = decode_nav(&flip(&f, bit));
+        let e = decode_nav(&flip(&f, bit), S);
         assert!(matches!(e, Err(LinkError::Crc { .. })), "bit {bit}: {e:?}");
     }
     // and with special values in the payload
     let f = encode_nav(
+        S,
         u32::MAX,
         &nav_from_bits([
             u64::MAX,
@@ -431,7 +437,7 @@ fn every_single_bit_flip_of_a_nav_frame_is_detected() {
     );
     for bit in 0..NAV_FRAME_LEN * 8 {
         assert!(
-            matches!(decode_nav(&flip(&f, bit)), Err(LinkError::Crc { .. })),
+            matches!(decode_nav(&flip(&f, bit), S), Err(LinkError::Crc { .. })),
             "bit {bit}"
         );
     }
@@ -439,19 +445,19 @@ fn every_single_bit_flip_of_a_nav_frame_is_detected() {
 
 #[test]
 fn every_single_bit_flip_of_a_cmd_frame_is_detected() {
-    let f = encode_cmd(0x0BAD_F00D, &ordinary_cmd());
+    let f = encode_cmd(S, 0x0BAD_F00D, &ordinary_cmd());
     for bit in 0..CMD_FRAME_LEN * 8 {
-        let e = decode_cmd(&flip(&f, bit));
+        let e = decode_cmd(&flip(&f, bit), S);
         assert!(matches!(e, Err(LinkError::Crc { .. })), "bit {bit}: {e:?}");
     }
     let mut c = ordinary_cmd();
     c.rocket_on = true;
     c.phase = Phase::Coast;
     c.alpha_rad = f64::NAN;
-    let f = encode_cmd(0, &c);
+    let f = encode_cmd(S, 0, &c);
     for bit in 0..CMD_FRAME_LEN * 8 {
         assert!(
-            matches!(decode_cmd(&flip(&f, bit)), Err(LinkError::Crc { .. })),
+            matches!(decode_cmd(&flip(&f, bit), S), Err(LinkError::Crc { .. })),
             "bit {bit}"
         );
     }
@@ -555,7 +561,7 @@ fn all_bursts_up_to_32_bits_are_detected() {
 
 #[test]
 fn byte_errors_and_garbage_frames_are_detected() {
-    let f = encode_cmd(3, &ordinary_cmd());
+    let f = encode_cmd(S, 3, &ordinary_cmd());
     for i in 0..CMD_FRAME_LEN {
         for v in [0x00u8, 0xFF, 0x55] {
             let mut g = f.to_vec();
@@ -563,15 +569,15 @@ fn byte_errors_and_garbage_frames_are_detected() {
                 continue;
             }
             g[i] = v;
-            assert!(matches!(decode_cmd(&g), Err(LinkError::Crc { .. })));
+            assert!(matches!(decode_cmd(&g, S), Err(LinkError::Crc { .. })));
         }
     }
     assert!(matches!(
-        decode_nav(&[0u8; NAV_FRAME_LEN]),
+        decode_nav(&[0u8; NAV_FRAME_LEN], S),
         Err(LinkError::Crc { .. })
     ));
     assert!(matches!(
-        decode_cmd(&[0xFFu8; CMD_FRAME_LEN]),
+        decode_cmd(&[0xFFu8; CMD_FRAME_LEN], S),
         Err(LinkError::Crc { .. })
     ));
 }
@@ -586,65 +592,65 @@ fn resealed(mut f: Vec<u8>, edit: impl FnOnce(&mut [u8])) -> Vec<u8> {
 
 #[test]
 fn wrong_length_is_reported() {
-    let n = encode_nav(1, &ordinary_nav());
-    let c = encode_cmd(1, &ordinary_cmd());
+    let n = encode_nav(S, 1, &ordinary_nav());
+    let c = encode_cmd(S, 1, &ordinary_cmd());
     assert_eq!(
-        decode_nav(&[]),
+        decode_nav(&[], S),
         Err(LinkError::Length {
-            expected: 92,
+            expected: 100,
             found: 0
         })
     );
     assert_eq!(
-        decode_nav(&n[..91]),
+        decode_nav(&n[..99], S),
         Err(LinkError::Length {
-            expected: 92,
-            found: 91
+            expected: 100,
+            found: 99
         })
     );
     let mut long = n.to_vec();
     long.push(0);
     assert_eq!(
-        decode_nav(&long),
+        decode_nav(&long, S),
         Err(LinkError::Length {
-            expected: 92,
-            found: 93
+            expected: 100,
+            found: 101
         })
     );
     assert_eq!(
-        decode_cmd(&c[..111]),
+        decode_cmd(&c[..119], S),
         Err(LinkError::Length {
-            expected: 112,
-            found: 111
+            expected: 120,
+            found: 119
         })
     );
     // the kinds differ in length: a NAV frame fed to decode_cmd is a length error, and back
     assert_eq!(
-        decode_cmd(&n),
+        decode_cmd(&n, S),
         Err(LinkError::Length {
-            expected: 112,
-            found: 92
+            expected: 120,
+            found: 100
         })
     );
     assert_eq!(
-        decode_nav(&c),
+        decode_nav(&c, S),
         Err(LinkError::Length {
-            expected: 92,
-            found: 112
+            expected: 100,
+            found: 120
         })
     );
 }
 
 #[test]
 fn crc_error_reports_computed_and_carried_values() {
-    let f = encode_nav(1, &ordinary_nav());
+    let f = encode_nav(S, 1, &ordinary_nav());
     let mut g = f.to_vec();
     g[20] ^= 0x10;
-    let computed = crc32(&g[..88]);
-    let carried = u32::from_le_bytes(g[88..92].try_into().unwrap());
+    let computed = crc32(&g[..96]);
+    let carried = u32::from_le_bytes(g[96..100].try_into().unwrap());
     assert_ne!(computed, carried);
     assert_eq!(
-        decode_nav(&g),
+        decode_nav(&g, S),
         Err(LinkError::Crc {
             expected: computed,
             found: carried
@@ -654,49 +660,57 @@ fn crc_error_reports_computed_and_carried_values() {
 
 #[test]
 fn wrong_magic_is_reported() {
-    let f = resealed(encode_nav(1, &ordinary_nav()).to_vec(), |f| f[0] = b'X');
-    assert_eq!(decode_nav(&f), Err(LinkError::Magic));
-    let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[1] = b'g');
-    assert_eq!(decode_cmd(&f), Err(LinkError::Magic));
+    let f = resealed(encode_nav(S, 1, &ordinary_nav()).to_vec(), |f| f[0] = b'X');
+    assert_eq!(decode_nav(&f, S), Err(LinkError::Magic));
+    let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[1] = b'g');
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Magic));
 }
 
 #[test]
 fn wrong_version_is_reported() {
-    for v in [0u8, 2, 0xFF] {
-        let f = resealed(encode_nav(1, &ordinary_nav()).to_vec(), |f| f[2] = v);
-        assert_eq!(decode_nav(&f), Err(LinkError::Version { found: v }));
-        let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[2] = v);
-        assert_eq!(decode_cmd(&f), Err(LinkError::Version { found: v }));
+    for v in [0u8, 1, 3, 0xFF] {
+        let f = resealed(encode_nav(S, 1, &ordinary_nav()).to_vec(), |f| f[2] = v);
+        assert_eq!(decode_nav(&f, S), Err(LinkError::Version { found: v }));
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[2] = v);
+        assert_eq!(decode_cmd(&f, S), Err(LinkError::Version { found: v }));
     }
 }
 
 #[test]
 fn wrong_kind_is_reported() {
     // a CMD-length frame labelled NAV, and a NAV-length frame labelled CMD
-    let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[3] = KIND_NAV);
-    assert_eq!(decode_cmd(&f), Err(LinkError::Kind { found: KIND_NAV }));
-    let f = resealed(encode_nav(1, &ordinary_nav()).to_vec(), |f| f[3] = KIND_CMD);
-    assert_eq!(decode_nav(&f), Err(LinkError::Kind { found: KIND_CMD }));
+    let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| {
+        f[3] = KIND_NAV
+    });
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Kind { found: KIND_NAV }));
+    let f = resealed(encode_nav(S, 1, &ordinary_nav()).to_vec(), |f| {
+        f[3] = KIND_CMD
+    });
+    assert_eq!(decode_nav(&f, S), Err(LinkError::Kind { found: KIND_CMD }));
     // NAV payload padded to CMD length, correctly sealed: still a NAV frame, so Kind
-    let mut n = encode_nav(1, &ordinary_nav()).to_vec();
+    let mut n = encode_nav(S, 1, &ordinary_nav()).to_vec();
     n.resize(CMD_FRAME_LEN, 0);
     let f = resealed(n, |_| {});
-    assert_eq!(decode_cmd(&f), Err(LinkError::Kind { found: KIND_NAV }));
-    let f = resealed(encode_nav(1, &ordinary_nav()).to_vec(), |f| f[3] = 0);
-    assert_eq!(decode_nav(&f), Err(LinkError::Kind { found: 0 }));
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Kind { found: KIND_NAV }));
+    let f = resealed(encode_nav(S, 1, &ordinary_nav()).to_vec(), |f| f[3] = 0);
+    assert_eq!(decode_nav(&f, S), Err(LinkError::Kind { found: 0 }));
 }
 
 #[test]
 fn bad_phase_code_with_valid_crc_is_a_field_error() {
     for code in [0u8, 6, 0x80, 0xFF] {
-        let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[104] = code);
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| {
+            f[112] = code
+        });
         assert_eq!(crc32(&f), CRC32_RESIDUE);
-        assert_eq!(decode_cmd(&f), Err(LinkError::Field));
+        assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
     }
     for code in 1u8..=5 {
-        let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[104] = code);
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| {
+            f[112] = code
+        });
         assert_eq!(
-            decode_cmd(&f).unwrap().1.phase,
+            decode_cmd(&f, S).unwrap().1.phase,
             Phase::from_code(code).unwrap()
         );
     }
@@ -705,34 +719,43 @@ fn bad_phase_code_with_valid_crc_is_a_field_error() {
 #[test]
 fn bad_bool_and_reserved_bytes_are_field_errors() {
     for b in [2u8, 0x80, 0xFF] {
-        let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[105] = b);
-        assert_eq!(decode_cmd(&f), Err(LinkError::Field));
-        let f = resealed(encode_cmd(1, &ordinary_cmd()).to_vec(), |f| f[107] = b);
-        assert_eq!(decode_cmd(&f), Err(LinkError::Field));
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[113] = b);
+        assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[115] = b);
+        assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
     }
 }
 
 #[test]
 fn checks_run_in_the_documented_order() {
     // bad magic, version, kind and phase with a bad CRC: the CRC is reported
-    let mut f = encode_cmd(1, &ordinary_cmd()).to_vec();
+    let mut f = encode_cmd(S, 1, &ordinary_cmd()).to_vec();
     f[0] = 0;
     f[2] = 9;
     f[3] = 0;
-    f[104] = 0;
-    assert!(matches!(decode_cmd(&f), Err(LinkError::Crc { .. })));
+    f[8] ^= 1;
+    f[112] = 0;
+    assert!(matches!(decode_cmd(&f, S), Err(LinkError::Crc { .. })));
     // resealed: magic before version before kind before fields
     let f = resealed(f, |_| {});
-    assert_eq!(decode_cmd(&f), Err(LinkError::Magic));
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Magic));
     let f = resealed(f, |f| f[0..2].copy_from_slice(b"SG"));
-    assert_eq!(decode_cmd(&f), Err(LinkError::Version { found: 9 }));
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Version { found: 9 }));
     let f = resealed(f, |f| f[2] = PROTOCOL_VERSION);
-    assert_eq!(decode_cmd(&f), Err(LinkError::Kind { found: 0 }));
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Kind { found: 0 }));
     let f = resealed(f, |f| f[3] = KIND_CMD);
-    assert_eq!(decode_cmd(&f), Err(LinkError::Field));
+    assert_eq!(
+        decode_cmd(&f, S),
+        Err(LinkError::Session {
+            expected: S,
+            found: S ^ 1
+        })
+    );
+    let f = resealed(f, |f| f[8] ^= 1);
+    assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
     // wrong length wins over everything
     assert!(matches!(
-        decode_cmd(&f[..100]),
+        decode_cmd(&f[..100], S),
         Err(LinkError::Length { .. })
     ));
 }
@@ -741,7 +764,7 @@ fn checks_run_in_the_documented_order() {
 fn errors_display() {
     let all = [
         LinkError::Length {
-            expected: 92,
+            expected: 100,
             found: 3,
         },
         LinkError::Magic,
@@ -751,11 +774,15 @@ fn errors_display() {
             expected: 0xCBF4_3926,
             found: 1,
         },
+        LinkError::Session {
+            expected: 1,
+            found: 2,
+        },
         LinkError::Field,
     ];
     let texts: Vec<String> = all.iter().map(|e| e.to_string()).collect();
     assert!(texts.iter().all(|t| !t.is_empty()));
-    assert!(texts[0].contains("92") && texts[0].contains('3'));
+    assert!(texts[0].contains("100") && texts[0].contains('3'));
     assert!(texts[2].contains('7'));
     assert!(texts[3].contains("0x43"));
     assert!(texts[4].contains("0xCBF43926") && texts[4].contains("0x00000001"));
