@@ -55,7 +55,7 @@ fn node_args(
     sets: &[String],
     vehicle_scale: f64,
     budget_us: u64,
-    node_exit_after: Option<u64>,
+    (node_exit_after, node_bad_command_after): (Option<u64>, Option<u64>),
 ) -> Vec<String> {
     let mut args: Vec<String> = Vec::new();
     if let Some(f) = mission_file {
@@ -74,11 +74,16 @@ fn node_args(
         args.push("--exit-after".into());
         args.push(n.to_string());
     }
+    if let Some(n) = node_bad_command_after {
+        args.push("--bad-command-after".into());
+        args.push(n.to_string());
+    }
     args
 }
 
 /// Size and fly the mission in process, then fly the final flight against a guidance node over
-/// the link and compare the digests.
+/// the link and compare the digests. `hooks`: the node's testing hooks (exit after n steps, send
+/// NaN α after n steps). Commands are range-checked against the mission's α limits.
 ///
 /// # Errors
 ///
@@ -88,18 +93,26 @@ pub fn run_hil(
     m: &Mission,
     mission_file: Option<&Path>,
     sets: &[String],
-    options: HilOptions,
-    node_exit_after: Option<u64>,
+    mut options: HilOptions,
+    hooks: (Option<u64>, Option<u64>),
 ) -> Result<HilReport, HilError> {
-    use host_sim::mission::evaluate::{evaluate, evaluate_flight};
+    use host_sim::mission::evaluate::{calibrated_tables, evaluate, evaluate_flight, flight_setup};
     let local = evaluate(m, false).summary;
+    let raw = guidance_core::reference::tables().map_err(|error| HilError::Tables { error })?;
+    let law = flight_setup(m, &calibrated_tables(m, &raw), local.vehicle_scale, false)
+        .guidance
+        .law;
+    options.command_limits = host_sim::hil::CommandLimits {
+        alpha_min_rad: law.alpha_min_rad,
+        alpha_max_rad: law.alpha_max_rad,
+    };
     let exe = std::env::current_exe().map_err(|source| HilError::CurrentExe { source })?;
     let args = node_args(
         mission_file,
         sets,
         local.vehicle_scale,
         options.budget_us,
-        node_exit_after,
+        hooks,
     );
     let transport = options.transport;
     let mut remote = RemoteGuidance::start(&exe, &args, options)?;
@@ -171,10 +184,10 @@ pub fn run_hil(
     text.push_str(&format!(
         "link: sent {} received {} retransmissions {} timeouts {}\n\
          injected: drop {} corrupt {} duplicate {} reorder {} late {}\n\
-         detected: plant bad replies {} stale replies {} late replies {}; node corrupt frames {} stale frames {}\n",
+         detected: plant bad replies {} stale replies {} late replies {} bad commands {}; node corrupt frames {} stale frames {} foreign frames {}\n",
         link.frames_sent, link.frames_received, link.retransmissions, link.timeouts,
         link.injected_drop, link.injected_corrupt, link.injected_duplicate, link.injected_reorder, link.injected_late,
-        link.bad_replies, link.stale_replies, link.late_replies, link.node_corrupt_frames, link.node_stale_frames
+        link.bad_replies, link.stale_replies, link.late_replies, link.bad_commands, link.node_corrupt_frames, link.node_stale_frames, link.node_foreign_frames
     ));
     Ok(HilReport { text, json })
 }
@@ -205,7 +218,7 @@ mod tests {
 
     #[test]
     fn node_args_carry_the_exact_scale_bits() {
-        let a = node_args(None, &["a=1".into()], 1.5, 1000, Some(50));
+        let a = node_args(None, &["a=1".into()], 1.5, 1000, (Some(50), None));
         assert_eq!(
             a,
             [

@@ -129,6 +129,9 @@ enum Cmd {
         /// Testing hook: the node exits abruptly after this many steps.
         #[arg(long, hide = true)]
         node_exit_after: Option<u64>,
+        /// Testing hook: after this many steps the node sends commands with a NaN angle of attack.
+        #[arg(long, hide = true)]
+        node_bad_command_after: Option<u64>,
     },
     /// Optimize the nine design parameters for payload (SQP), from the embedded initial design.
     Optimize {
@@ -199,9 +202,19 @@ enum Cmd {
         /// Kernel step budget, µs.
         #[arg(long, default_value_t = 1000)]
         budget_us: u64,
+        /// Address a socket node binds (default loopback).
+        #[arg(long, default_value = "127.0.0.1")]
+        bind: std::net::IpAddr,
+        /// Read the session nonce the plant will open from stdin (`SESSION <16 hex digits>`);
+        /// without it the first valid HELLO opens the session.
+        #[arg(long)]
+        session_stdin: bool,
         /// Testing hook: exit abruptly after this many steps.
         #[arg(long)]
         exit_after: Option<u64>,
+        /// Testing hook: after this many steps send commands with a NaN angle of attack.
+        #[arg(long, hide = true)]
+        bad_command_after: Option<u64>,
     },
 }
 
@@ -270,6 +283,7 @@ fn main() -> ExitCode {
             budget_us,
             json,
             node_exit_after,
+            node_bad_command_after,
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
@@ -280,7 +294,8 @@ fn main() -> ExitCode {
                     Ok(o) => o,
                     Err(e) => return fail(e, BAD_INPUT),
                 };
-            match ssto::run_hil(&m, mission.as_deref(), &sets, options, node_exit_after) {
+            let hooks = (node_exit_after, node_bad_command_after);
+            match ssto::run_hil(&m, mission.as_deref(), &sets, options, hooks) {
                 Ok(report) => {
                     if json {
                         println!("{}", report.json);
@@ -298,7 +313,10 @@ fn main() -> ExitCode {
             transport,
             scale_bits,
             budget_us,
+            bind,
+            session_stdin,
             exit_after,
+            bad_command_after,
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
@@ -308,11 +326,22 @@ fn main() -> ExitCode {
                 Ok(x) => x,
                 Err(e) => return fail(e, BAD_INPUT),
             };
+            let session = if session_stdin {
+                match host_sim::hil::read_session_line(std::io::stdin().lock()) {
+                    Ok(n) => Some(n),
+                    Err(e) => return fail_as("guidance node", e, BAD_INPUT),
+                }
+            } else {
+                None
+            };
             let opts = host_sim::hil::NodeOptions {
                 transport,
                 scale,
                 budget_us,
+                bind,
+                session,
                 exit_after,
+                bad_command_after,
             };
             match host_sim::hil::run_node(&m, &opts) {
                 Ok(()) => ExitCode::SUCCESS,

@@ -206,6 +206,45 @@ pub enum HilError {
         /// Why.
         source: std::io::Error,
     },
+    /// The node's pipe from the plant closed before a BYE, or every TCP reader ended.
+    #[error("guidance node: the plant closed the link without a BYE ({transport})")]
+    PlantGone {
+        /// Transport in use.
+        transport: Transport,
+    },
+    /// The node's stdin did not carry the `SESSION <16 hex digits>` line (`--session-stdin`).
+    #[error("expected `SESSION <16 hex digits>` (non-zero) on stdin, got `{line}`")]
+    SessionLine {
+        /// The line read (trimmed).
+        line: String,
+    },
+    /// The node did not answer the plant's HELLO with a WELCOME of the session.
+    #[error("guidance node did not open the session after {attempts} attempts{exit}")]
+    NoWelcome {
+        /// Transport in use.
+        transport: Transport,
+        /// HELLO frames sent, count.
+        attempts: u32,
+        /// The node's exit status, if it had exited.
+        exit: NodeExit,
+    },
+    /// Every answer to a step was a CMD frame with a valid CRC whose command is out of range
+    /// (non-finite or out-of-limit α, a throttle outside [0, 1]); the plant never used it.
+    #[error(
+        "guidance node sent an out-of-range command at step {step} ({what}) on all {attempts} attempts"
+    )]
+    BadCommand {
+        /// Transport in use.
+        transport: Transport,
+        /// Guidance step (0-based) being exchanged.
+        step: u32,
+        /// Its NAV sequence number (`step + 1`).
+        seq: u32,
+        /// Attempts made, count.
+        attempts: u32,
+        /// Which check failed.
+        what: super::remote::CommandFault,
+    },
     /// The node could not announce its port or write a reply.
     #[error("{what} ({transport}): {source}")]
     NodeIo {

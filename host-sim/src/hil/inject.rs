@@ -3,7 +3,7 @@
 //! For every NAV frame sent, each configured `--inject KIND:RATE` draws, in the order given, one
 //! uniform `u ∈ [0, 1)` and one 64-bit word from a splitmix64 generator (Steele, Lea & Flood,
 //! "Fast splittable pseudorandom number generators", OOPSLA 2014) seeded with `--seed`. The kind
-//! fires when `u < RATE`; a corruption flips bit `word mod (8 · 92)` of the frame. Both draws are
+//! fires when `u < RATE`; a corruption flips bit `word mod (8 · 100)` (the NAV frame length) of the frame. Both draws are
 //! made whether or not the kind fires, so the sequence of faults depends only on the seed, the
 //! injections and the number of frames sent: the fault counters of a run are reproducible.
 

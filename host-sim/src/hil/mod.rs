@@ -73,9 +73,10 @@ mod transport;
 pub use error::{HilError, NodeExit, OptionError};
 pub use guidance_core::link::{KIND_BYE, KIND_STATS};
 pub use inject::{FaultKind, FaultPlan, Injection, Injector, SplitMix64};
-pub use node::{run_node, NodeOptions};
-pub use remote::RemoteGuidance;
+pub use node::{run_node, NodeOptions, SEQ_WINDOW};
+pub use remote::{CommandFault, CommandLimits, RemoteGuidance};
 pub use timing::TimingStats;
+pub use transport::{read_session_line, NODE_IDLE_S};
 
 use serde::Serialize;
 use std::time::Duration;
@@ -152,6 +153,10 @@ pub struct LinkStats {
     pub node_corrupt_frames: u64,
     /// Frames the node saw with a non-increasing sequence number (duplicated, reordered, retransmitted).
     pub node_stale_frames: u64,
+    /// Frames the node ignored as coming from outside the session.
+    pub node_foreign_frames: u64,
+    /// CMD frames with a valid CRC whose command failed the range check (never used).
+    pub bad_commands: u64,
 }
 
 /// Options of a HIL run.
@@ -169,6 +174,8 @@ pub struct HilOptions {
     pub max_attempts: u32,
     /// Kernel step budget, µs.
     pub budget_us: u64,
+    /// The range commands must be in (the kernel's α limits).
+    pub command_limits: CommandLimits,
 }
 
 impl Default for HilOptions {
@@ -180,6 +187,7 @@ impl Default for HilOptions {
             attempt_timeout: Duration::from_millis(25),
             max_attempts: 40,
             budget_us: 1000,
+            command_limits: CommandLimits::default(),
         }
     }
 }

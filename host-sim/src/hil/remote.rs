@@ -1,6 +1,19 @@
 //! The plant's side of the link: [`RemoteGuidance`], a [`GuidanceLink`] over a guidance node
 //! process, in lockstep with retransmission.
 //!
+//! **Session.** At start the plant draws a random non-zero nonce, gives it to a socket node
+//! privately on its stdin, and sends HELLO frames (same retry policy as a step) until the node's
+//! WELCOME of that nonce arrives ([`HilError::NoWelcome`] otherwise). Every later frame carries the
+//! nonce; replies of another session, or from another UDP address, are ignored.
+//!
+//! **Commands are range-checked** ([`CommandLimits::check`]) before the plant uses them, as NAV
+//! frames are by the kernel: a finite α within the kernel's α limits, finite throttles in [0, 1]
+//! (the phase code is checked by the decoder). A CMD frame with a valid CRC that fails the check
+//! is a link fault: counted (`bad_commands`) and ignored like a corrupt reply, so the step waits
+//! and retransmits; if every attempt of the step ends without a valid command the link is lost
+//! ([`HilError::BadCommand`] when the last reply was out of range). The plant never holds or
+//! applies an out-of-range command.
+//!
 //! Step n sends the NAV frame with sequence number n + 1 (through the fault injector) and waits up
 //! to the attempt timeout for the CMD frame with the same number. Replies that fail
 //! [`decode_cmd`] are counted as bad, replies with another sequence number as stale (held
@@ -15,17 +28,99 @@ use super::timing::TimingStats;
 use super::transport::{self, Writer};
 use super::{HilOptions, LinkStats};
 use crate::mission::flight::{GuidanceLink, LinkLost};
-use guidance_core::link::{decode_cmd, decode_stats, encode_bye, encode_nav, NAV_FRAME_LEN};
-use guidance_core::{Command, NavInput};
+use guidance_core::link::{
+    decode_cmd, decode_stats, decode_welcome, encode_bye, encode_hello, encode_nav, NAV_FRAME_LEN,
+};
+use guidance_core::{Command, LawParameters, NavInput};
 use std::process::{Child, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
+
+/// The range a command from the node must be in before the plant uses it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CommandLimits {
+    /// Lowest angle of attack, rad (the kernel's `alpha_min_rad`).
+    pub alpha_min_rad: f64,
+    /// Highest angle of attack, rad (the kernel's `alpha_max_rad`).
+    pub alpha_max_rad: f64,
+}
+
+impl Default for CommandLimits {
+    /// The kernel's default α limits (−5°, 15°).
+    fn default() -> Self {
+        Self {
+            alpha_min_rad: LawParameters::REFERENCE.alpha_min_rad,
+            alpha_max_rad: LawParameters::REFERENCE.alpha_max_rad,
+        }
+    }
+}
+
+/// Which range check a command failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CommandFault {
+    /// α is NaN or infinite.
+    AlphaNotFinite,
+    /// α is outside the kernel's limits.
+    AlphaOutOfLimits,
+    /// The turboramjet throttle is not a finite number in [0, 1].
+    TurboramjetThrottle,
+    /// The ram/scramjet throttle is not a finite number in [0, 1].
+    RamscramjetThrottle,
+}
+
+impl std::fmt::Display for CommandFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CommandFault::AlphaNotFinite => "angle of attack not finite",
+            CommandFault::AlphaOutOfLimits => "angle of attack outside the kernel's limits",
+            CommandFault::TurboramjetThrottle => "turboramjet throttle outside [0, 1]",
+            CommandFault::RamscramjetThrottle => "ram/scramjet throttle outside [0, 1]",
+        })
+    }
+}
+
+impl CommandLimits {
+    /// Check `cmd`: finite α within `[alpha_min_rad, alpha_max_rad]`, throttles in [0, 1]
+    /// (NaN fails every comparison, so it is out of range).
+    ///
+    /// # Errors
+    ///
+    /// The first [`CommandFault`] found.
+    pub fn check(&self, cmd: &Command) -> Result<(), CommandFault> {
+        let unit = |x: f64| (0.0..=1.0).contains(&x);
+        if !cmd.alpha_rad.is_finite() {
+            Err(CommandFault::AlphaNotFinite)
+        } else if !(self.alpha_min_rad..=self.alpha_max_rad).contains(&cmd.alpha_rad) {
+            Err(CommandFault::AlphaOutOfLimits)
+        } else if !unit(cmd.turboramjet_throttle) {
+            Err(CommandFault::TurboramjetThrottle)
+        } else if !unit(cmd.ramscramjet_throttle) {
+            Err(CommandFault::RamscramjetThrottle)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// A random, non-zero session nonce (std's randomly keyed hasher over the time and the pid).
+fn fresh_nonce() -> u64 {
+    use std::hash::{BuildHasher, Hasher};
+    let mut h = std::collections::hash_map::RandomState::new().build_hasher();
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    h.write_u128(now);
+    h.write_u32(std::process::id());
+    h.finish().max(1)
+}
 
 /// The plant's side of the link: implements [`GuidanceLink`] over a node process.
 pub struct RemoteGuidance {
     child: Child,
     writer: Writer,
     rx: Receiver<Vec<u8>>,
+    session: u64,
     seq: u32,
     prev_frame: Option<[u8; NAV_FRAME_LEN]>,
     injector: Injector,
@@ -44,7 +139,8 @@ impl RemoteGuidance {
     ///
     /// [`HilError::Spawn`] if the node cannot be started; [`HilError::NoStdio`],
     /// [`HilError::PortRead`], [`HilError::PortLine`], [`HilError::Connect`] or
-    /// [`HilError::Socket`] if the connection fails (the node is then killed).
+    /// [`HilError::Socket`] if the connection fails, [`HilError::NoWelcome`] if the session does
+    /// not open (the node is then killed).
     pub fn start(
         exe: &std::path::Path,
         node_args: &[String],
@@ -54,6 +150,9 @@ impl RemoteGuidance {
         cmd.arg("node")
             .arg("--transport")
             .arg(options.transport.name());
+        if options.transport != super::Transport::Pipe {
+            cmd.arg("--session-stdin");
+        }
         cmd.args(node_args);
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -62,7 +161,8 @@ impl RemoteGuidance {
             exe: exe.to_path_buf(),
             source,
         })?;
-        let (writer, rx) = match transport::connect(options.transport, &mut child) {
+        let session = fresh_nonce();
+        let (writer, rx) = match transport::connect(options.transport, &mut child, session) {
             Ok(c) => c,
             Err(e) => {
                 let _ = child.kill();
@@ -70,10 +170,11 @@ impl RemoteGuidance {
                 return Err(e);
             }
         };
-        Ok(Self {
+        let mut remote = Self {
             child,
             writer,
             rx,
+            session,
             seq: 0,
             prev_frame: None,
             injector: Injector::new(options.seed, options.injections.clone()),
@@ -81,6 +182,47 @@ impl RemoteGuidance {
             error: None,
             stats: LinkStats::default(),
             round_trips_ns: Vec::new(),
+        };
+        match remote.open_session() {
+            Ok(()) => Ok(remote),
+            Err(e) => {
+                remote.kill();
+                Err(e)
+            }
+        }
+    }
+
+    /// Send HELLO until the node's WELCOME of this session arrives.
+    fn open_session(&mut self) -> Result<(), HilError> {
+        let hello = encode_hello(self.session, 0);
+        for _ in 0..self.options.max_attempts {
+            self.send_raw(&hello)?;
+            let deadline = Instant::now() + self.options.attempt_timeout;
+            while let Some(left) = deadline.checked_duration_since(Instant::now()) {
+                match self.rx.recv_timeout(left) {
+                    Ok(f) => {
+                        self.stats.frames_received += 1;
+                        if decode_welcome(&f, self.session).is_ok() {
+                            return Ok(());
+                        }
+                        self.stats.bad_replies += 1;
+                    }
+                    Err(RecvTimeoutError::Timeout) => break,
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(HilError::NoWelcome {
+                            transport: self.options.transport,
+                            attempts: self.options.max_attempts,
+                            exit: self.exit(),
+                        })
+                    }
+                }
+            }
+            self.stats.timeouts += 1;
+        }
+        Err(HilError::NoWelcome {
+            transport: self.options.transport,
+            attempts: self.options.max_attempts,
+            exit: self.exit(),
         })
     }
 
@@ -140,8 +282,9 @@ impl RemoteGuidance {
         let seq = self.seq;
         let step = seq.wrapping_sub(1);
         let transport = self.options.transport;
-        let frame = encode_nav(seq, nav);
+        let frame = encode_nav(self.session, seq, nav);
         let started = Instant::now();
+        let mut last_fault = None;
         for attempt in 0..self.options.max_attempts {
             if attempt > 0 {
                 self.stats.retransmissions += 1;
@@ -166,8 +309,13 @@ impl RemoteGuidance {
                 match got {
                     Ok(f) => {
                         self.stats.frames_received += 1;
-                        match decode_cmd(&f) {
+                        match decode_cmd(&f, self.session) {
                             Ok((s, cmd)) if s == seq => {
+                                if let Err(fault) = self.options.command_limits.check(&cmd) {
+                                    self.stats.bad_commands += 1;
+                                    last_fault = Some(fault);
+                                    continue;
+                                }
                                 if Instant::now() > deadline {
                                     self.stats.late_replies += 1;
                                 }
@@ -195,6 +343,15 @@ impl RemoteGuidance {
                 }
             }
         }
+        if let Some(what) = last_fault {
+            return Err(HilError::BadCommand {
+                transport,
+                step,
+                seq,
+                attempts: self.options.max_attempts,
+                what,
+            });
+        }
         Err(HilError::NoAnswer {
             transport,
             step,
@@ -214,7 +371,7 @@ impl RemoteGuidance {
     pub fn finish(mut self) -> Result<(LinkStats, TimingStats, TimingStats), HilError> {
         let transport = self.options.transport;
         let budget_ns = self.options.budget_us * 1000;
-        let bye = encode_bye(0);
+        let bye = encode_bye(self.session, 0);
         let mut kernel = None;
         for _ in 0..self.options.max_attempts {
             self.send_raw(&bye)?;
@@ -222,10 +379,11 @@ impl RemoteGuidance {
             while let Some(left) = deadline.checked_duration_since(Instant::now()) {
                 match self.rx.recv_timeout(left) {
                     Ok(f) => {
-                        if let Ok((_, n)) = decode_stats(&f) {
+                        if let Ok((_, n)) = decode_stats(&f, self.session) {
                             kernel = Some(TimingStats::from_node_stats(&n));
                             self.stats.node_corrupt_frames = n.corrupt_frames;
                             self.stats.node_stale_frames = n.stale_frames;
+                            self.stats.node_foreign_frames = n.foreign_frames;
                             break;
                         }
                     }
@@ -270,5 +428,70 @@ impl GuidanceLink for RemoteGuidance {
             self.error = Some(e);
             LinkLost { message }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use guidance_core::{Faults, Phase, Telemetry};
+
+    fn cmd(alpha_rad: f64, turbo: f64, ram: f64) -> Command {
+        Command {
+            tick: 1,
+            phase: Phase::Cruise,
+            alpha_rad,
+            turboramjet_throttle: turbo,
+            ramscramjet_throttle: ram,
+            rocket_on: false,
+            faults: Faults::from_bits(0),
+            telemetry: Telemetry {
+                gamma_dot_cmd_rad_s: 0.0,
+                v_dot_cmd_m_s2: 0.0,
+                q_dot_cmd_pa_s: 0.0,
+                ab_thrust_est_n: 0.0,
+                rocket_thrust_est_n: 0.0,
+                apogee_altitude_m: 0.0,
+                pitch_rad: 0.0,
+                solve_iterations: 0,
+                solve_status: 0,
+            },
+        }
+    }
+
+    #[test]
+    fn commands_are_range_checked() {
+        let l = CommandLimits::default();
+        assert_eq!(l.check(&cmd(0.05, 1.0, 0.0)), Ok(()));
+        assert_eq!(l.check(&cmd(l.alpha_min_rad, 0.0, 1.0)), Ok(()));
+        assert_eq!(l.check(&cmd(l.alpha_max_rad, 0.5, 0.5)), Ok(()));
+        let e = |c| l.check(&c).err();
+        assert_eq!(
+            e(cmd(f64::NAN, 0.5, 0.5)),
+            Some(CommandFault::AlphaNotFinite)
+        );
+        assert_eq!(
+            e(cmd(f64::INFINITY, 0.5, 0.5)),
+            Some(CommandFault::AlphaNotFinite)
+        );
+        assert_eq!(e(cmd(0.3, 0.5, 0.5)), Some(CommandFault::AlphaOutOfLimits));
+        assert_eq!(e(cmd(-0.1, 0.5, 0.5)), Some(CommandFault::AlphaOutOfLimits));
+        for bad in [f64::NAN, -1e-12, 1.000_000_1, f64::INFINITY] {
+            assert_eq!(
+                e(cmd(0.0, bad, 0.5)),
+                Some(CommandFault::TurboramjetThrottle)
+            );
+            assert_eq!(
+                e(cmd(0.0, 0.5, bad)),
+                Some(CommandFault::RamscramjetThrottle)
+            );
+        }
+    }
+
+    #[test]
+    fn nonces_are_non_zero_and_differ() {
+        let a = fresh_nonce();
+        let b = fresh_nonce();
+        assert!(a != 0 && b != 0 && a != b);
     }
 }

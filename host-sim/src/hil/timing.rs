@@ -78,6 +78,7 @@ impl TimingStats {
             budget_ns: self.budget_ns,
             corrupt_frames,
             stale_frames,
+            foreign_frames: 0,
         }
     }
 }
