@@ -11,6 +11,9 @@
 //! | [`progress`] | progress callback, payload trace, stall test |
 //! | [`optimize`] | [`optimize::optimize`]: the pieces wired together |
 //! | [`sweep`] | one-parameter sensitivity sweeps (`ssto sweep`) |
+//! | [`elasticity`] | central-difference payload elasticities, smooth/stationary tests (`ssto elasticity`) |
+//! | [`lsq`] | bounded Levenberg–Marquardt least squares, parallel FD Jacobian |
+//! | [`calibrate`] | the calibration fit: fit file, residuals vs Table 1, the fit (`ssto calibrate`) |
 //!
 //! # Problem
 //!
@@ -47,7 +50,10 @@
 //! deterministic optimization again: the evaluations already made are answered from the memo, so an
 //! interrupted run loses nothing and ends with the same result bits as an uninterrupted one.
 
+pub mod calibrate;
+pub mod elasticity;
 pub mod history;
+pub mod lsq;
 pub mod memo;
 pub mod optimize;
 pub mod param;
