@@ -1,6 +1,6 @@
 //! The `ssto` command-line program's library: simulation output ([`output`], re-exported at the
-//! crate root), the HTML report ([`report`]), and the `hil`, `optimize`, `report` and `sweep`
-//! commands.
+//! crate root), the HTML report ([`report`]), and the `hil`, `optimize`, `report`, `sweep`,
+//! `elasticity` and `calibrate` commands.
 #![deny(missing_docs)]
 
 pub mod output;
@@ -13,3 +13,6 @@ pub use hil::*;
 
 pub mod optimize;
 pub use optimize::*;
+
+pub mod calibrate;
+pub use calibrate::*;

@@ -1,7 +1,8 @@
 //! `ssto` — design and ascent-guidance prototyping tool for air-breathing SSTO spaceplanes.
 //!
 //! Exit codes: 0 on success; [`BAD_INPUT`] (2) for a bad mission file, `--set` value or option,
-//! and for the failures of `simulate`, `optimize`, `report` and `sweep`; [`RUNTIME`] (1) when a
+//! and for the failures of `simulate`, `optimize`, `report`, `sweep`, `elasticity` and
+//! `calibrate`; [`RUNTIME`] (1) when a
 //! `hil` run or the guidance node fails. Errors go to stderr as `error: …` (`guidance node: …`
 //! for the node), and nothing is written on stdout.
 
@@ -182,6 +183,45 @@ enum Cmd {
         #[arg(long, default_value_t = 11)]
         points: usize,
     },
+    /// Central-difference payload elasticities of the nine design parameters (smooth/stationary tests).
+    Elasticity {
+        /// Mission TOML file (default: embedded reference mission, Table 1 design).
+        #[arg(long)]
+        mission: Option<PathBuf>,
+        /// Override: KEY=VALUE. Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Design: table1, initial, a result.json of `ssto optimize`, or a mission file (default: the mission's [design]).
+        #[arg(long, value_name = "table1|initial|FILE")]
+        at: Option<String>,
+        /// Relative steps, comma-separated.
+        #[arg(long, default_value = "1e-5,1e-4,1e-3")]
+        steps: String,
+        /// Print one JSON object on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fit the calibration factors inside their bands to Table 1 (bounded least squares).
+    Calibrate {
+        /// Fit definition (default: the embedded tables/calibration_fit.toml).
+        #[arg(long)]
+        fit: Option<PathBuf>,
+        /// Mission TOML file (default: embedded reference mission).
+        #[arg(long)]
+        mission: Option<PathBuf>,
+        /// Override: KEY=VALUE. Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Write calibration.json (and with --write calibration.toml) into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print one JSON object on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+        /// Print (or with --out write to DIR/calibration.toml) the fitted mission-file block.
+        #[arg(long)]
+        write: bool,
+    },
     /// Run the guidance kernel as a node behind the wire protocol (started by `ssto hil`).
     Node {
         /// Mission TOML file (default: embedded reference mission).
@@ -255,6 +295,47 @@ fn main() -> ExitCode {
             match ssto::run_sweep(&m, &param, from, to, points) {
                 Ok(text) => {
                     print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, BAD_INPUT),
+            }
+        }
+        Cmd::Elasticity {
+            mission,
+            sets,
+            at,
+            steps,
+            json,
+        } => {
+            let m = match load(&mission, &sets) {
+                Ok(m) => m,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            match ssto::run_elasticity(&m, at.as_deref(), &steps, json) {
+                Ok(text) => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, BAD_INPUT),
+            }
+        }
+        Cmd::Calibrate {
+            fit,
+            mission,
+            sets,
+            out,
+            json,
+            write,
+        } => {
+            let m = match load(&mission, &sets) {
+                Ok(m) => m,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            let t0 = std::time::Instant::now();
+            match ssto::run_calibrate(&m, fit.as_deref(), out.as_deref(), json, write) {
+                Ok(text) => {
+                    print!("{text}");
+                    eprintln!("ssto calibrate: {:.1} s", t0.elapsed().as_secs_f64());
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(e, BAD_INPUT),

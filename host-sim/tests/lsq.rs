@@ -29,7 +29,11 @@ fn bounded_rosenbrock_ends_on_the_active_bound() {
 fn unbounded_rosenbrock_reaches_the_minimum() {
     let o = Options::new(vec![-5.0, -5.0], vec![5.0, 5.0], vec![1e-8, 1e-8], 200);
     let fit = solve(&FnResiduals(rosenbrock), &[-1.2, 1.0], &o);
-    assert!((fit.x[0] - 1.0).abs() < 1e-4 && (fit.x[1] - 1.0).abs() < 1e-4, "{:?}", fit.x);
+    assert!(
+        (fit.x[0] - 1.0).abs() < 1e-4 && (fit.x[1] - 1.0).abs() < 1e-4,
+        "{:?}",
+        fit.x
+    );
 }
 
 #[test]
@@ -41,7 +45,12 @@ fn linear_least_squares_with_an_active_bound() {
     let fit = solve(&FnResiduals(r), &[0.2, 0.2], &o);
     assert_eq!(fit.x[0], 1.5);
     assert!((fit.x[1] - 1.25).abs() < 1e-6, "{:?}", fit.x);
-    assert_eq!(fit.log.last().map(|i| i.active_bounds), Some(1), "{:?}", fit.log);
+    assert_eq!(
+        fit.log.last().map(|i| i.active_bounds),
+        Some(1),
+        "{:?}",
+        fit.log
+    );
     assert!(fit.iterations < 50, "{:?}", fit.status);
 }
 

@@ -267,13 +267,8 @@ pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitEr
     let mut factors: Vec<Factor> = Vec::new();
     for f in &raw.factor {
         let key = f.key.get_ref();
-        let (dotted, start) = mission_value(mission, key).ok_or_else(|| {
-            bad(
-                f.key.span(),
-                key,
-                "not a numeric key of the mission".into(),
-            )
-        })?;
+        let (dotted, start) = mission_value(mission, key)
+            .ok_or_else(|| bad(f.key.span(), key, "not a numeric key of the mission".into()))?;
         if factors.iter().any(|g| g.key == dotted) {
             return Err(bad(f.key.span(), key, "factor given twice".into()));
         }
@@ -308,7 +303,11 @@ pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitEr
     for r in &raw.row {
         let w = *r.weight.get_ref();
         if !(w.is_finite() && w > 0.0) {
-            return Err(bad(r.weight.span(), "row.weight", format!("{w}: expected > 0")));
+            return Err(bad(
+                r.weight.span(),
+                "row.weight",
+                format!("{w}: expected > 0"),
+            ));
         }
         rows.push(RowSpec {
             name: r.name.get_ref().clone(),
@@ -318,21 +317,36 @@ pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitEr
     }
     let fit = &raw.fit;
     let stationarity = if fit.stationarity {
-        let (w, h) = (*fit.stationarity_weight.get_ref(), *fit.stationarity_step.get_ref());
+        let (w, h) = (
+            *fit.stationarity_weight.get_ref(),
+            *fit.stationarity_step.get_ref(),
+        );
         if !(w.is_finite() && w > 0.0) {
             let s = fit.stationarity_weight.span();
-            return Err(bad(s, "fit.stationarity_weight", format!("{w}: expected > 0")));
+            return Err(bad(
+                s,
+                "fit.stationarity_weight",
+                format!("{w}: expected > 0"),
+            ));
         }
         if !(h > 0.0 && h < 0.5) {
             let s = fit.stationarity_step.span();
-            return Err(bad(s, "fit.stationarity_step", format!("{h}: expected in (0, 0.5)")));
+            return Err(bad(
+                s,
+                "fit.stationarity_step",
+                format!("{h}: expected in (0, 0.5)"),
+            ));
         }
         Some((w, h))
     } else {
         None
     };
     if rows.is_empty() && stationarity.is_none() {
-        return Err(bad(0..0, "row", "no [[row]] and no stationarity: nothing to fit".into()));
+        return Err(bad(
+            0..0,
+            "row",
+            "no [[row]] and no stationarity: nothing to fit".into(),
+        ));
     }
     let spec = FitSpec {
         file: file.to_string(),
@@ -531,9 +545,11 @@ pub fn calibrate(mission: &Mission, spec: &FitSpec) -> Result<Calibration, FitEr
         .map(|f| f.start.clamp(f.lower, f.upper))
         .collect();
     // Check the row names and the start before the fit.
-    let m0 = problem.mission_at(&start).ok_or_else(|| FitError::StartFailed {
-        status: "invalid mission".into(),
-    })?;
+    let m0 = problem
+        .mission_at(&start)
+        .ok_or_else(|| FitError::StartFailed {
+            status: "invalid mission".into(),
+        })?;
     let s0 = evaluate(&m0, false).summary;
     if let Some(r) = problem.unknown_rows(&s0) {
         let names: Vec<&str> = paper::rows(&s0).iter().map(|t| t.name).collect();
@@ -544,9 +560,11 @@ pub fn calibrate(mission: &Mission, spec: &FitSpec) -> Result<Calibration, FitEr
             message: format!("`{}`: expected one of {}", r.name, names.join(", ")),
         });
     }
-    let before = problem.detail(&start).ok_or_else(|| FitError::StartFailed {
-        status: s0.status.as_str().to_string(),
-    })?;
+    let before = problem
+        .detail(&start)
+        .ok_or_else(|| FitError::StartFailed {
+            status: s0.status.as_str().to_string(),
+        })?;
     let opts = Options::new(
         spec.factors.iter().map(|f| f.lower).collect(),
         spec.factors.iter().map(|f| f.upper).collect(),
@@ -567,7 +585,10 @@ pub fn calibrate(mission: &Mission, spec: &FitSpec) -> Result<Calibration, FitEr
 pub fn block(spec: &FitSpec, c: &[f64]) -> String {
     let mut sections: Vec<(&str, Vec<(&str, f64)>)> = Vec::new();
     for (f, v) in spec.factors.iter().zip(c) {
-        let (s, n) = f.key.split_once('.').unwrap_or(("calibration", f.key.as_str()));
+        let (s, n) = f
+            .key
+            .split_once('.')
+            .unwrap_or(("calibration", f.key.as_str()));
         match sections.iter_mut().find(|(t, _)| *t == s) {
             Some((_, keys)) => keys.push((n, *v)),
             None => sections.push((s, vec![(n, *v)])),

@@ -58,7 +58,9 @@ pub fn is_round(name: &str) -> bool {
 
 /// Indices (into [`DESIGN_PARAMS`]) of the five non-round parameters, in Table 1 order.
 pub fn non_round_indices() -> Vec<usize> {
-    (0..N).filter(|&i| !is_round(DESIGN_PARAMS[i].name)).collect()
+    (0..N)
+        .filter(|&i| !is_round(DESIGN_PARAMS[i].name))
+        .collect()
 }
 
 /// One elasticity: a value, or which side of the pair failed.

@@ -284,7 +284,9 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
         o,
         evaluations: 0,
     };
-    let mut x: Vec<f64> = (0..n).map(|j| x0[j].clamp(o.lower[j], o.upper[j])).collect();
+    let mut x: Vec<f64> = (0..n)
+        .map(|j| x0[j].clamp(o.lower[j], o.upper[j]))
+        .collect();
     let start = s.eval(std::slice::from_ref(&x));
     let Some(mut r) = start.into_iter().next().flatten() else {
         return Fit {
@@ -409,7 +411,12 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
                     let cp = half_sq(&rp);
                     let pred = predicted(xp);
                     let rho = (cost - cp) / pred;
-                    (pred > 0.0 && rho > 1e-4 && cp.is_finite()).then_some((xp.clone(), rp, cp, rho))
+                    (pred > 0.0 && rho > 1e-4 && cp.is_finite()).then_some((
+                        xp.clone(),
+                        rp,
+                        cp,
+                        rho,
+                    ))
                 });
                 match accepted {
                     Some((xp, rp, cp, rho)) => {
