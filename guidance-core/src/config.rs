@@ -111,6 +111,9 @@ pub struct LawParameters {
     pub phi_min: f64,
     /// Target circular orbit altitude, m.
     pub target_orbit_altitude_m: f64,
+    /// Top of the sensible atmosphere, m: the onboard coast predictor ([`crate::coast`])
+    /// integrates the unpowered flight with drag up to it, Kepler takes over above.
+    pub coast_exit_altitude_m: f64,
 }
 
 impl LawParameters {
@@ -134,6 +137,7 @@ impl LawParameters {
         alpha_max_rad: 0.261_799_387_799_149_4,
         phi_min: 0.0,
         target_orbit_altitude_m: 400_000.0,
+        coast_exit_altitude_m: 120_000.0,
     };
 }
 
@@ -202,7 +206,7 @@ impl GuidanceConfig {
         let v = &self.vehicle;
         let l = &self.law;
         let p = &self.planet;
-        let pos: [(&'static str, f64); 22] = [
+        let pos: [(&'static str, f64); 23] = [
             ("q_cruise_pa", d.q_cruise_pa),
             ("ascent_gamma_rate_rad_s", d.ascent_gamma_rate_rad_s + 1.0),
             ("mach_pull", d.mach_pull),
@@ -222,6 +226,7 @@ impl GuidanceConfig {
             ("mach_switch", l.mach_switch),
             ("mach_ab_max", l.mach_ab_max),
             ("target_orbit_altitude_m", l.target_orbit_altitude_m),
+            ("coast_exit_altitude_m", l.coast_exit_altitude_m),
             ("radius_m", p.radius_m),
             ("mu_m3_s2", p.mu_m3_s2),
             ("g0_m_s2", p.g0_m_s2),

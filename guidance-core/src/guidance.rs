@@ -20,6 +20,8 @@
 //!    free, 1-D at φ = 1 once saturated; the turboramjet cruise is always at φ = 1), pull-up (1-D
 //!    at `γ̇_pull`), orbit insertion (`α = θ_hold − γ`) and coast (α = 0 clamped); then the
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
+//!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
+//!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
 //! 4. **transition** ([`crate::phase::transition`]), after the command.
 //!
 //! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing
@@ -27,6 +29,7 @@
 
 mod laws;
 
+use crate::coast;
 use crate::config::{ConfigError, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry, MIN_SPEED_M_S};
 use crate::law::SolveStatus;
@@ -269,14 +272,22 @@ impl Guidance {
         if phase <= Phase::Cruise {
             st.phi_guess = phi;
         }
-        let ra = orbit::apogee_radius_m(
-            nav.speed_m_s,
-            nav.gamma_rad,
-            s.radius_m,
-            planet.omega_rad_s,
-            planet.mu_m3_s2,
-        );
-        let apogee_alt = ra - planet.radius_m;
+        // The cut-off is armed from rocket ignition; the coast predictor runs only when the
+        // vacuum apogee is near the target (crate::coast).
+        let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
+        let (apogee_alt, cutoff) = if armed {
+            let c = coast::cutoff(nav, &cfg, &self.tables.aero);
+            (c.vacuum_apogee_altitude_m, c.confirmed())
+        } else {
+            let ra = orbit::apogee_radius_m(
+                nav.speed_m_s,
+                nav.gamma_rad,
+                s.radius_m,
+                planet.omega_rad_s,
+                planet.mu_m3_s2,
+            );
+            (ra - planet.radius_m, false)
+        };
         let pitch = alpha + nav.gamma_rad;
         let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
         let telemetry = Telemetry {
@@ -319,7 +330,8 @@ impl Guidance {
                 solve_status: out.status,
                 q_pa: nav.q_pa,
                 mach: nav.mach,
-                apogee_altitude_m: apogee_alt,
+                rocket_on: s.rocket_on,
+                cutoff,
                 pitch_rad: pitch,
             },
             &design,

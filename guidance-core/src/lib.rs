@@ -48,6 +48,7 @@
     )
 )]
 
+pub mod coast;
 pub mod config;
 pub mod guidance;
 pub mod io;

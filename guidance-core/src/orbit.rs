@@ -31,16 +31,13 @@
 //!   `Δv1 = sqrt(μ/r1)·(sqrt(2r2/(r1 + r2)) − 1)`, `Δv2 = sqrt(μ/r2)·(1 − sqrt(2r1/(r1 + r2)))`,
 //!   transfer time `π·sqrt(a_t³/μ)` with `a_t = (r1 + r2)/2`.
 //!
-//! # Two apogee computations, on purpose
+//! # One apogee computation
 //!
-//! * [`apogee_radius_m`] is the kernel's **onboard** apogee for the burnout (rocket cut-off)
-//!   decision and its telemetry. It uses the closed form `e = sqrt(1 + 2εh²/μ²)` from the
-//!   navigation state, reports an escape trajectory (ε ≥ 0) as an infinite apogee and a
-//!   retrograde or degenerate one (h ≤ 0) as the current radius. Its output is in every golden
-//!   trajectory digest, so it stays exactly as it is; switching the cut-off to the robust
-//!   [`osculating`] form is deferred to issue 9, where the goldens are regenerated.
-//! * [`osculating`] is the **numerically robust** element set (below), used by the host's
-//!   burn-coast-burn insertion after burnout, with typed errors ([`OrbitError`]).
+//! [`apogee_radius_m`] (the kernel's onboard apogee for the rocket cut-off, its telemetry and the
+//! coast predictor of [`crate::coast`]) is [`osculating`] applied to the navigation state; the
+//! host's plant (`host_sim::physics::plant::apogee_altitude_m`) and its burn-coast-burn insertion
+//! call the same code. Issue 9 retired the closed form `e = sqrt(1 + 2εh²/μ²)` the cut-off used
+//! before.
 //!
 //! # Numerical notes
 //!
@@ -290,18 +287,19 @@ pub fn hohmann_dv_m_s(r1_m: f64, r2_m: f64, mu: f64) -> (f64, f64) {
     (dv1, dv2)
 }
 
-/// Onboard apogee radius (m) of the osculating orbit of the navigation state, closed form (module
-/// docs: kept as is for the golden digests until issue 9): `speed_m_s` relative speed (m/s),
-/// `gamma_rad` flight-path angle (rad), `radius_m` = R_E + h (m), `omega_rad_s` Earth rotation rate
-/// (rad/s), `mu_m3_s2` (m³/s²).
+/// Onboard apogee radius (m) of the osculating orbit of the navigation state: `speed_m_s`
+/// relative speed (m/s), `gamma_rad` flight-path angle (rad), `radius_m` = R_E + h (m),
+/// `omega_rad_s` Earth rotation rate (rad/s), `mu_m3_s2` (m³/s²).
 ///
 /// ```text
-/// v_r = V·sinγ,  v_t = V·cosγ + ω·r,  ε = (v_r² + v_t²)/2 − μ/r,  h = r·v_t
-/// e = sqrt(max(1 + 2·ε·h²/μ², 0)),  a = −μ/(2ε),  r_a = a·(1 + e)
+/// v_r = V·sinγ,  v_t = V·cosγ + ω·r,  r_a = osculating(r, v_r, v_t, μ).apogee_radius_m
 /// ```
 ///
-/// `f64::INFINITY` when ε ≥ 0 (escape); `radius_m` itself when ε or h is not finite or h ≤ 0
-/// (retrograde or degenerate: no orbit worth cutting off for).
+/// The robust element form of [`osculating`] (eccentricity from its two components, no
+/// `1 − (1 − e²)` cancellation). The one apogee of the project: the kernel's cut-off, its
+/// telemetry, the coast predictor ([`crate::coast`]) and the host's plant all call it.
+/// `f64::INFINITY` for an escape state ([`OrbitError::Escape`]); `radius_m` itself for a
+/// retrograde, radial, non-finite or below-centre state (no orbit worth cutting off for).
 pub fn apogee_radius_m(
     speed_m_s: f64,
     gamma_rad: f64,
@@ -311,18 +309,11 @@ pub fn apogee_radius_m(
 ) -> f64 {
     let vr = speed_m_s * math::sin(gamma_rad);
     let vt = speed_m_s * math::cos(gamma_rad) + omega_rad_s * radius_m;
-    let energy = 0.5 * (vr * vr + vt * vt) - mu_m3_s2 / radius_m;
-    let h = radius_m * vt;
-    if !(energy.is_finite() && h.is_finite()) || h <= 0.0 {
-        return radius_m;
+    match osculating(radius_m, vr, vt, mu_m3_s2) {
+        Ok(o) => o.apogee_radius_m,
+        Err(OrbitError::Escape) => f64::INFINITY,
+        Err(_) => radius_m,
     }
-    if energy >= 0.0 {
-        return f64::INFINITY;
-    }
-    let e2 = 1.0 + 2.0 * energy * h * h / (mu_m3_s2 * mu_m3_s2);
-    let e = math::sqrt(if e2 > 0.0 { e2 } else { 0.0 });
-    let a = -mu_m3_s2 / (2.0 * energy);
-    a * (1.0 + e)
 }
 
 #[cfg(test)]

@@ -5,12 +5,15 @@
 //! | `InitialAscent` | `Cruise` | the 2×2 solve saturates φ at 1 (the paper's point A'), or q ≥ q_cruise |
 //! | `Cruise` | `PullUp` | M ≥ M_pull (point C) |
 //! | `PullUp` | `OrbitInsertion` | the air-breathing engine reaches an operative limit (point E): q < q_ab,min or M > M_ab,max; the pitch θ = α + γ of that step is latched for the insertion |
-//! | `OrbitInsertion` | `Coast` | onboard apogee altitude ≥ target orbit altitude (burnout) |
+//! | `PullUp` (rocket lit) or `OrbitInsertion` | `Coast` | burnout: the cut-off predicate of [`crate::coast`] is confirmed (vacuum and predicted post-drag apogee ≥ target) |
 //!
-//! Transitions only move forward; each is evaluated once per guidance step, after the step's
-//! command, so the command of the step that fires a trigger still belongs to the old phase. The
-//! apogee is the closed-form one of [`crate::orbit::apogee_radius_m`]. The engine switches inside
-//! a phase (Mach-3 switch, THR rocket ignition) are in [`crate::schedule`].
+//! The cut-off is armed from rocket ignition: it fires in the pull-up too, and takes precedence
+//! over the pull-up's air-breathing limit (point E) on the same step. Transitions only move
+//! forward; each is evaluated once per guidance step, after the step's command, so the command of
+//! the step that fires a trigger still belongs to the old phase. The apogee is
+//! [`crate::orbit::apogee_radius_m`] (the robust element form), the post-drag prediction
+//! [`crate::coast::predict`]. The engine switches inside a phase (Mach-3 switch, THR rocket
+//! ignition) are in [`crate::schedule`].
 
 use crate::config::{DesignParameters, LawParameters};
 use crate::law::SolveStatus;
@@ -68,8 +71,10 @@ pub struct TransitionInput {
     pub q_pa: f64,
     /// Mach number of the step's input [-].
     pub mach: f64,
-    /// Onboard apogee altitude of the step (before the 1e12 m telemetry substitute), m.
-    pub apogee_altitude_m: f64,
+    /// The rocket is lit this step (the cut-off is armed).
+    pub rocket_on: bool,
+    /// The cut-off predicate of the step is confirmed ([`crate::coast::Cutoff::confirmed`]).
+    pub cutoff: bool,
     /// Commanded pitch θ = α + γ of the step, rad.
     pub pitch_rad: f64,
 }
@@ -108,14 +113,14 @@ pub fn transition(
             to(Phase::Cruise)
         }
         Phase::Cruise if input.mach >= design.mach_pull => to(Phase::PullUp),
+        Phase::PullUp | Phase::OrbitInsertion if input.rocket_on && input.cutoff => {
+            to(Phase::Coast)
+        }
         Phase::PullUp if input.q_pa < law.q_ab_min_pa || input.mach > law.mach_ab_max => {
             Transition {
                 next: Phase::OrbitInsertion,
                 pitch_hold_rad: Some(input.pitch_rad),
             }
-        }
-        Phase::OrbitInsertion if input.apogee_altitude_m >= law.target_orbit_altitude_m => {
-            to(Phase::Coast)
         }
         _ => stay,
     }

@@ -66,6 +66,11 @@ pub enum MissionError {
     },
 }
 
+/// Default `[mission] coast_exit_altitude_m`, m (the conventional 120 km entry interface).
+fn default_coast_exit_altitude_m() -> f64 {
+    120_000.0
+}
+
 /// `[mission]`: the mission and initial condition.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,6 +79,10 @@ pub struct MissionSection {
     pub togw_kg: f64,
     /// Target circular orbit altitude, m.
     pub target_orbit_altitude_m: f64,
+    /// Top of the sensible atmosphere, m: the coast after burnout is flown with drag up to it,
+    /// then Kepler to apogee (default 120 000 m when the key is absent).
+    #[serde(default = "default_coast_exit_altitude_m")]
+    pub coast_exit_altitude_m: f64,
     /// Guidance period (one tick), s.
     pub guidance_period_s: f64,
     /// Flight time limit of the atmospheric trajectory, s.
@@ -348,6 +357,7 @@ impl Mission {
         let positive: Vec<(&str, f64)> = vec![
             ("mission.togw_kg", m.togw_kg),
             ("mission.target_orbit_altitude_m", m.target_orbit_altitude_m),
+            ("mission.coast_exit_altitude_m", m.coast_exit_altitude_m),
             ("mission.guidance_period_s", m.guidance_period_s),
             ("mission.max_flight_time_s", m.max_flight_time_s),
             ("mission.initial_speed_m_s", m.initial_speed_m_s),
@@ -503,6 +513,7 @@ impl Mission {
             alpha_max_rad: l.alpha_max_deg * rad,
             phi_min: l.phi_min,
             target_orbit_altitude_m: self.mission.target_orbit_altitude_m,
+            coast_exit_altitude_m: self.mission.coast_exit_altitude_m,
         }
     }
 

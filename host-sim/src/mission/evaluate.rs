@@ -48,12 +48,20 @@ use guidance_core::model::OnboardTables;
 use guidance_core::{GuidanceConfig, Planet, VehicleModel};
 use serde::Serialize;
 
-/// How a mission ended; serializes (JSON, CSV) as `"orbit"` / `"failed"`.
+/// Band around the target orbit altitude within which the apogee reached counts as the target
+/// orbit, m (±1 km: the circularization then differs from the target's by < 0.3 m/s).
+pub const APOGEE_BAND_M: f64 = 1_000.0;
+
+/// How a mission ended; serializes (JSON, CSV) as `"orbit"` / `"apogee_missed"` / `"failed"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MissionStatus {
-    /// Burnout reached and the burn-coast-burn insertion closed: in the target orbit.
+    /// Burnout reached, the coast left the atmosphere and the burn-coast-burn insertion closed
+    /// with the apogee within [`APOGEE_BAND_M`] of the target: in the target orbit.
     Orbit,
+    /// The flight and the insertion closed, but the apogee reached is outside [`APOGEE_BAND_M`]
+    /// of the target ([`Summary::apogee_reached_km`] says where).
+    ApogeeMissed,
     /// The flight failed ([`Summary::failure`] says why) or the insertion did not close.
     Failed,
 }
@@ -67,6 +75,7 @@ impl MissionStatus {
     pub fn as_str(self) -> &'static str {
         match self {
             MissionStatus::Orbit => "orbit",
+            MissionStatus::ApogeeMissed => "apogee_missed",
             MissionStatus::Failed => "failed",
         }
     }
@@ -118,8 +127,20 @@ pub struct Summary {
     pub total_flight_time_s: f64,
     /// Take-off to burnout, s.
     pub atmospheric_flight_time_s: f64,
-    /// Coast to apogee, s.
+    /// Coast to apogee (atmospheric coast + Kepler), s.
     pub coast_time_s: f64,
+    /// Apogee reached after the atmospheric coast (the final orbit's altitude), km; 0 on failure.
+    pub apogee_reached_km: f64,
+    /// Onboard predicted post-drag apogee at burnout, km (None before burnout).
+    pub predicted_apogee_km: Option<f64>,
+    /// Burnout altitude, m (None before burnout).
+    pub burnout_altitude_m: Option<f64>,
+    /// Dynamic pressure at burnout, Pa (None before burnout).
+    pub burnout_dynamic_pressure_pa: Option<f64>,
+    /// Velocity lost to drag in the atmospheric coast, ∫D/m dt from burnout to the exit, m/s.
+    pub coast_drag_loss_m_s: f64,
+    /// Atmospheric coast, burnout to the exit altitude, s.
+    pub atmospheric_coast_time_s: f64,
     /// Effective average Isp Δv_eff/(g0·ln MR), s (module docs).
     pub average_isp_s: f64,
     /// Impulse-weighted average Isp, total impulse/(g0·propellant), s.
@@ -443,13 +464,25 @@ pub(crate) fn summarize(
     let reserve = mission.propellant.reserve_fraction * prop;
     let payload = togw - dry_kg - prop - reserve;
     let impulse = traj.state.impulse_n_s + circ * g0 * rocket.vacuum_isp_s;
-    let coast = ins.map(|i| i.coast_time_s).unwrap_or(0.0);
+    let atm_coast = if traj.coast_exit_time_s.is_finite() {
+        traj.coast_exit_time_s - traj.burnout_time_s
+    } else {
+        0.0
+    };
+    let coast = atm_coast + ins.map(|i| i.coast_time_s).unwrap_or(0.0);
+    let apogee_m = ins.map(|i| i.apogee_altitude_m).filter(|_| ok);
+    let on_target = apogee_m.is_some_and(|a| {
+        (a - mission.mission.target_orbit_altitude_m).abs() <= APOGEE_BAND_M
+    });
+    let burnt = traj.burnout_q_pa.is_finite();
     let dv_eff = traj.state.effective_dv_m_s + ins.map(|i| i.circularization_dv_m_s).unwrap_or(0.0);
     let mut by_phase = traj.by_phase;
     by_phase.circularization = circ;
     let summary = Summary {
-        status: if ok {
+        status: if ok && on_target {
             MissionStatus::Orbit
+        } else if ok {
+            MissionStatus::ApogeeMissed
         } else {
             MissionStatus::Failed
         },
@@ -464,6 +497,16 @@ pub(crate) fn summarize(
         total_flight_time_s: traj.burnout_time_s + coast,
         atmospheric_flight_time_s: traj.burnout_time_s,
         coast_time_s: coast,
+        apogee_reached_km: apogee_m.unwrap_or(0.0) / 1000.0,
+        predicted_apogee_km: opt(traj.predicted_apogee_altitude_m / 1000.0),
+        burnout_altitude_m: Some(traj.burnout_state.altitude_m).filter(|_| burnt),
+        burnout_dynamic_pressure_pa: opt(traj.burnout_q_pa),
+        coast_drag_loss_m_s: if burnt && ok {
+            traj.burnout_state.effective_dv_m_s - traj.state.effective_dv_m_s
+        } else {
+            0.0
+        },
+        atmospheric_coast_time_s: atm_coast,
         average_isp_s: if prop > 0.0 {
             dv_eff / (g0 * math::ln(togw / (togw - prop)))
         } else {
@@ -522,6 +565,7 @@ mod tests {
     fn mission_status_serializes_as_the_old_strings() {
         for (st, text) in [
             (MissionStatus::Orbit, "orbit"),
+            (MissionStatus::ApogeeMissed, "apogee_missed"),
             (MissionStatus::Failed, "failed"),
         ] {
             assert_eq!(serde_json::to_string(&st).unwrap(), format!("\"{text}\""));

@@ -5,15 +5,37 @@
 //! Fixed-step classical RK4 ([`Plant::rk4`]) with step Δt = the guidance period; the kernel is
 //! called once per tick (integer tick counter, time = tick·Δt) and its command is held over the
 //! step, as flight software runs. The kernel sees navigation and air data (US76 at the true
-//! altitude); the plant flies the [`TruthVehicle`], never the kernel's model of it. Burnout is
-//! located within the step: when the osculating apogee after a step passes the target, the step
-//! fraction f ∈ (0, 1] with apogee(y(f)) = target is found by 40 bisections (each a fresh RK4 step
-//! of length f·Δt from the step's start). Crash (h < 0), stall (V < 30 m/s), non-finite state,
-//! propellant exhausted and time limit end the run as a [`Failure`] with its reason and time.
+//! altitude); the plant flies the [`TruthVehicle`], never the kernel's model of it.
+//!
+//! # Burnout
+//!
+//! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
+//! the step with the kernel's own cut-off predicate, [`guidance_core::coast::cutoff`] (vacuum
+//! apogee and onboard post-drag coast prediction at or above the target): when it holds at the
+//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is found by 40 bisections
+//! (each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
+//! good (the plant latches the cut-off: every later command is flown with zero throttles and the
+//! rocket off) and the rest of the step is coasted. The kernel confirms the cut-off on the next
+//! tick ([`guidance_core::coast::Cutoff::confirmed`]) and flies its coast attitude. A cut-off the
+//! kernel decides at tick level (its Coast command) latches the plant at the tick.
+//!
+//! # Atmospheric coast
+//!
+//! After burnout the plant keeps integrating (RK4 at the guidance period, engines off, the kernel's
+//! coast attitude α = 0) with drag and lift through the US76 atmosphere, until the vehicle reaches
+//! the coast exit altitude (`[mission] coast_exit_altitude_m`, 120 km): the flight ends there and
+//! the Kepler insertion takes over. The velocity lost to drag on the way is
+//! `Δv_eff(burnout) − Δv_eff(exit) = ∫D/m dt` (thrust is zero). If the vehicle falls back (γ ≤ 0)
+//! or its Kepler apogee is below the exit altitude before it gets there, the flight fails with
+//! [`FailureReason::CoastFellBack`].
+//!
+//! Crash (h < 0), stall (V < 30 m/s), non-finite state, propellant exhausted and time limit end
+//! the run as a [`Failure`] with its reason and time.
 
 use crate::mission::digest::Fnv1a64;
 use crate::physics::atmosphere::us76;
 use crate::physics::plant::{apogee_altitude_m, Plant, PlantState, TruthVehicle};
+use guidance_core::coast;
 use guidance_core::model::OnboardTables;
 use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
 use serde::Serialize;
@@ -64,6 +86,9 @@ pub enum FailureReason {
     NonFinite,
     /// Mass fell below 5% of TOGW.
     PropellantExhausted,
+    /// After burnout the vehicle fell back (γ ≤ 0), or its apogee was below the coast exit
+    /// altitude, before it left the sensible atmosphere.
+    CoastFellBack,
     /// Kernel configuration rejected.
     BadConfig,
     /// The compiled-in reference tables could not be loaded.
@@ -81,6 +106,9 @@ impl FailureReason {
             FailureReason::Timeout => "time limit reached before burnout",
             FailureReason::NonFinite => "state became non-finite",
             FailureReason::PropellantExhausted => "propellant exhausted (mass below 5% of TOGW)",
+            FailureReason::CoastFellBack => {
+                "coast fell back (or its apogee was below the exit altitude) before leaving the sensible atmosphere"
+            }
             FailureReason::BadConfig => "guidance configuration rejected",
             FailureReason::BadTables => "compiled-in reference tables rejected",
             FailureReason::LinkLost => "link to the guidance node lost",
@@ -163,8 +191,16 @@ pub struct Trajectory {
     pub failure: Option<Failure>,
     /// Burnout (or failure) time, s.
     pub burnout_time_s: f64,
-    /// Plant state at burnout (or at the failure).
+    /// Plant state at the coast exit altitude (or at the failure).
     pub state: PlantState,
+    /// Plant state at burnout (default before burnout).
+    pub burnout_state: PlantState,
+    /// Dynamic pressure at burnout, Pa (NaN before burnout).
+    pub burnout_q_pa: f64,
+    /// Onboard predicted post-drag apogee altitude at burnout, m (NaN before burnout).
+    pub predicted_apogee_altitude_m: f64,
+    /// Time the coast reached the exit altitude, s (NaN if it did not).
+    pub coast_exit_time_s: f64,
     /// Propellant by phase, kg.
     pub by_phase: PhasePropellant,
     /// Peak dynamic pressure, Pa.
@@ -264,6 +300,10 @@ fn empty_trajectory() -> Trajectory {
         failure: None,
         burnout_time_s: 0.0,
         state: PlantState::default(),
+        burnout_state: PlantState::default(),
+        burnout_q_pa: f64::NAN,
+        predicted_apogee_altitude_m: f64::NAN,
+        coast_exit_time_s: f64::NAN,
         by_phase: PhasePropellant::default(),
         max_q_pa: 0.0,
         max_load_factor: 0.0,
@@ -285,16 +325,61 @@ fn empty_trajectory() -> Trajectory {
     }
 }
 
-/// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link).
+/// The navigation input of plant state `y` at `tick` (perfect navigation, US76 air data).
+pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
+    let air = us76(y.altitude_m);
+    NavInput {
+        tick,
+        speed_m_s: y.speed_m_s,
+        gamma_rad: y.gamma_rad,
+        altitude_m: y.altitude_m,
+        range_m: y.range_m,
+        mass_kg: y.mass_kg,
+        mach: y.speed_m_s / air.speed_of_sound_m_s,
+        q_pa: 0.5 * air.density_kg_m3 * y.speed_m_s * y.speed_m_s,
+        static_pressure_pa: air.pressure_pa,
+        density_scale_height_m: air.density_scale_height_m,
+    }
+}
+
+/// The kernel's cut-off predicate ([`coast::cutoff`]) at plant state `y`, with the flight
+/// software's configuration and tables.
+pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
+    coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
+}
+
+/// `cmd` with every engine off (the plant's latched cut-off).
+fn engines_off(cmd: &Command) -> Command {
+    Command {
+        turboramjet_throttle: 0.0,
+        ramscramjet_throttle: 0.0,
+        rocket_on: false,
+        ..*cmd
+    }
+}
+
+/// Record burnout at time `t_s` in state `y` (the plant latches its engines off).
+fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &PlantState) {
+    let nav = nav_of(y, 0);
+    traj.burnout_time_s = t_s;
+    traj.burnout_state = *y;
+    traj.burnout_q_pa = nav.q_pa;
+    traj.predicted_apogee_altitude_m =
+        coast::predict(&nav, &setup.guidance, &setup.tables.aero).apogee_altitude_m;
+}
+
+/// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link):
+/// take-off to burnout, then the atmospheric coast to the exit altitude (module docs).
 pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
     let mut traj = empty_trajectory();
     let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet);
     let dt = setup.dt_s;
-    let target = setup.target_orbit_altitude_m;
+    let exit_alt = setup.guidance.law.coast_exit_altitude_m;
     let mut y = PlantState::initial(setup.v0_m_s, setup.gamma0_rad, setup.h0_m, setup.togw_kg);
     let max_ticks = (setup.max_time_s / dt) as u64 + 1;
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
+    let mut cut = false;
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -318,23 +403,21 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             traj.failure = Some(fail(FailureReason::PropellantExhausted));
             break;
         }
+        if cut {
+            if y.altitude_m >= exit_alt {
+                traj.coast_exit_time_s = t;
+                break;
+            }
+            if !(y.gamma_rad > 0.0) || !(apogee_altitude_m(&y, &setup.planet) >= exit_alt) {
+                traj.failure = Some(fail(FailureReason::CoastFellBack));
+                break;
+            }
+        }
         if tick >= max_ticks {
             traj.failure = Some(fail(FailureReason::Timeout));
             break;
         }
-        let air = us76(y.altitude_m);
-        let nav = NavInput {
-            tick,
-            speed_m_s: y.speed_m_s,
-            gamma_rad: y.gamma_rad,
-            altitude_m: y.altitude_m,
-            range_m: y.range_m,
-            mass_kg: y.mass_kg,
-            mach: y.speed_m_s / air.speed_of_sound_m_s,
-            q_pa: 0.5 * air.density_kg_m3 * y.speed_m_s * y.speed_m_s,
-            static_pressure_pa: air.pressure_pa,
-            density_scale_height_m: air.density_scale_height_m,
-        };
+        let nav = nav_of(&y, tick);
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
             Err(e) => {
@@ -347,11 +430,12 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         traj.digest.command(&cmd);
         traj.steps += 1;
         traj.faults_seen |= cmd.faults;
-        if cmd.phase == Phase::Coast {
+        if cmd.phase == Phase::Coast && !cut {
             // The kernel cut off at the start of this step.
-            traj.burnout_time_s = t;
-            break;
+            record_burnout(&mut traj, setup, t, &y);
+            cut = true;
         }
+        let cmd = if cut { engines_off(&cmd) } else { cmd };
         let ev = plant.eval(&y, &cmd);
         if cmd.phase != prev_phase {
             match cmd.phase {
@@ -398,32 +482,28 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             });
         }
         let mut y1 = plant.rk4(&y, &cmd, dt);
-        let mut done = false;
-        if cmd.phase == Phase::OrbitInsertion
-            && cmd.rocket_on
-            && apogee_altitude_m(&y1, &setup.planet) >= target
-        {
-            // Locate burnout within the step.
+        let burning = cmd.rocket_on
+            && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        if burning && cutoff_at(setup, &y1).reached() {
+            // Locate burnout within the step with the kernel's predicate.
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
                 let ym = plant.rk4(&y, &cmd, mid * dt);
-                if apogee_altitude_m(&ym, &setup.planet) >= target {
+                if cutoff_at(setup, &ym).reached() {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
-            y1 = plant.rk4(&y, &cmd, hi * dt);
-            traj.burnout_time_s = t + hi * dt;
-            done = true;
+            let yb = plant.rk4(&y, &cmd, hi * dt);
+            record_burnout(&mut traj, setup, t + hi * dt, &yb);
+            cut = true;
+            y1 = plant.rk4(&yb, &engines_off(&cmd), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
         y = y1;
         tick += 1;
-        if done {
-            break;
-        }
     }
     if traj.failure.is_some() {
         traj.burnout_time_s = tick as f64 * dt;

@@ -1,5 +1,6 @@
-//! U.S. Standard Atmosphere 1976 (geometric altitude input), with documented
-//! extensions below 0 m and above 86 km.
+//! U.S. Standard Atmosphere 1976 (geometric altitude input), 0–1000 km: the hydrostatic model to
+//! 86 km (this module) and the standard's upper atmosphere above ([`upper`]), with documented
+//! clamps below −5 km and above 1000 km.
 //!
 //! # Source
 //!
@@ -72,28 +73,15 @@
 //!
 //! * **Below 0 m:** layer 0 (`L = −0.0065 K/m′`) is continued down to
 //!   `z = −5 km` (T ≈ 320.7 K); below −5 km the state is held at its −5 km value.
-//! * **Above 86 km:** the top of layer 6 (`H = 84 852 m′`, geometric
-//!   `z86 = r0·84 852/(r0 − 84 852) ≈ 85 999.95 m`, `T86 = 186.946 K`,
-//!   `p86 ≈ 0.3734 Pa`) is continued as an isothermal layer in *geometric*
-//!   altitude with a constant pressure scale height taken from the gravity at
-//!   `z86`:
-//!
-//!   ```text
-//!   g86 = g0·(r0/(r0 + z86))²             ≈ 9.5466 m/s²
-//!   Hp  = R*·T86/(M0·g86)                 ≈ 5 621 m
-//!   T   = T86,   p = p86·exp(−(z − z86)/Hp),   Hρ = Hp
-//!   ```
-//!
-//!   `T`, `p`, `ρ` and `a` are therefore continuous at 86 km and `ρ` decreases
-//!   strictly up to 1000 km (the top of the 1976 tables), where it is about
-//!   `1.7e-76 kg/m³` (`p ≈ 9e-72 Pa`). Above 1000 km the state is held at its
-//!   1000 km value, so the density stays positive (never zero, negative or NaN).
-//!   This extension is a numerical convenience, not the standard's thermosphere
-//!   (which heats to ~1000 K): above ~90 km it underestimates the real density,
-//!   increasingly with height (at 300 km it gives `2e-22 kg/m³` against the
-//!   standard's `1.9e-11 kg/m³`). That is harmless for ascent aerodynamics (drag
-//!   is negligible either way) but it must not be used for orbital-decay or
-//!   thermospheric-drag estimates.
+//! * **Above 86 km:** the standard's upper atmosphere (submodule `upper`): its analytic kinetic
+//!   temperature profile (86–91 km isothermal 186.8673 K, 91–110 km elliptical, 110–120 km
+//!   +12 K/km, above 120 km exponential towards T∞ = 1000 K with λ = 0.01875/km) and log-linear
+//!   interpolation of its tabulated total mass density and pressure at 86, 90, 95, 100, 110, …,
+//!   1000 km (Table I of the standard), `a = sqrt(γ·p/ρ)`, `Hρ` the segment's constant
+//!   `(z2 − z1)/ln(ρ1/ρ2)`. ρ, p and a are continuous at 86 km (the first knot is the hydrostatic
+//!   model's own top); T steps by 0.04 % there (molecular-scale 186.946 K below, kinetic
+//!   186.8673 K above). At 300 km ρ = 1.916e-11 kg/m³, at 1000 km 3.561e-15 kg/m³. Above
+//!   1000 km the state is held at its 1000 km value (positive, never zero or NaN).
 //! * **Non-finite input:** NaN is treated as 0 m; +∞ gives the 1000 km state;
 //!   −∞ gives the −5 km state.
 //!
@@ -207,12 +195,10 @@ const Z_TOP_M: f64 = R0_M * H_TOP_M / (R0_M - H_TOP_M);
 /// Temperature at the top of layer 6 (186.946 K), computed exactly as layer 6 does, K.
 const T_TOP_K: f64 = TOP_LAYER.base_temperature_k
     + TOP_LAYER.lapse_rate_k_m * (H_TOP_M - TOP_LAYER.base_geopotential_m);
-/// Ratio r0/(r0 + z86), dimensionless.
-const R_RATIO_TOP: f64 = R0_M / (R0_M + Z_TOP_M);
-/// Gravity at the top of layer 6, m/s².
-const G_TOP_M_S2: f64 = G0_M_S2 * R_RATIO_TOP * R_RATIO_TOP;
-/// Constant pressure (and density) scale height of the isothermal extension above 86 km, m.
-const HP_TOP_M: f64 = R_STAR_J_MOL_K * T_TOP_K / (M0_KG_MOL * G_TOP_M_S2);
+/// Density of the hydrostatic model at its top (86 km): the first knot of the upper table, kg/m³.
+const RHO_TOP_KG_M3: f64 = P_TOP_PA * M0_KG_MOL / (R_STAR_J_MOL_K * T_TOP_K);
+
+mod upper;
 
 /// Air state at one altitude (all SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -233,9 +219,9 @@ pub struct AirState {
 ///
 /// `altitude_m` is the geometric altitude above mean sea level, m. The 1976
 /// standard is used from 0 to 86 km; below 0 m layer 0 is continued down to
-/// −5 km and held constant below that; above 86 km an isothermal extension
-/// (186.946 K, constant scale height ≈ 5.6 km) is used up to 1000 km and held
-/// constant above that. NaN is treated as 0 m, +∞ as 1000 km, −∞ as −5 km.
+/// −5 km and held constant below that; above 86 km the standard's upper
+/// atmosphere (kinetic temperature profile, tabulated density and pressure) up
+/// to 1000 km, held constant above that. NaN is treated as 0 m, +∞ as 1000 km, −∞ as −5 km.
 /// Every field of the result is finite and positive for every input.
 pub fn us76(altitude_m: f64) -> AirState {
     let z = if altitude_m.is_nan() {
@@ -244,10 +230,17 @@ pub fn us76(altitude_m: f64) -> AirState {
         altitude_m.clamp(Z_MIN_M, Z_MAX_M)
     };
 
-    let (temperature_k, pressure_pa, density_scale_height_m) = if z > Z_TOP_M {
-        let p = P_TOP_PA * math::exp(-(z - Z_TOP_M) / HP_TOP_M);
-        (T_TOP_K, p, HP_TOP_M)
-    } else {
+    if z > Z_TOP_M {
+        let (rho, p, scale) = upper::density_pressure_scale(z);
+        return AirState {
+            temperature_k: upper::temperature_k(z),
+            pressure_pa: p,
+            density_kg_m3: rho,
+            speed_of_sound_m_s: math::sqrt(GAMMA * p / rho),
+            density_scale_height_m: scale,
+        };
+    }
+    let (temperature_k, pressure_pa, density_scale_height_m) = {
         let h = geopotential_m(z);
         let layer = layer_for(h);
         let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
@@ -373,6 +366,42 @@ mod tests {
         }
     }
 
+    /// US76 Table I (geometric altitude): (z m, kinetic T K, p Pa, rho kg/m3), knots and
+    /// off-knot levels (105, 115, 125 km density from the same table).
+    #[test]
+    fn val_upper_atmosphere_matches_us76_table() {
+        let knots: [(f64, f64, f64, f64); 7] = [
+            (100_000.0, 195.08, 3.2011e-2, 5.604e-7),
+            (120_000.0, 360.0, 2.5382e-3, 2.222e-8),
+            (150_000.0, 634.39, 4.5422e-4, 2.076e-9),
+            (200_000.0, 854.56, 8.4736e-5, 2.541e-10),
+            (300_000.0, 976.01, 8.7704e-6, 1.916e-11),
+            (500_000.0, 999.24, 3.0236e-7, 5.215e-13),
+            (1_000_000.0, 1000.0, 7.5138e-9, 3.561e-15),
+        ];
+        for (z, t, p, rho) in knots {
+            let s = us76(z);
+            println!("z = {z} m: {s:?}");
+            assert!(rel(s.temperature_k, t) < 1e-3, "T({z}) = {}", s.temperature_k);
+            assert!(rel(s.pressure_pa, p) < 1e-9, "p({z}) = {}", s.pressure_pa);
+            assert!(rel(s.density_kg_m3, rho) < 1e-9, "rho({z}) = {}", s.density_kg_m3);
+        }
+        // Temperature profile: isothermal to 91 km, 240 K at 110 km.
+        assert_eq!(us76(90_500.0).temperature_k, 186.8673);
+        assert!(rel(us76(110_000.0).temperature_k, 240.0) < 1e-6);
+        // Off-knot densities: log-linear interpolation within 1 % (105 km) and 10 % (115, 125
+        // km, where the table's segments are 10 km long across the thermosphere's knee).
+        for (z, rho, tol) in [
+            (105_000.0, 2.325e-7, 0.01),
+            (115_000.0, 4.289e-8, 0.10),
+            (125_000.0, 1.291e-8, 0.10),
+        ] {
+            let r = rel(us76(z).density_kg_m3, rho);
+            println!("z = {z} m: rho {} vs {rho} ({r:.3e})", us76(z).density_kg_m3);
+            assert!(r < tol, "rho({z}) off by {r}");
+        }
+    }
+
     #[test]
     fn base_pressures_are_the_hydrostatic_chain_bit_for_bit() {
         let tops = LAYERS
@@ -414,10 +443,21 @@ mod tests {
         let below = us76(Z_TOP_M - dz);
         let above = us76(Z_TOP_M + dz);
         assert!(geopotential_m(Z_TOP_M - dz) <= H_TOP_M);
-        assert_eq!(above.density_scale_height_m, HP_TOP_M);
-        assert_continuous(&below, &above, "86 km");
-        // The extension's scale height matches the hydrostatic one at 86 km.
+        // p, rho and a are continuous; T steps from the molecular-scale 186.946 K to the
+        // standard's kinetic 186.8673 K (0.04 %).
+        for (b, a) in [
+            (below.pressure_pa, above.pressure_pa),
+            (below.density_kg_m3, above.density_kg_m3),
+            (below.speed_of_sound_m_s, above.speed_of_sound_m_s),
+        ] {
+            assert!(rel(a, b) < 1e-9, "86 km: {b} below vs {a} above");
+        }
+        assert_eq!(above.temperature_k, 186.8673);
+        assert!(rel(above.temperature_k, below.temperature_k) < 5e-4);
+        // The 86-90 km segment scale height is within 10 % of the hydrostatic one at 86 km.
         assert!(rel(above.density_scale_height_m, below.density_scale_height_m) < 0.1);
+        // The first knot is the hydrostatic model's top, within 0.01 % of the table's 6.958e-6.
+        assert!(rel(RHO_TOP_KG_M3, 6.958e-6) < 1e-4);
     }
 
     #[test]
@@ -461,7 +501,7 @@ mod tests {
         let step = 1.0;
         let altitudes = [
             -4_000.0, 500.0, 6_000.0, 15_000.0, 25_000.0, 40_000.0, 49_000.0, 60_000.0, 78_000.0,
-            90_000.0, 150_000.0, 400_000.0, 900_000.0,
+            92_000.0, 155_000.0, 420_000.0, 910_000.0,
         ];
         for z in altitudes {
             let up = math::ln(us76(z + step).density_kg_m3);
@@ -495,7 +535,7 @@ mod tests {
         for (s, what) in [(nan, "NaN"), (pos, "+inf"), (neg, "-inf")] {
             assert_finite_positive(&s, what);
         }
-        assert!(pos.density_kg_m3 < 1e-60);
+        assert!(pos.density_kg_m3 < 1e-14);
     }
 
     #[test]

@@ -1,0 +1,62 @@
+use super::*;
+use crate::reference;
+
+fn nav(v: f64, gamma: f64, h: f64, rho: f64, scale_m: f64) -> NavInput {
+    NavInput {
+        tick: 1,
+        speed_m_s: v,
+        gamma_rad: gamma,
+        altitude_m: h,
+        range_m: 0.0,
+        mass_kg: 150_000.0,
+        mach: v / 320.0,
+        q_pa: 0.5 * rho * v * v,
+        static_pressure_pa: 50.0,
+        density_scale_height_m: scale_m,
+    }
+}
+
+#[test]
+fn coast_with_drag_loses_velocity_and_apogee_against_vacuum() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    let n = nav(7_300.0, 0.05, 55_000.0, 6.0e-4, 8_400.0);
+    let drag = predict(&n, &cfg, &tables.aero);
+    let vac = predict(&NavInput { q_pa: 0.0, ..n }, &cfg, &tables.aero);
+    println!("drag {drag:?}\nvacuum {vac:?}");
+    assert!(drag.exit_reached && vac.exit_reached);
+    assert!(drag.drag_loss_m_s > 1.0, "{drag:?}");
+    assert_eq!(vac.drag_loss_m_s, 0.0);
+    assert!(drag.apogee_altitude_m < vac.apogee_altitude_m - 1_000.0);
+    // Vacuum prediction = Kepler apogee of the start state (energy and momentum conserved).
+    let c = cutoff(&n, &cfg, &tables.aero);
+    assert!((vac.apogee_altitude_m - c.vacuum_apogee_altitude_m).abs() < 50.0);
+}
+
+#[test]
+fn falling_back_does_not_reach_the_exit_and_nan_never_cuts_off() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    let low = predict(&nav(3_000.0, 0.02, 55_000.0, 6.0e-4, 8_400.0), &cfg, &tables.aero);
+    assert!(!low.exit_reached);
+    let bad = cutoff(&nav(f64::NAN, 0.0, 55_000.0, 6.0e-4, 8_400.0), &cfg, &tables.aero);
+    assert!(!bad.reached() && !bad.confirmed());
+}
+
+#[test]
+fn predicate_needs_both_apogees_and_the_band_confirms_just_below() {
+    let c = Cutoff {
+        vacuum_apogee_altitude_m: 420_000.0,
+        predicted_apogee_altitude_m: 399_990.0,
+        target_altitude_m: 400_000.0,
+    };
+    assert!(!c.reached() && c.confirmed());
+    let c = Cutoff {
+        predicted_apogee_altitude_m: 400_000.0,
+        ..c
+    };
+    assert!(c.reached());
+    assert_eq!(std_scale_height_m(55_000.0), 8459.0);
+    assert_eq!(std_scale_height_m(1e9), 9973.0);
+    assert_eq!(std_speed_of_sound_m_s(f64::NAN), 295.1);
+}
