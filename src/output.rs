@@ -148,5 +148,15 @@ pub fn simulate_report(ev: &Evaluation) -> String {
         s.circularization_dv_m_s,
         s.perigee_altitude_m / 1000.0
     ));
+    let or_nan = |x: Option<f64>| x.unwrap_or(f64::NAN);
+    out.push_str(&format!(
+        "burnout: {:.0} m, q {:.0} Pa; atmospheric coast {:.1} s, drag loss {:.2} m/s; apogee reached {:.3} km (onboard prediction {:.3} km)\n",
+        or_nan(s.burnout_altitude_m),
+        or_nan(s.burnout_dynamic_pressure_pa),
+        s.atmospheric_coast_time_s,
+        s.coast_drag_loss_m_s,
+        s.apogee_reached_km,
+        or_nan(s.predicted_apogee_km)
+    ));
     out
 }

@@ -30,7 +30,10 @@
 //!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back
-//! (`γ < 0` below `h_exit`), or after the last step; the last two report `exit_reached = false`.
+//! (its Kepler apogee is below `h_exit`: it can no longer leave the atmosphere), or after the last
+//! step; the last two report `exit_reached = false` and, as their "apogee", the last predicted
+//! altitude (below the exit, so the cut-off never fires on them). A descending start (γ < 0) is integrated on
+//! through perigee.
 //!
 //! # Cut-off predicate ([`cutoff`])
 //!
@@ -62,8 +65,8 @@ use crate::table::Cursor;
 
 /// Fixed integration step of the coast predictor, s.
 pub const COAST_STEP_S: f64 = 2.0;
-/// Largest number of predictor steps (bound on the predicted coast: 512 s).
-pub const COAST_MAX_STEPS: u32 = 256;
+/// Largest number of predictor steps (bound on the predicted coast: 1024 s).
+pub const COAST_MAX_STEPS: u32 = 512;
 /// US76 density scale height at 20, 25, …, 120 km (m), the shape of the predictor's atmosphere.
 pub const STD_SCALE_HEIGHT_M: [f64; 21] = [
     6382.0, 6350.0, 6503.0, 6469.0, 6858.0, 7248.0, 8047.0, 8459.0, 8026.0, 7591.0, 7156.0, 6633.0,
@@ -122,7 +125,8 @@ pub fn coast_alpha_rad(law: &LawParameters) -> f64 {
 /// Result of [`predict`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoastPrediction {
-    /// Predicted apogee altitude after the atmospheric coast (Kepler apogee of the last state), m.
+    /// Predicted apogee altitude after the atmospheric coast (Kepler apogee of the state at the
+    /// exit), m; when the exit is not reached, the last predicted altitude (below the exit).
     pub apogee_altitude_m: f64,
     /// Predicted velocity lost to drag, ∫D/m dt, m/s.
     pub drag_loss_m_s: f64,
@@ -151,7 +155,11 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     let v0 = nav.speed_m_s;
     let rho0 = 2.0 * nav.q_pa / (v0 * v0);
     let h_ratio = nav.density_scale_height_m / std_scale_height_m(nav.altitude_m);
-    let a0 = if nav.mach > 1e-6 { v0 / nav.mach } else { 300.0 };
+    let a0 = if nav.mach > 1e-6 {
+        v0 / nav.mach
+    } else {
+        300.0
+    };
     let a_ratio = a0 / std_speed_of_sound_m_s(nav.altitude_m);
     let h0 = nav.altitude_m;
     let mut cursor = Cursor::new();
@@ -203,7 +211,15 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     let mut exit_reached = y.h >= exit;
     let mut n = 0;
     while !exit_reached && n < COAST_MAX_STEPS {
-        if !(y.g >= 0.0) {
+        // Falls back: its Kepler apogee is below the exit (NaN stops too).
+        let ra = orbit::apogee_radius_m(
+            y.v,
+            y.g,
+            planet.radius_m + y.h,
+            planet.omega_rad_s,
+            planet.mu_m3_s2,
+        );
+        if !(ra - planet.radius_m >= exit) {
             break;
         }
         let (k1, d1) = f(&y);
@@ -224,8 +240,17 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         planet.omega_rad_s,
         planet.mu_m3_s2,
     );
+    // A coast that does not leave the atmosphere within the bound reports the last altitude
+    // (below the exit, so below any target above it): never a cut-off.
+    let apogee = if exit_reached {
+        ra - planet.radius_m
+    } else if y.h < exit {
+        y.h
+    } else {
+        exit
+    };
     CoastPrediction {
-        apogee_altitude_m: ra - planet.radius_m,
+        apogee_altitude_m: apogee,
         drag_loss_m_s: loss,
         coast_time_s: time,
         exit_reached,

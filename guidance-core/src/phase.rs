@@ -125,3 +125,42 @@ pub fn transition(
         _ => stay,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn input(rocket_on: bool, cutoff: bool, q_pa: f64) -> TransitionInput {
+        TransitionInput {
+            solve_status: SolveStatus::Converged,
+            q_pa,
+            mach: 15.0,
+            rocket_on,
+            cutoff,
+            pitch_rad: 0.2,
+        }
+    }
+
+    #[test]
+    fn pull_up_with_the_rocket_lit_cuts_off_to_coast_before_point_e() {
+        let (d, l) = (DesignParameters::TABLE_1, LawParameters::REFERENCE);
+        // Cut-off in pull-up, even on the step where the air-breathers also reach their limit.
+        for q in [50_000.0, 1.0] {
+            let t = transition(Phase::PullUp, &input(true, true, q), &d, &l);
+            assert_eq!(t.next, Phase::Coast);
+            assert_eq!(t.pitch_hold_rad, None);
+        }
+        // Not armed before rocket ignition.
+        let t = transition(Phase::PullUp, &input(false, true, 50_000.0), &d, &l);
+        assert_eq!(t.next, Phase::PullUp);
+        // Point E without cut-off.
+        let t = transition(Phase::PullUp, &input(true, false, 1.0), &d, &l);
+        assert_eq!(t.next, Phase::OrbitInsertion);
+        assert_eq!(t.pitch_hold_rad, Some(0.2));
+        // Orbit insertion cuts off on the predicate only.
+        let t = transition(Phase::OrbitInsertion, &input(true, false, 1.0), &d, &l);
+        assert_eq!(t.next, Phase::OrbitInsertion);
+        let t = transition(Phase::OrbitInsertion, &input(true, true, 1.0), &d, &l);
+        assert_eq!(t.next, Phase::Coast);
+    }
+}

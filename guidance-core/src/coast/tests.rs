@@ -37,9 +37,17 @@ fn coast_with_drag_loses_velocity_and_apogee_against_vacuum() {
 fn falling_back_does_not_reach_the_exit_and_nan_never_cuts_off() {
     let cfg = reference::config();
     let tables = reference::tables().unwrap();
-    let low = predict(&nav(3_000.0, 0.02, 55_000.0, 6.0e-4, 8_400.0), &cfg, &tables.aero);
+    let low = predict(
+        &nav(3_000.0, 0.02, 55_000.0, 6.0e-4, 8_400.0),
+        &cfg,
+        &tables.aero,
+    );
     assert!(!low.exit_reached);
-    let bad = cutoff(&nav(f64::NAN, 0.0, 55_000.0, 6.0e-4, 8_400.0), &cfg, &tables.aero);
+    let bad = cutoff(
+        &nav(f64::NAN, 0.0, 55_000.0, 6.0e-4, 8_400.0),
+        &cfg,
+        &tables.aero,
+    );
     assert!(!bad.reached() && !bad.confirmed());
 }
 

@@ -471,9 +471,8 @@ pub(crate) fn summarize(
     };
     let coast = atm_coast + ins.map(|i| i.coast_time_s).unwrap_or(0.0);
     let apogee_m = ins.map(|i| i.apogee_altitude_m).filter(|_| ok);
-    let on_target = apogee_m.is_some_and(|a| {
-        (a - mission.mission.target_orbit_altitude_m).abs() <= APOGEE_BAND_M
-    });
+    let on_target = apogee_m
+        .is_some_and(|a| (a - mission.mission.target_orbit_altitude_m).abs() <= APOGEE_BAND_M);
     let burnt = traj.burnout_q_pa.is_finite();
     let dv_eff = traj.state.effective_dv_m_s + ins.map(|i| i.circularization_dv_m_s).unwrap_or(0.0);
     let mut by_phase = traj.by_phase;

@@ -25,9 +25,9 @@
 //! coast attitude α = 0) with drag and lift through the US76 atmosphere, until the vehicle reaches
 //! the coast exit altitude (`[mission] coast_exit_altitude_m`, 120 km): the flight ends there and
 //! the Kepler insertion takes over. The velocity lost to drag on the way is
-//! `Δv_eff(burnout) − Δv_eff(exit) = ∫D/m dt` (thrust is zero). If the vehicle falls back (γ ≤ 0)
-//! or its Kepler apogee is below the exit altitude before it gets there, the flight fails with
-//! [`FailureReason::CoastFellBack`].
+//! `Δv_eff(burnout) − Δv_eff(exit) = ∫D/m dt` (thrust is zero). If the vehicle falls back (its
+//! Kepler apogee drops below the exit altitude before it gets there; a descending burnout coasts on
+//! through perigee), the flight fails with [`FailureReason::CoastFellBack`] (or crashes).
 //!
 //! Crash (h < 0), stall (V < 30 m/s), non-finite state, propellant exhausted and time limit end
 //! the run as a [`Failure`] with its reason and time.
@@ -86,8 +86,8 @@ pub enum FailureReason {
     NonFinite,
     /// Mass fell below 5% of TOGW.
     PropellantExhausted,
-    /// After burnout the vehicle fell back (γ ≤ 0), or its apogee was below the coast exit
-    /// altitude, before it left the sensible atmosphere.
+    /// After burnout the vehicle's apogee fell below the coast exit altitude before it left the
+    /// sensible atmosphere.
     CoastFellBack,
     /// Kernel configuration rejected.
     BadConfig,
@@ -408,7 +408,8 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
                 traj.coast_exit_time_s = t;
                 break;
             }
-            if !(y.gamma_rad > 0.0) || !(apogee_altitude_m(&y, &setup.planet) >= exit_alt) {
+            let apogee = apogee_altitude_m(&y, &setup.planet);
+            if apogee.is_nan() || apogee < exit_alt {
                 traj.failure = Some(fail(FailureReason::CoastFellBack));
                 break;
             }
@@ -482,8 +483,8 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             });
         }
         let mut y1 = plant.rk4(&y, &cmd, dt);
-        let burning = cmd.rocket_on
-            && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        let burning =
+            cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
         if burning && cutoff_at(setup, &y1).reached() {
             // Locate burnout within the step with the kernel's predicate.
             let (mut lo, mut hi) = (0.0f64, 1.0f64);

@@ -382,9 +382,17 @@ mod tests {
         for (z, t, p, rho) in knots {
             let s = us76(z);
             println!("z = {z} m: {s:?}");
-            assert!(rel(s.temperature_k, t) < 1e-3, "T({z}) = {}", s.temperature_k);
+            assert!(
+                rel(s.temperature_k, t) < 1e-3,
+                "T({z}) = {}",
+                s.temperature_k
+            );
             assert!(rel(s.pressure_pa, p) < 1e-9, "p({z}) = {}", s.pressure_pa);
-            assert!(rel(s.density_kg_m3, rho) < 1e-9, "rho({z}) = {}", s.density_kg_m3);
+            assert!(
+                rel(s.density_kg_m3, rho) < 1e-9,
+                "rho({z}) = {}",
+                s.density_kg_m3
+            );
         }
         // Temperature profile: isothermal to 91 km, 240 K at 110 km.
         assert_eq!(us76(90_500.0).temperature_k, 186.8673);
@@ -397,7 +405,10 @@ mod tests {
             (125_000.0, 1.291e-8, 0.10),
         ] {
             let r = rel(us76(z).density_kg_m3, rho);
-            println!("z = {z} m: rho {} vs {rho} ({r:.3e})", us76(z).density_kg_m3);
+            println!(
+                "z = {z} m: rho {} vs {rho} ({r:.3e})",
+                us76(z).density_kg_m3
+            );
             assert!(r < tol, "rho({z}) off by {r}");
         }
     }
