@@ -338,7 +338,9 @@ fn parity_kernel_step_per_phase() {
         (
             Phase::Coast,
             nav(1, 7800.0, 0.02, 90_000.0, 150_000.0, 0.1),
-            0x00ad_a2fe_d426_c2ff,
+            // moved by issue 9 (was 0x00ad_a2fe_d426_c2ff): the apogee telemetry now uses the robust
+            // orbit form (`orbit::apogee_radius_m` on `orbit::osculating`).
+            0x2850_9ae1_a12e_5637,
         ),
     ];
     let mut moved = Vec::new();
