@@ -146,3 +146,136 @@ fn bad_node_options_and_unwritable_output_exit_2_with_the_reason() {
     );
     let _ = std::fs::remove_file(&file);
 }
+
+/// A fresh, empty temporary directory for one test.
+fn fresh_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("ssto_cli_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `ssto simulate` with `sets` (and `--out dir` when given); returns (exit code, stderr).
+fn simulate_with(sets: &[&str], out: Option<&std::path::Path>) -> (Option<i32>, String) {
+    let mut c = ssto();
+    c.arg("simulate");
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    if let Some(d) = out {
+        c.args(["--out", d.to_str().unwrap()]);
+    }
+    let o = c.output().unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// Asserts that `sets` is refused with exit 2, a message naming `key`, and no `--out` written.
+fn assert_rejected(name: &str, sets: &[&str], key: &str) -> String {
+    let dir = fresh_dir(name);
+    let out = dir.join("out");
+    let (code, err) = simulate_with(sets, Some(&out));
+    assert_eq!(code, Some(2), "{sets:?}: {err}");
+    assert!(err.contains(key), "{sets:?}: expected `{key}` in: {err}");
+    assert!(!out.exists(), "{sets:?}: output written despite the error");
+    let _ = std::fs::remove_dir_all(&dir);
+    err
+}
+
+#[test]
+fn regress_max_flight_time_that_overflows_the_tick_count_is_a_config_error() {
+    // Was: release "time limit reached at t=0" with exit 0, debug panic (tick count overflow).
+    assert_rejected("tmax", &["max_flight_time_s=4e18"], "mission.max_flight_time_s");
+    assert_rejected("tmax2", &["max_flight_time_s=1e300"], "mission.max_flight_time_s");
+}
+
+#[test]
+fn regress_guidance_period_has_a_lower_bound() {
+    // Was: accepted (at 1e-4 s `--out` grows 80 MB/s); the short flight keeps the old code fast.
+    assert_rejected(
+        "dt",
+        &["guidance_period_s=1e-4", "max_flight_time_s=1"],
+        "mission.guidance_period_s",
+    );
+}
+
+#[test]
+fn regress_limits_are_validated() {
+    // Was: NaN accepted (optimize then "failed (non-finite evaluation)" with exit 0).
+    assert_rejected("lim_nan", &["limits.max_load_factor=nan"], "limits.max_load_factor");
+    assert_rejected(
+        "lim_neg",
+        &["limits.max_dynamic_pressure_pa=-1"],
+        "limits.max_dynamic_pressure_pa",
+    );
+    assert_rejected("lim_inf", &["limits.max_alpha_deg=inf"], "limits.max_alpha_deg");
+}
+
+#[test]
+fn regress_kernel_config_rejections_are_caught_first_with_the_key() {
+    // Was: exit 0 with "guidance configuration rejected" and no key.
+    assert_rejected(
+        "alpha",
+        &["law.alpha_min_deg=0", "law.alpha_max_deg=0"],
+        "law.alpha_",
+    );
+    assert_rejected("scale", &["vehicle.initial_scale=1e-300"], "vehicle.initial_scale");
+}
+
+#[test]
+fn regress_huge_reference_length_is_rejected_and_printed_concisely() {
+    // Was: status orbit with `payload_kg: null`; messages printed 1e300 as 301 digits.
+    let err = assert_rejected(
+        "length",
+        &["vehicle.reference_length_m=1e300"],
+        "vehicle.reference_length_m",
+    );
+    assert!(err.contains("1e300"), "{err}");
+    assert!(!err.contains("0000000000"), "not concise: {err}");
+    assert!(err.len() < 300, "not concise: {err}");
+}
+
+#[test]
+fn regress_set_rejects_junk_after_a_newline() {
+    // Was: `thr=27\nfoo = 1` silently set thr = 27 and ignored the rest.
+    let (code, err) = simulate_with(&["thr=27\nfoo = 1"], None);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("--set"), "{err}");
+    let (code, err) = simulate_with(&["thr=27 junk"], None);
+    assert_eq!(code, Some(2), "{err}");
+}
+
+#[test]
+fn regress_failed_write_leaves_nothing_behind() {
+    // Was: `summary.json` a directory → exit 2, but trajectory.csv (4.2 MB) and a
+    // `.summary.json.tmp<pid>` were left in the output directory.
+    let dir = fresh_dir("partial");
+    std::fs::create_dir_all(dir.join("summary.json")).unwrap();
+    std::fs::write(dir.join("keep.txt"), "mine").unwrap();
+    let (code, err) = simulate_with(&[], Some(&dir));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("summary.json"), "{err}");
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["keep.txt", "summary.json"], "partial output left behind");
+    assert!(dir.join("summary.json").is_dir());
+    // A later good run into a fresh directory writes both files and leaves no temporaries.
+    let good = dir.join("good");
+    let (code, err) = simulate_with(&[], Some(&good));
+    assert_eq!(code, Some(0), "{err}");
+    let mut left: Vec<String> = std::fs::read_dir(&good)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["summary.json", "trajectory.csv"]);
+    let siblings: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(siblings.is_empty(), "temporaries left: {siblings:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

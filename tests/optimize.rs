@@ -126,3 +126,188 @@ fn sweep_prints_one_row_per_point_and_rejects_unknown_parameters() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown design parameter"));
 }
+
+/// Runs `ssto` with `args`; returns (exit code, stdout, stderr).
+fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_ssto"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A cheap optimization for debug builds: no SQP iteration, one flight per sizing.
+const QUICK: [&str; 4] = ["--max-iterations", "0", "--set", "sizing.max_iterations=1"];
+
+/// Two finished quick runs, made once per test binary: the reference mission and the same
+/// mission with `drag = 0.36`.
+fn quick_runs() -> &'static (std::path::PathBuf, std::path::PathBuf) {
+    static RUNS: std::sync::OnceLock<(std::path::PathBuf, std::path::PathBuf)> =
+        std::sync::OnceLock::new();
+    RUNS.get_or_init(|| {
+        let (r, d) = (tmp("quick_ref"), tmp("quick_drag"));
+        let mut a = vec!["optimize", "--json", "--out", r.to_str().unwrap()];
+        a.extend(QUICK);
+        ssto(&a);
+        let mut a = vec!["optimize", "--json", "--out", d.to_str().unwrap()];
+        a.extend(QUICK);
+        a.extend(["--set", "drag=0.36"]);
+        ssto(&a);
+        (r, d)
+    })
+}
+
+/// A new run directory holding `history` as its history.jsonl.
+fn with_history(name: &str, history: &str) -> std::path::PathBuf {
+    let d = tmp(name);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::write(d.join("history.jsonl"), history).unwrap();
+    d
+}
+
+/// `ssto optimize --resume dir` with the quick settings and `extra` options.
+fn resume(dir: &std::path::Path, extra: &[&str]) -> (Option<i32>, String, String) {
+    let mut a = vec!["optimize", "--json", "--resume", dir.to_str().unwrap()];
+    a.extend(QUICK);
+    a.extend(extra);
+    run(&a)
+}
+
+/// The first `"type":"eval"` line of a history text.
+fn first_eval_line(text: &str) -> &str {
+    text.lines().find(|l| l.contains("\"eval\"")).unwrap()
+}
+
+#[test]
+fn regress_history_resumed_against_another_mission_is_refused() {
+    // Was: a drag = 0.36 history resumed without its --set exited 0 with a wrong result.
+    let (_, drag) = quick_runs();
+    let text = std::fs::read_to_string(drag.join("history.jsonl")).unwrap();
+    let d = with_history("other_mission", &text);
+    let (code, out, err) = resume(&d, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty());
+    assert!(err.contains("another mission"), "{err}");
+    assert!(!d.join("result.json").exists());
+    // With the same --set the resume is accepted and ends where the original run did.
+    let (code, out, err) = resume(&d, &["--set", "drag=0.36"]);
+    assert_eq!(code, Some(0), "{err}");
+    let a: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(drag.join("result.json")).unwrap()).unwrap();
+    assert_eq!(a["design"], b["design"]);
+    assert_eq!(a["optimum"]["payload_kg"], b["optimum"]["payload_kg"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn regress_history_with_a_flipped_payload_bit_is_refused() {
+    // Was: the flipped record was replayed (exit 0, wrong payload).
+    let (reference, _) = quick_runs();
+    let text = std::fs::read_to_string(reference.join("history.jsonl")).unwrap();
+    let line = first_eval_line(&text);
+    let at = line.find("\"payload_kg\":\"").unwrap() + "\"payload_kg\":\"".len() + 15;
+    let mut flipped = line.to_string();
+    let last = u8::from_str_radix(&line[at..at + 1], 16).unwrap() ^ 1;
+    flipped.replace_range(at..at + 1, &format!("{last:x}"));
+    let d = with_history("flipped", &text.replacen(line, &flipped, 1));
+    let (code, _, err) = resume(&d, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("history.jsonl:"), "{err}");
+    assert!(err.contains("checksum"), "{err}");
+    assert!(!d.join("result.json").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn regress_history_line_from_another_run_is_refused() {
+    // Was: one eval line of a drag = 0.36 run (same design point) was replayed (exit 0).
+    let (reference, drag) = quick_runs();
+    let text = std::fs::read_to_string(reference.join("history.jsonl")).unwrap();
+    let other = std::fs::read_to_string(drag.join("history.jsonl")).unwrap();
+    let d = with_history(
+        "foreign_line",
+        &text.replacen(first_eval_line(&text), first_eval_line(&other), 1),
+    );
+    let (code, _, err) = resume(&d, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("checksum"), "{err}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn regress_history_rewrite_is_atomic() {
+    // Was: rewritten in place (std::fs::write): a crash mid-rewrite lost the history. The new
+    // history is a new file renamed over the old one, so a hard link keeps the old text.
+    let (reference, _) = quick_runs();
+    let text = std::fs::read_to_string(reference.join("history.jsonl")).unwrap();
+    let torn = format!("{text}{{\"type\":\"eval\",\"x\":[\"3fe");
+    let d = with_history("atomic", &torn);
+    std::fs::hard_link(d.join("history.jsonl"), d.join("link")).unwrap();
+    let (code, _, err) = resume(&d, &[]);
+    assert_eq!(code, Some(0), "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("link")).unwrap(), torn);
+    let now = std::fs::read_to_string(d.join("history.jsonl")).unwrap();
+    assert!(now.starts_with(&text), "the kept records changed");
+    assert!(!now.contains("\"x\":[\"3fe\n"), "torn line kept");
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["history.jsonl", "link", "result.json"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn regress_history_write_errors_are_errors() {
+    // Was: writes were best effort: on a full device optimize exited 0 with an empty history.
+    if !std::path::Path::new("/dev/full").exists() {
+        return;
+    }
+    let d = tmp("full_device");
+    std::fs::create_dir_all(&d).unwrap();
+    std::os::unix::fs::symlink("/dev/full", d.join("history.jsonl")).unwrap();
+    let mut a = vec!["optimize", "--json", "--out", d.to_str().unwrap()];
+    a.extend(QUICK);
+    let (code, out, err) = run(&a);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(out.is_empty());
+    assert!(err.contains("history.jsonl"), "{err}");
+    assert!(!d.join("result.json").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn regress_failed_result_and_report_writes_leave_nothing_behind() {
+    // Was: `ssto report` wrote the figures one by one and left them when index.html failed.
+    let (reference, _) = quick_runs();
+    let out = tmp("report_partial");
+    std::fs::create_dir_all(out.join("index.html")).unwrap();
+    let (code, _, err) = run(&["report", reference.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{err}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["index.html"], "partial report left behind");
+    // result.json a directory: exit 2, no temporary left in the run directory.
+    let text = std::fs::read_to_string(reference.join("history.jsonl")).unwrap();
+    let d = with_history("result_dir", &text);
+    std::fs::create_dir_all(d.join("result.json")).unwrap();
+    let (code, _, err) = resume(&d, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("result.json"), "{err}");
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["history.jsonl", "result.json"]);
+    let _ = std::fs::remove_dir_all(&out);
+    let _ = std::fs::remove_dir_all(&d);
+}
