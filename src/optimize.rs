@@ -5,7 +5,7 @@
 //! Every design parameter is enumerated from [`DESIGN_PARAMS`] (the JSON `design` objects, the
 //! design tables, the report's design table and the sweep's parameter lookup).
 
-use crate::{report, write_atomic};
+use crate::{report, write_atomic, OutputError, Staging};
 use guidance_core::DesignParameters;
 use host_sim::design::optimize::{optimize, OptimizeError, OptimizeOptions, Progress};
 use host_sim::design::param::{self, design_rows, DESIGN_PARAMS};
@@ -43,6 +43,8 @@ pub enum DesignCmdError {
     },
     /// The HTML report could not be written.
     Report(report::ReportError),
+    /// An output directory could not be staged or moved into place.
+    Output(OutputError),
     /// `ssto sweep` got a name that is not a design parameter.
     UnknownParameter {
         /// The name given.
@@ -69,6 +71,7 @@ impl std::fmt::Display for DesignCmdError {
                 write!(f, "{}: {key} missing", path.display())
             }
             DesignCmdError::Report(e) => write!(f, "{e}"),
+            DesignCmdError::Output(e) => write!(f, "{e}"),
             DesignCmdError::UnknownParameter { name } => write!(
                 f,
                 "unknown design parameter `{name}`: expected one of {}",
@@ -87,6 +90,7 @@ impl std::error::Error for DesignCmdError {
             DesignCmdError::Io { source, .. } => Some(source),
             DesignCmdError::Json { source, .. } => Some(source),
             DesignCmdError::Report(e) => Some(e),
+            DesignCmdError::Output(e) => Some(e),
             _ => None,
         }
     }
@@ -95,6 +99,12 @@ impl std::error::Error for DesignCmdError {
 impl From<MissionError> for DesignCmdError {
     fn from(e: MissionError) -> Self {
         DesignCmdError::Config(e)
+    }
+}
+
+impl From<OutputError> for DesignCmdError {
+    fn from(e: OutputError) -> Self {
+        DesignCmdError::Output(e)
     }
 }
 
@@ -220,21 +230,25 @@ pub fn run_optimize(
         "mission_toml": m.to_toml_string(),
     });
     let text = serde_json::to_string_pretty(&result).map_err(json_out)?;
-    write_atomic(&dir.join("result.json"), text.as_bytes()).map_err(|source| {
-        DesignCmdError::Io {
-            path: dir.clone(),
-            source,
-        }
-    })?;
-    if let Some(rd) = report {
-        write_optimize_report(
+    // The report is staged first, so that neither it nor result.json is left half done.
+    let staged = match report {
+        Some(rd) => Some(stage_optimize_report(
             rd,
             &r.optimum,
             &r.initial.summary,
             &r.trace,
             &r.initial_design,
             &r.design,
-        )?;
+        )?),
+        None => None,
+    };
+    let result_path = dir.join("result.json");
+    write_atomic(&result_path, text.as_bytes()).map_err(|source| DesignCmdError::Io {
+        path: result_path.clone(),
+        source,
+    })?;
+    if let Some(staging) = staged {
+        staging.commit()?;
     }
     if json {
         let mut v = result;
@@ -273,18 +287,20 @@ pub fn run_optimize(
     Ok(())
 }
 
-/// Writes the HTML report of an optimization into `dir`.
-fn write_optimize_report(
+/// Writes the HTML report of an optimization into a [`Staging`] directory for `dir` (moved into
+/// place by [`Staging::commit`], removed if dropped).
+fn stage_optimize_report(
     dir: &Path,
     optimum: &Evaluation,
     initial: &Summary,
     trace: &[(u32, f64)],
     d0: &DesignParameters,
     d1: &DesignParameters,
-) -> Result<(), DesignCmdError> {
+) -> Result<Staging, DesignCmdError> {
     let design = design_rows(d0, d1);
+    let staging = Staging::new(dir)?;
     report::write_report(
-        dir,
+        staging.path(),
         &report::ReportInput {
             optimum,
             initial,
@@ -292,7 +308,8 @@ fn write_optimize_report(
             design: &design,
         },
     )
-    .map_err(DesignCmdError::Report)
+    .map_err(DesignCmdError::Report)?;
+    Ok(staging)
 }
 
 /// `ssto report DIR`: rebuild the report of a finished run from DIR/result.json.
@@ -332,14 +349,15 @@ pub fn run_report(dir: &Path, out: Option<&Path>) -> Result<PathBuf, DesignCmdEr
     let out = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| dir.join("report"));
-    write_optimize_report(
+    stage_optimize_report(
         &out,
         &optimum,
         &initial,
         &trace,
         &m0.design_parameters(),
         &d1,
-    )?;
+    )?
+    .commit()?;
     Ok(out.join("index.html"))
 }
 

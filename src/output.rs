@@ -1,9 +1,14 @@
 //! Simulation output of the `ssto` command line: atomic file writes, the trajectory CSV, the
 //! `simulate --out` files and the `ssto simulate` text report.
 //!
-//! Files are written atomically ([`write_atomic`]: a temporary file in the same directory, synced,
-//! then renamed), so a failed run never leaves a half-written file behind. The text report puts
-//! the model beside the paper's Table 1 ([`host_sim::paper::table`]).
+//! Output is all or nothing. One file is written atomically ([`write_atomic`]: a temporary file
+//! in the same directory, synced, then renamed; the temporary is removed on every error). A set
+//! of files ([`write_outputs`], the HTML report) is written into a [`Staging`] directory next to
+//! the target and moved into place by [`Staging::commit`]: a new target directory is the staging
+//! directory renamed; into an existing one each file is renamed over its target, the replaced
+//! files kept aside until every rename succeeded and put back if one fails. Whatever fails, the
+//! staging directory is removed (on drop), so a failed run leaves nothing behind. The text report
+//! puts the model beside the paper's Table 1 ([`host_sim::paper::table`]).
 
 use host_sim::mission::evaluate::Evaluation;
 use std::io::Write;
@@ -28,25 +33,196 @@ pub enum OutputError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// An output path exists and is not a regular file (e.g. a directory named `summary.json`).
+    #[error("{}: exists and is not a regular file", path.display())]
+    NotAFile {
+        /// The path.
+        path: PathBuf,
+    },
     /// The summary could not be serialized to JSON.
     #[error(transparent)]
     Json(#[from] serde_json::Error),
 }
 
-/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, synced, then a
+/// rename; on any error the temporary file is removed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    {
+    let written = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path)
+    written
+}
+
+/// A staging directory for the files of one output directory (see the module docs): fill
+/// [`Staging::path`], then [`Staging::commit`]; dropped uncommitted, it is removed.
+#[derive(Debug)]
+pub struct Staging {
+    /// The target directory.
+    target: PathBuf,
+    /// The staging directory.
+    path: PathBuf,
+    /// The target did not exist: the staging directory becomes it.
+    fresh: bool,
+    /// Committed (nothing to remove).
+    done: bool,
+}
+
+/// Name of the directory that keeps replaced files during a commit (inside the staging one).
+const BACKUP: &str = ".replaced";
+
+impl Staging {
+    /// A staging directory for `target`: a sibling `.NAME.tmpPID` if `target` does not exist
+    /// yet (its parent is created), else `target/.ssto-staging.tmpPID`.
+    pub fn new(target: &Path) -> Result<Self, OutputError> {
+        let create = |source| OutputError::CreateDir {
+            dir: target.to_path_buf(),
+            source,
+        };
+        let pid = std::process::id();
+        let (path, fresh) = match std::fs::metadata(target) {
+            Ok(m) if m.is_dir() => (target.join(format!(".ssto-staging.tmp{pid}")), false),
+            Ok(_) => {
+                return Err(OutputError::NotAFile {
+                    path: target.to_path_buf(),
+                })
+            }
+            Err(_) => {
+                let parent = match target.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+                    _ => PathBuf::from("."),
+                };
+                std::fs::create_dir_all(&parent).map_err(create)?;
+                let name = target
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                (parent.join(format!(".{name}.tmp{pid}")), true)
+            }
+        };
+        let _ = std::fs::remove_dir_all(&path);
+        std::fs::create_dir(&path).map_err(create)?;
+        Ok(Staging {
+            target: target.to_path_buf(),
+            path,
+            fresh,
+            done: false,
+        })
+    }
+
+    /// The staging directory to write into.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Writes one file into the staging directory (synced).
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let path = self.path.join(name);
+        let io = |source| OutputError::Write {
+            path: self.target.join(name),
+            source,
+        };
+        let mut f = std::fs::File::create(&path).map_err(io)?;
+        f.write_all(bytes).map_err(io)?;
+        f.sync_all().map_err(io)
+    }
+
+    /// Moves the staged files into the target directory, all or nothing.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        if self.fresh {
+            std::fs::rename(&self.path, &self.target).map_err(|source| OutputError::Write {
+                path: self.target.clone(),
+                source,
+            })?;
+            self.done = true;
+            return Ok(());
+        }
+        let read = |source| OutputError::Write {
+            path: self.path.clone(),
+            source,
+        };
+        let mut names = Vec::new();
+        for entry in std::fs::read_dir(&self.path).map_err(read)? {
+            let name = entry.map_err(read)?.file_name();
+            if name != BACKUP {
+                names.push(name);
+            }
+        }
+        names.sort();
+        // Refuse before moving anything if a target is a directory or another non-file.
+        for name in &names {
+            let target = self.target.join(name);
+            if let Ok(m) = std::fs::symlink_metadata(&target) {
+                if !m.is_file() {
+                    return Err(OutputError::NotAFile { path: target });
+                }
+            }
+        }
+        let backup = self.path.join(BACKUP);
+        std::fs::create_dir(&backup).map_err(read)?;
+        let mut moved: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
+        let mut result = Ok(());
+        for name in &names {
+            let target = self.target.join(name);
+            let kept = backup.join(name);
+            let had_old = target.exists();
+            if had_old {
+                if let Err(source) = std::fs::rename(&target, &kept) {
+                    result = Err(OutputError::Write {
+                        path: target,
+                        source,
+                    });
+                    break;
+                }
+            }
+            if let Err(source) = std::fs::rename(self.path.join(name), &target) {
+                if had_old {
+                    let _ = std::fs::rename(&kept, &target);
+                }
+                result = Err(OutputError::Write {
+                    path: target,
+                    source,
+                });
+                break;
+            }
+            moved.push((target, had_old.then_some(kept)));
+        }
+        if result.is_err() {
+            for (target, kept) in moved.into_iter().rev() {
+                match kept {
+                    Some(k) => {
+                        let _ = std::fs::rename(&k, &target);
+                    }
+                    None => {
+                        let _ = std::fs::remove_file(&target);
+                    }
+                }
+            }
+        }
+        result
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_dir_all(&self.path);
+        }
+    }
 }
 
 /// The trajectory CSV text.
@@ -76,19 +252,21 @@ pub fn trajectory_csv(ev: &Evaluation) -> String {
     s
 }
 
-/// Write `trajectory.csv` and `summary.json` into `dir` (created if needed), each atomically.
+/// Write `trajectory.csv` and `summary.json` into `dir` (created if needed), both or neither
+/// (through a [`Staging`] directory).
 pub fn write_outputs(dir: &Path, ev: &Evaluation) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::CreateDir {
-        dir: dir.to_path_buf(),
-        source,
-    })?;
     let json = serde_json::to_string_pretty(&ev.summary)?;
-    let write = |name: &str, bytes: &[u8]| {
+    // Refuse a target that is not a file before writing megabytes of trajectory.
+    for name in ["trajectory.csv", "summary.json"] {
         let path = dir.join(name);
-        write_atomic(&path, bytes).map_err(|source| OutputError::Write { path, source })
-    };
-    write("trajectory.csv", trajectory_csv(ev).as_bytes())?;
-    write("summary.json", json.as_bytes())
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| !m.is_file()) {
+            return Err(OutputError::NotAFile { path });
+        }
+    }
+    let staging = Staging::new(dir)?;
+    staging.write("trajectory.csv", trajectory_csv(ev).as_bytes())?;
+    staging.write("summary.json", json.as_bytes())?;
+    staging.commit()
 }
 
 /// The `ssto simulate` text report: status, side-by-side table, shape facts.

@@ -166,7 +166,10 @@ fn simulate_with(sets: &[&str], out: Option<&std::path::Path>) -> (Option<i32>, 
         c.args(["--out", d.to_str().unwrap()]);
     }
     let o = c.output().unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Asserts that `sets` is refused with exit 2, a message naming `key`, and no `--out` written.
@@ -184,8 +187,16 @@ fn assert_rejected(name: &str, sets: &[&str], key: &str) -> String {
 #[test]
 fn regress_max_flight_time_that_overflows_the_tick_count_is_a_config_error() {
     // Was: release "time limit reached at t=0" with exit 0, debug panic (tick count overflow).
-    assert_rejected("tmax", &["max_flight_time_s=4e18"], "mission.max_flight_time_s");
-    assert_rejected("tmax2", &["max_flight_time_s=1e300"], "mission.max_flight_time_s");
+    assert_rejected(
+        "tmax",
+        &["max_flight_time_s=4e18"],
+        "mission.max_flight_time_s",
+    );
+    assert_rejected(
+        "tmax2",
+        &["max_flight_time_s=1e300"],
+        "mission.max_flight_time_s",
+    );
 }
 
 #[test]
@@ -201,13 +212,21 @@ fn regress_guidance_period_has_a_lower_bound() {
 #[test]
 fn regress_limits_are_validated() {
     // Was: NaN accepted (optimize then "failed (non-finite evaluation)" with exit 0).
-    assert_rejected("lim_nan", &["limits.max_load_factor=nan"], "limits.max_load_factor");
+    assert_rejected(
+        "lim_nan",
+        &["limits.max_load_factor=nan"],
+        "limits.max_load_factor",
+    );
     assert_rejected(
         "lim_neg",
         &["limits.max_dynamic_pressure_pa=-1"],
         "limits.max_dynamic_pressure_pa",
     );
-    assert_rejected("lim_inf", &["limits.max_alpha_deg=inf"], "limits.max_alpha_deg");
+    assert_rejected(
+        "lim_inf",
+        &["limits.max_alpha_deg=inf"],
+        "limits.max_alpha_deg",
+    );
 }
 
 #[test]
@@ -218,7 +237,11 @@ fn regress_kernel_config_rejections_are_caught_first_with_the_key() {
         &["law.alpha_min_deg=0", "law.alpha_max_deg=0"],
         "law.alpha_",
     );
-    assert_rejected("scale", &["vehicle.initial_scale=1e-300"], "vehicle.initial_scale");
+    assert_rejected(
+        "scale",
+        &["vehicle.initial_scale=1e-300"],
+        "vehicle.initial_scale",
+    );
 }
 
 #[test]
@@ -259,7 +282,11 @@ fn regress_failed_write_leaves_nothing_behind() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     left.sort();
-    assert_eq!(left, ["keep.txt", "summary.json"], "partial output left behind");
+    assert_eq!(
+        left,
+        ["keep.txt", "summary.json"],
+        "partial output left behind"
+    );
     assert!(dir.join("summary.json").is_dir());
     // A later good run into a fresh directory writes both files and leaves no temporaries.
     let good = dir.join("good");

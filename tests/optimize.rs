@@ -288,7 +288,12 @@ fn regress_failed_result_and_report_writes_leave_nothing_behind() {
     let (reference, _) = quick_runs();
     let out = tmp("report_partial");
     std::fs::create_dir_all(out.join("index.html")).unwrap();
-    let (code, _, err) = run(&["report", reference.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "report",
+        reference.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, Some(2), "{err}");
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()

@@ -1,23 +1,35 @@
-//! The optimization history `history.jsonl`: one JSON object a line, appended as the run goes.
+//! The optimization history `history.jsonl`: one JSON object a line, appended as the run goes,
+//! tied to its mission and checksummed.
 //!
-//! * `{"type":"eval", "x":[hex…], "ok":…, "payload_kg":hex, "q_max_pa":hex, "n_max":hex,
-//!   "alpha_max_deg":hex, "payload_kg_value":…}` for every new evaluation; floats as the 16 hex
-//!   digits of their bits, so a replay is exact.
-//! * `{"type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…, "step":…,
-//!   "evaluations":…}` for every SQP iteration (information only).
+//! * The first line is the header `{"crc":…, "type":"header", "format":2,
+//!   "mission_fnv1a64":hex, "version":…}`: the FNV-1a 64 of the resolved mission TOML
+//!   ([`Mission::to_toml_string`], every section including `[calibration]` and the `--set`
+//!   overrides) and the program version ([`HistoryIdentity`]).
+//! * `{"crc":…, "type":"eval", "x":[hex…], "ok":…, "payload_kg":hex, "q_max_pa":hex,
+//!   "n_max":hex, "alpha_max_deg":hex, "payload_kg_value":…}` for every new evaluation; floats
+//!   as the 16 hex digits of their bits, so a replay is exact.
+//! * `{"crc":…, "type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…,
+//!   "step":…, "evaluations":…}` for every SQP iteration (information only).
 //!
-//! Resume ([`History::open`] with `resume`): the evaluation records are loaded into the memo, a
-//! torn last line (an interrupted write) is dropped, and the file is rewritten without it and
-//! appended to. Writes are best effort (a full disk does not stop the optimization), and each
-//! line is flushed.
+//! Every line starts with `{"crc":"<16 hex>",`; the checksum is the FNV-1a 64 of the line's
+//! text without it (`{` followed by the rest of the line) — for the records prefixed by the
+//! mission hash and the version, so a record copied from another run does not verify.
+//!
+//! Resume ([`History::open`] with `resume`): a history of another mission or version, or one
+//! without a header, is refused; so is any damaged line, except an unterminated last line (an
+//! interrupted write), which is dropped. The evaluation records are loaded into the memo, and
+//! the file is rewritten atomically (a temporary file renamed over it) with the verified lines,
+//! then appended to. Every write error is an error.
 
 use super::memo::key;
 use super::problem::Record;
+use crate::mission::config::Mission;
+use crate::mission::digest::Fnv1a64;
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Why the history could not be read or opened.
+/// Why the history could not be read, opened or written.
 #[derive(Debug, thiserror::Error)]
 pub enum HistoryError {
     /// The run directory could not be created.
@@ -52,6 +64,113 @@ pub enum HistoryError {
         /// Line number (1-based).
         line: usize,
     },
+    /// The first line is not a history header (an older format, or not a history).
+    #[error(
+        "{}:1: no history header (not a history of this ssto version's format): start a new run with --out",
+        path.display()
+    )]
+    NoHeader {
+        /// The history file.
+        path: PathBuf,
+    },
+    /// The header names another mission or program version.
+    #[error(
+        "{}: written for another mission (mission {}, ssto {}); this run is mission {}, ssto {}: resume with the same mission file and --set options, or start a new run with --out",
+        path.display(), found.mission_fnv1a64, found.version, expected.mission_fnv1a64, expected.version
+    )]
+    OtherMission {
+        /// The history file.
+        path: PathBuf,
+        /// The identity in the file's header.
+        found: HistoryIdentity,
+        /// This run's identity.
+        expected: HistoryIdentity,
+    },
+    /// A line's checksum does not match its text (altered, or copied from another run).
+    #[error(
+        "{}:{line}: damaged record (checksum mismatch: altered, or from another run); refusing to resume",
+        path.display()
+    )]
+    Damaged {
+        /// The history file.
+        path: PathBuf,
+        /// Line number (1-based).
+        line: usize,
+    },
+}
+
+/// What a history is tied to: the mission and the program that wrote it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct HistoryIdentity {
+    /// FNV-1a 64 of the resolved mission TOML ([`Mission::to_toml_string`]), 16 hex digits.
+    pub mission_fnv1a64: String,
+    /// The program version (`CARGO_PKG_VERSION`).
+    pub version: String,
+}
+
+impl HistoryIdentity {
+    /// The identity of a run of `mission` by this program.
+    pub fn of(mission: &Mission) -> Self {
+        let mut h = Fnv1a64::new();
+        h.bytes(mission.to_toml_string().as_bytes());
+        HistoryIdentity {
+            mission_fnv1a64: h.hex(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+        }
+    }
+    /// The prefix of every record's checksummed text.
+    fn salt(&self) -> String {
+        format!("{} {}\n", self.mission_fnv1a64, self.version)
+    }
+}
+
+/// Format version of the header.
+const FORMAT: u64 = 2;
+/// Every line starts with this, then 16 hex digits and `",`.
+const CRC_PREFIX: &str = "{\"crc\":\"";
+/// Length of `{"crc":"<16 hex>",`.
+const CRC_LEN: usize = CRC_PREFIX.len() + 16 + 2;
+
+/// FNV-1a 64 of `salt` then `text`, as 16 hex digits.
+fn checksum(salt: &str, text: &str) -> String {
+    let mut h = Fnv1a64::new();
+    h.bytes(salt.as_bytes());
+    h.bytes(text.as_bytes());
+    h.hex()
+}
+
+/// The line (with its newline) of JSON object `v` (not empty), checksummed with `salt`.
+fn sealed(salt: &str, v: &serde_json::Value) -> String {
+    let body = v.to_string();
+    let crc = checksum(salt, &body);
+    let rest = body.get(1..).unwrap_or("}");
+    format!("{CRC_PREFIX}{crc}\",{rest}\n")
+}
+
+/// The checked JSON of one line (without its newline), or None if its checksum fails.
+fn unsealed(salt: &str, line: &str) -> Option<serde_json::Value> {
+    let crc = line.strip_prefix(CRC_PREFIX)?.get(..16)?;
+    if line.get(CRC_PREFIX.len() + 16..CRC_LEN)? != "\"," {
+        return None;
+    }
+    let body = format!("{{{}", line.get(CRC_LEN..)?);
+    if checksum(salt, &body) != crc {
+        return None;
+    }
+    serde_json::from_str(line).ok()
+}
+
+/// The header line of `id`.
+fn header_line(id: &HistoryIdentity) -> String {
+    sealed(
+        "",
+        &serde_json::json!({
+            "type": "header",
+            "format": FORMAT,
+            "mission_fnv1a64": id.mission_fnv1a64,
+            "version": id.version,
+        }),
+    )
 }
 
 /// The 16 hex digits of the bits of `x`.
@@ -66,12 +185,24 @@ fn unhex(v: &serde_json::Value) -> Option<f64> {
         .map(f64::from_bits)
 }
 
-/// Loads the evaluation records of a history file (a missing file is an empty history; a
-/// truncated last line from an interrupted run is ignored).
-pub fn load_history(path: &Path) -> Result<BTreeMap<Vec<u64>, Record>, HistoryError> {
+/// Loads the evaluation records of a history file of the run `id` (a missing or empty file is
+/// an empty history; an unterminated last line that does not verify, from an interrupted run,
+/// is ignored).
+pub fn load_history(
+    path: &Path,
+    id: &HistoryIdentity,
+) -> Result<BTreeMap<Vec<u64>, Record>, HistoryError> {
+    Ok(read_history(path, id)?.0)
+}
+
+/// The records and the verified lines (to keep) of a history file.
+fn read_history(
+    path: &Path,
+    id: &HistoryIdentity,
+) -> Result<(BTreeMap<Vec<u64>, Record>, String), HistoryError> {
     match std::fs::read_to_string(path) {
-        Ok(text) => parse_history(path, &text),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(BTreeMap::new()),
+        Ok(text) => parse_history(path, &text, id),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok((BTreeMap::new(), String::new())),
         Err(source) => Err(HistoryError::Io {
             path: path.to_path_buf(),
             source,
@@ -79,20 +210,64 @@ pub fn load_history(path: &Path) -> Result<BTreeMap<Vec<u64>, Record>, HistoryEr
     }
 }
 
-/// Parses the text of a history file (`path` for the messages).
-fn parse_history(path: &Path, text: &str) -> Result<BTreeMap<Vec<u64>, Record>, HistoryError> {
+/// Parses the text of a history file (`path` for the messages) of the run `id`: its records
+/// and its verified lines.
+fn parse_history(
+    path: &Path,
+    text: &str,
+    id: &HistoryIdentity,
+) -> Result<(BTreeMap<Vec<u64>, Record>, String), HistoryError> {
     let mut memo = BTreeMap::new();
-    let n_lines = text.lines().count();
-    for (n, line) in text.lines().enumerate() {
-        let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
-            if n + 1 == n_lines {
+    let mut kept = String::new();
+    let salt = id.salt();
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let n_lines = lines.len();
+    for (n, raw) in lines.into_iter().enumerate() {
+        let terminated = raw.ends_with('\n');
+        let line = raw.strip_suffix('\n').unwrap_or(raw);
+        let torn = !terminated && n + 1 == n_lines;
+        if n == 0 {
+            let header = unsealed("", line).filter(|v| v["type"] == "header");
+            let Some(v) = header else {
+                if torn {
+                    break;
+                }
+                return Err(HistoryError::NoHeader {
+                    path: path.to_path_buf(),
+                });
+            };
+            let found = HistoryIdentity {
+                mission_fnv1a64: v["mission_fnv1a64"].as_str().unwrap_or("?").to_string(),
+                version: v["version"].as_str().unwrap_or("?").to_string(),
+            };
+            if found != *id || v["format"] != FORMAT {
+                return Err(HistoryError::OtherMission {
+                    path: path.to_path_buf(),
+                    found,
+                    expected: id.clone(),
+                });
+            }
+            kept.push_str(line);
+            kept.push('\n');
+            continue;
+        }
+        let Some(v) = unsealed(&salt, line) else {
+            if torn {
                 break;
             }
-            return Err(HistoryError::NotJson {
+            if serde_json::from_str::<serde_json::Value>(line).is_err() {
+                return Err(HistoryError::NotJson {
+                    path: path.to_path_buf(),
+                    line: n + 1,
+                });
+            }
+            return Err(HistoryError::Damaged {
                 path: path.to_path_buf(),
                 line: n + 1,
             });
         };
+        kept.push_str(line);
+        kept.push('\n');
         if v["type"] != "eval" {
             continue;
         }
@@ -122,26 +297,45 @@ fn parse_history(path: &Path, text: &str) -> Result<BTreeMap<Vec<u64>, Record>, 
             },
         );
     }
-    Ok(memo)
+    Ok((memo, kept))
+}
+
+/// Writes `text` to `path` atomically (a synced temporary file in the same directory renamed
+/// over it; the temporary is removed on error).
+fn replace_atomically(path: &Path, text: &str) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("jsonl.tmp{}", std::process::id()));
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written
 }
 
 /// The history writer (or none, for runs without a directory).
 #[derive(Debug, Default)]
 pub struct History {
-    file: Option<std::fs::File>,
+    file: Option<(std::fs::File, PathBuf)>,
+    salt: String,
 }
 
 impl History {
     /// No history file.
     pub fn none() -> Self {
-        History { file: None }
+        History::default()
     }
 
-    /// Creates `dir` and opens `dir/history.jsonl`: a new file, or with `resume` the existing
-    /// one, whose evaluation records are returned for the memo.
+    /// Creates `dir` and opens `dir/history.jsonl` for the run `id`: a new file starting with
+    /// its header, or with `resume` the existing one (verified, rewritten atomically with its
+    /// verified lines), whose evaluation records are returned for the memo.
     pub fn open(
         dir: &Path,
         resume: bool,
+        id: &HistoryIdentity,
     ) -> Result<(Self, BTreeMap<Vec<u64>, Record>), HistoryError> {
         std::fs::create_dir_all(dir).map_err(|source| HistoryError::CreateDir {
             dir: dir.to_path_buf(),
@@ -152,38 +346,54 @@ impl History {
             path: path.clone(),
             source,
         };
-        if !resume {
-            let file = std::fs::File::create(&path).map_err(io)?;
-            return Ok((History { file: Some(file) }, BTreeMap::new()));
-        }
-        let memo = load_history(&path)?;
-        // Rewrite the history without a possibly truncated last line, then append.
-        let kept: String = std::fs::read_to_string(&path)
-            .unwrap_or_default()
-            .lines()
-            .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
-            .map(|l| format!("{l}\n"))
-            .collect();
-        std::fs::write(&path, kept).map_err(io)?;
-        let file = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .map_err(io)?;
-        Ok((History { file: Some(file) }, memo))
+        let (memo, mut kept) = if resume {
+            read_history(&path, id)?
+        } else {
+            (BTreeMap::new(), String::new())
+        };
+        let file = if kept.is_empty() {
+            // A new history: the header first (a fresh run, or a resume with nothing kept).
+            let mut file = std::fs::File::create(&path).map_err(io)?;
+            file.write_all(header_line(id).as_bytes()).map_err(io)?;
+            file.flush().map_err(io)?;
+            file
+        } else {
+            if !kept.ends_with('\n') {
+                kept.push('\n');
+            }
+            replace_atomically(&path, &kept).map_err(io)?;
+            std::fs::OpenOptions::new()
+                .append(true)
+                .open(&path)
+                .map_err(io)?
+        };
+        Ok((
+            History {
+                file: Some((file, path)),
+                salt: id.salt(),
+            },
+            memo,
+        ))
     }
 
-    /// Appends one line (best effort, flushed).
-    fn append(&mut self, line: &serde_json::Value) {
-        if let Some(h) = self.file.as_mut() {
-            // Best effort: a failed history write must not stop the optimization.
-            let _ = writeln!(h, "{line}").and_then(|_| h.flush());
+    /// Appends one checksummed line (one write, flushed).
+    fn append(&mut self, line: &serde_json::Value) -> Result<(), HistoryError> {
+        if let Some((h, path)) = self.file.as_mut() {
+            let text = sealed(&self.salt, line);
+            h.write_all(text.as_bytes())
+                .and_then(|_| h.flush())
+                .map_err(|source| HistoryError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
         }
+        Ok(())
     }
 
     /// Appends the record of a new evaluation at scaled point `x`.
-    pub fn append_eval(&mut self, x: &[f64], r: &Record) {
+    pub fn append_eval(&mut self, x: &[f64], r: &Record) -> Result<(), HistoryError> {
         if self.file.is_none() {
-            return;
+            return Ok(());
         }
         let line = serde_json::json!({
             "type": "eval",
@@ -195,7 +405,7 @@ impl History {
             "alpha_max_deg": hex(r.alpha_max_deg),
             "payload_kg_value": r.payload_kg,
         });
-        self.append(&line);
+        self.append(&line)
     }
 
     /// Appends an iteration line: payload (kg), largest violation, step norm (scaled units)
@@ -207,14 +417,62 @@ impl History {
         max_violation: f64,
         step: f64,
         evaluations: u32,
-    ) {
+    ) -> Result<(), HistoryError> {
         if self.file.is_none() {
-            return;
+            return Ok(());
         }
         let line = serde_json::json!({
             "type": "iteration", "iteration": iteration, "payload_kg": payload_kg,
             "max_violation": max_violation, "step": step, "evaluations": evaluations,
         });
-        self.append(&line);
+        self.append(&line)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn id(mission: &str) -> HistoryIdentity {
+        HistoryIdentity {
+            mission_fnv1a64: mission.to_string(),
+            version: "0.1.0".to_string(),
+        }
+    }
+
+    #[test]
+    fn sealed_lines_verify_and_any_changed_byte_or_salt_does_not() {
+        let v = serde_json::json!({"type": "eval", "ok": true, "payload_kg": "40e49a6b5530271c"});
+        let line = sealed("a", &v);
+        assert!(line.starts_with("{\"crc\":\"") && line.ends_with("}\n"));
+        let text = line.trim_end();
+        let back = unsealed("a", text).unwrap();
+        assert_eq!(back["payload_kg"], v["payload_kg"]);
+        assert!(unsealed("b", text).is_none(), "another run's salt verified");
+        let flipped = text.replacen("271c", "271d", 1);
+        assert!(unsealed("a", &flipped).is_none(), "flipped record verified");
+    }
+
+    #[test]
+    fn header_binds_the_history_to_its_identity() {
+        let path = Path::new("h.jsonl");
+        let text = header_line(&id("0123456789abcdef"));
+        assert!(parse_history(path, &text, &id("0123456789abcdef")).is_ok());
+        let e = parse_history(path, &text, &id("fedcba9876543210")).unwrap_err();
+        assert!(e.to_string().contains("another mission"), "{e}");
+        let e = parse_history(path, "{\"type\":\"eval\"}\n", &id("x")).unwrap_err();
+        assert!(matches!(e, HistoryError::NoHeader { .. }), "{e}");
+        // A torn (unterminated) last line is dropped, a terminated damaged one refused.
+        let me = id("0123456789abcdef");
+        let rec = sealed(&me.salt(), &serde_json::json!({"type": "iteration"}));
+        let ok = format!("{text}{rec}{}", &rec[..rec.len() / 2]);
+        let (_, kept) = parse_history(path, &ok, &me).unwrap();
+        assert_eq!(kept, format!("{text}{rec}"));
+        let bad = format!(
+            "{text}{}\n",
+            rec.trim_end().replacen("iteration", "iteratioN", 1)
+        );
+        let e = parse_history(path, &bad, &me).unwrap_err();
+        assert!(matches!(e, HistoryError::Damaged { line: 2, .. }), "{e}");
     }
 }

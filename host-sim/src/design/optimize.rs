@@ -19,7 +19,7 @@ use crate::mission::evaluate::{evaluate, Evaluation};
 use guidance_core::DesignParameters;
 use std::path::PathBuf;
 
-pub use super::history::load_history;
+pub use super::history::{load_history, HistoryIdentity};
 pub use super::param::{DesignParam, DESIGN_PARAMS, N};
 pub use super::problem::{CONSTRAINT_MARGIN, FAILED_OBJECTIVE, PAYLOAD_REF_KG};
 pub use super::progress::{Progress, STALL_STEP};
@@ -33,7 +33,7 @@ pub const INITIAL_DESIGN: DesignParameters = DesignParameters {
     ..DesignParameters::TABLE_1
 };
 
-/// Why an optimization could not run.
+/// Why an optimization could not run (or stopped: a history write error ends the run).
 #[derive(Debug, thiserror::Error)]
 pub enum OptimizeError {
     /// The run directory or its history file could not be created, read or written.
@@ -137,6 +137,9 @@ struct Optimizer<'a> {
     memo: Memo,
     history: History,
     progress: ProgressReporter<'a>,
+    /// The first history write error: the run stops at the next iteration and fails with it
+    /// (no further simulation meanwhile).
+    write_error: Option<HistoryError>,
 }
 
 impl Optimizer<'_> {
@@ -144,10 +147,16 @@ impl Optimizer<'_> {
     /// written to the history) in the bit order of x.
     fn records(&mut self, points: &[Vec<f64>]) -> Vec<Record> {
         self.memo.request(points);
-        let missing = self.memo.missing(points);
+        let missing = if self.write_error.is_some() {
+            Vec::new()
+        } else {
+            self.memo.missing(points)
+        };
         let new = self.problem.simulate(&missing);
         for (p, r) in missing.iter().zip(new) {
-            self.history.append_eval(p, &r);
+            if let Err(e) = self.history.append_eval(p, &r) {
+                self.write_error.get_or_insert(e);
+            }
             self.memo.insert(p, r);
         }
         points
@@ -195,9 +204,14 @@ impl sqp::Problem for Optimizer<'_> {
         let r = self.memo.get(x);
         let payload = r.map(|r| r.payload_kg).unwrap_or(-f * PAYLOAD_REF_KG);
         let evaluations = self.memo.evaluations();
-        self.history
-            .append_iteration(it, payload, viol, step, evaluations);
-        self.progress.report(it, payload, viol, step, evaluations)
+        if let Err(e) = self
+            .history
+            .append_iteration(it, payload, viol, step, evaluations)
+        {
+            self.write_error.get_or_insert(e);
+        }
+        let go_on = self.progress.report(it, payload, viol, step, evaluations);
+        go_on && self.write_error.is_none()
     }
 }
 
@@ -210,7 +224,7 @@ pub fn optimize(
     let initial_design = mission.design_parameters();
     let x0 = scale(&initial_design);
     let (history, records) = match &options.dir {
-        Some(dir) => History::open(dir, options.resume)?,
+        Some(dir) => History::open(dir, options.resume, &HistoryIdentity::of(mission))?,
         None => (History::none(), Default::default()),
     };
     let mut opt = Optimizer {
@@ -218,6 +232,7 @@ pub fn optimize(
         memo: Memo::with_records(records),
         history,
         progress: ProgressReporter::new(progress, options.max_iterations),
+        write_error: None,
     };
     // Iteration 0: the initial design.
     let r0 = opt.record(&x0);
@@ -237,6 +252,9 @@ pub fn optimize(
             ..sqp::Options::default()
         },
     );
+    if let Some(e) = opt.write_error.take() {
+        return Err(e.into());
+    }
     let design = unscale(&out.x, &initial_design);
     let mut m_opt = *mission;
     m_opt.design = design;
@@ -265,6 +283,7 @@ pub fn gradient_at(mission: &Mission, x: &[f64]) -> PointEval {
         memo: Memo::default(),
         history: History::none(),
         progress: ProgressReporter::new(&mut quiet, 0),
+        write_error: None,
     };
     sqp::Problem::evaluate(&mut opt, x)
 }

@@ -17,6 +17,10 @@ use guidance_core::{DesignParameters, LawParameters};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+mod bounds;
+use bounds::in_range;
+pub use bounds::{concise, MAX_GUIDANCE_TICKS};
+
 /// The embedded reference mission (the paper's Table 1 design).
 pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference_mission.toml");
 
@@ -283,10 +287,17 @@ fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> MissionError {
     }
 }
 
-/// Parse a value given on the command line as TOML (number, bool, string).
+/// Parse a value given on the command line as one TOML value (number, bool, string): anything
+/// else after it (a newline and more TOML, a second key) is refused.
 fn parse_set_value(raw: &str) -> Option<toml::Value> {
+    if raw.contains(['\n', '\r']) {
+        return None;
+    }
     let doc = format!("v = {raw}");
     let t: toml::Table = toml::from_str(&doc).ok()?;
+    if t.len() != 1 {
+        return None;
+    }
     t.get("v").cloned()
 }
 
@@ -336,7 +347,7 @@ impl Mission {
         let bad = |key: &str, value: f64, expected: &str| MissionError::Invalid {
             file: file.to_string(),
             key: key.to_string(),
-            value: format!("{value}"),
+            value: concise(value),
             expected: expected.to_string(),
         };
         let m = &self.mission;
@@ -459,7 +470,7 @@ impl Mission {
         ];
         for (k, x, lo, hi) in ranges {
             if !(x.is_finite() && x >= lo && x <= hi) {
-                return Err(bad(k, x, &format!("a number in [{lo}, {hi}]")));
+                return Err(bad(k, x, &in_range(lo, hi)));
             }
         }
         if v.lh2_volume_fraction + v.lox_volume_fraction > 0.95 {
@@ -483,7 +494,8 @@ impl Mission {
                 "at least one engine of each kind",
             ));
         }
-        Ok(())
+        self.validate_bounds(file)?;
+        self.validate_kernel_config(file)
     }
 
     /// The kernel's law parameters from `[law]` and the target orbit.
@@ -576,7 +588,10 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
     let value = match (old, value) {
         (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
         (toml::Value::Integer(_), toml::Value::Float(f)) => {
-            return Err(err(format!("`{section}.{name}` is an integer, got {f}")))
+            return Err(err(format!(
+                "`{section}.{name}` is an integer, got {}",
+                concise(f)
+            )))
         }
         (_, v) => v,
     };
