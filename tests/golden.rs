@@ -18,19 +18,19 @@ use std::process::Command;
 
 /// (name, `--set` overrides of the reference mission, steps, digest)
 const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
-    // The paper's Table 1 design (reaches orbit: apogee 400.52 km after the atmospheric coast).
+    // The paper's Table 1 design (reaches orbit: apogee 399.997 km after the atmospheric coast).
     // Moved by issue 9 (was 21384, fbea7437c2c5c18e): burnout armed from rocket ignition, the
     // coast flown through the air to 120 km with the onboard drag-aware cut-off, one (robust)
     // apogee function in the kernel.
-    ("reference", &[], 23527, "627c08a04d4db4c0"),
-    // A lower cruise q and pull-up Mach: burnout at 20 kPa, where the onboard coast predictor is
-    // 5.8 km off, so the status is apogee_missed (405.8 km), never "orbit" at the wrong altitude.
-    // Moved by issue 9 (was 20076, 1971a36490d6d384), same causes.
+    ("reference", &[], 23534, "76fff6eb26a29dc1"),
+    // A lower cruise q and pull-up Mach: burnout at about 20 kPa, the coast predictor within 10 m
+    // (reaches orbit, different sized vehicle). Moved by issue 9 (was 20076, 1971a36490d6d384),
+    // same causes.
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        22647,
-        "f1d49d92963bd390",
+        22679,
+        "ca18b93fb24dbea7",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust

@@ -260,6 +260,9 @@ pub fn flight_setup(
 ) -> FlightSetup {
     let rocket = RocketPerformance::new(rocket_engine(mission));
     let aero_area = mission.vehicle.reference_aero_area_m2 * s * s;
+    // The coast predictor flies the plant's coast drag: the truth plant has no drag term beyond
+    // the aero table (no inlet drag in this model yet), so the increment is zero.
+    let coast_cd0_increment = 0.0;
     FlightSetup {
         guidance: GuidanceConfig {
             design: mission.design_parameters(),
@@ -269,6 +272,7 @@ pub fn flight_setup(
                 rocket_exit_area_m2: rocket.engine.thrust_efficiency * rocket.exit_area_m2,
                 turboramjet_ct_factor: 1.0,
                 ramscramjet_ct_factor: 1.0,
+                coast_cd0_increment,
             },
             law: mission.law_parameters(),
             planet: Planet::EARTH,

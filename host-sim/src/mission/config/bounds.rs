@@ -248,6 +248,7 @@ impl Mission {
                 rocket_exit_area_m2: rocket.engine.thrust_efficiency * rocket.exit_area_m2,
                 turboramjet_ct_factor: 1.0,
                 ramscramjet_ct_factor: 1.0,
+                coast_cd0_increment: 0.0,
             },
             law: self.law_parameters(),
             planet: guidance_core::Planet::EARTH,
