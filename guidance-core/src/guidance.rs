@@ -4,10 +4,12 @@
 //! [`Guidance::step`] is a pure function of the state and the input (PX4-style `update()` over
 //! small per-mode functions), in four stages:
 //!
-//! 1. **validate** the [`NavInput`]: a non-finite field, non-positive mass, air data out of its
-//!    domain, speed below [`MIN_SPEED_M_S`], altitude below −R_E/2 or a tick that did not increase
-//!    rejects the input: the previous command is held with [`Faults::INPUT_REJECTED`] plus the
-//!    reasons ([`crate::io`] lists the flags);
+//! 1. **validate** the [`NavInput`] ([`crate::validate`]): a non-finite field, a value outside its
+//!    plausibility band, air data out of their domain or contradicting each other, speed below
+//!    [`crate::io::MIN_SPEED_M_S`], or a tick not after the last accepted one or more than
+//!    [`validate::MAX_TICK_JUMP`] ahead rejects the input: the previous command is held with
+//!    [`Faults::INPUT_REJECTED`] plus the reasons ([`crate::io`] lists the flags). A rejected
+//!    input changes nothing but the tick re-anchoring run ([`validate::TickGate`]);
 //! 2. **schedule** the engines ([`crate::schedule`]: Mach-3 switch, THR rocket ignition) and build
 //!    the onboard model at the input ([`crate::model`]): full air-breathing thrust
 //!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)` (A_exit
@@ -22,7 +24,11 @@
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
 //!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
 //!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
-//! 4. **transition** ([`crate::phase::transition`]), after the command.
+//! 4. **transition** ([`crate::phase::transition`]), after the command. Every trigger and engine
+//!    latch also needs the previous accepted input near it (the persistence rule of
+//!    [`crate::phase`]), so one outlying input cannot change the phase or latch an engine.
+//!
+//! Every telemetry field is finite (a non-finite value is reported as 0, the apogee as 1e12 m).
 //!
 //! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing
 //! panics, every comparison takes the safe branch on NaN.
@@ -31,13 +37,14 @@ mod laws;
 
 use crate::coast;
 use crate::config::{ConfigError, GuidanceConfig, LawParameters};
-use crate::io::{Command, Faults, NavInput, Telemetry, MIN_SPEED_M_S};
+use crate::io::{Command, Faults, NavInput, Telemetry};
 use crate::law::SolveStatus;
 use crate::model::OnboardTables;
 use crate::orbit;
-use crate::phase::{self, Phase, TransitionInput};
+use crate::phase::{self, Phase, Previous, TransitionInput};
 use crate::reference;
 use crate::schedule::{AirBreather, Schedule};
+use crate::validate::{self, TickGate};
 use laws::{coast, cruise, initial_ascent, orbit_insertion, pull_up, schedule};
 
 /// The kernel's run state: everything [`Guidance::step`] changes, apart from the tables'
@@ -51,8 +58,10 @@ pub struct GuidanceState {
     schedule: Schedule,
     /// Last command returned (held on a rejected input).
     last: Command,
-    /// Tick of the last accepted input.
-    last_tick: Option<u64>,
+    /// The tick reference: last accepted tick and re-anchoring run.
+    ticks: TickGate,
+    /// What the previous accepted step saw (persistence rule of [`crate::phase`]).
+    previous: Option<Previous>,
     /// True once the cruise's ram/scramjet throttle has saturated (then α alone holds q).
     sj_saturated: bool,
     /// Pitch θ held through the orbit insertion, rad (latched at point E).
@@ -78,7 +87,8 @@ impl GuidanceState {
                 faults: Faults::empty(),
                 telemetry: Telemetry::default(),
             },
-            last_tick: None,
+            ticks: TickGate::default(),
+            previous: None,
             sj_saturated: false,
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
@@ -99,7 +109,11 @@ impl GuidanceState {
     }
     /// Tick of the last accepted input (`None` before the first).
     pub fn last_tick(&self) -> Option<u64> {
-        self.last_tick
+        self.ticks.last()
+    }
+    /// What the previous accepted step saw (`None` before the first).
+    pub fn previous(&self) -> Option<&Previous> {
+        self.previous.as_ref()
     }
     /// Pitch held through the orbit insertion, rad (0 before point E).
     pub fn pitch_hold_rad(&self) -> f64 {
@@ -130,47 +144,6 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     } else {
         x
     }
-}
-
-/// Stage 1: the reasons to reject `nav` (empty if it is accepted).
-fn input_faults(nav: &NavInput, planet_radius_m: f64, last_tick: Option<u64>) -> Faults {
-    let fields = [
-        nav.speed_m_s,
-        nav.gamma_rad,
-        nav.altitude_m,
-        nav.range_m,
-        nav.mass_kg,
-        nav.mach,
-        nav.q_pa,
-        nav.static_pressure_pa,
-        nav.density_scale_height_m,
-    ];
-    let mut bad = Faults::empty();
-    if fields.iter().any(|x| !x.is_finite()) {
-        bad |= Faults::NONFINITE_INPUT;
-    }
-    if !(nav.mass_kg > 0.0) {
-        bad |= Faults::INVALID_MASS;
-    }
-    if !(nav.q_pa >= 0.0
-        && nav.mach >= 0.0
-        && nav.static_pressure_pa >= 0.0
-        && nav.density_scale_height_m > 0.0)
-    {
-        bad |= Faults::INVALID_AIR_DATA;
-    }
-    if !(nav.speed_m_s >= MIN_SPEED_M_S) {
-        bad |= Faults::LOW_SPEED;
-    }
-    if !(nav.altitude_m > -planet_radius_m * 0.5) {
-        bad |= Faults::NONFINITE_INPUT;
-    }
-    if let Some(t) = last_tick {
-        if nav.tick <= t {
-            bad |= Faults::TICK_NOT_MONOTONIC;
-        }
-    }
-    bad
 }
 
 impl Guidance {
@@ -225,11 +198,16 @@ impl Guidance {
     /// One guidance step: navigation input in, command out (module docs; equations in
     /// [`crate::law`], [`crate::phase`], [`crate::schedule`]). Total and deterministic.
     pub fn step(&mut self, nav: &NavInput) -> Command {
-        let bad = input_faults(nav, self.config.planet.radius_m, self.state.last_tick);
+        let bad = validate::sample_faults(nav);
+        let tick_bad = self.state.ticks.check(nav.tick);
         if !bad.is_empty() {
-            return self.reject(nav.tick, bad);
+            return self.reject(nav.tick, bad | tick_bad);
         }
-        self.state.last_tick = Some(nav.tick);
+        // A sound input with a bad tick: rejected, unless it completes a re-anchoring run.
+        if !tick_bad.is_empty() && !self.state.ticks.tick_rejected(nav.tick) {
+            return self.reject(nav.tick, tick_bad);
+        }
+        self.state.ticks.accept(nav.tick);
         let cmd = self.update(nav);
         self.state.last = cmd;
         cmd
@@ -243,7 +221,15 @@ impl Guidance {
         let design = cfg.design;
         let st = &mut self.state;
         let phase = st.phase;
-        let s = schedule(&cfg, &mut self.tables, &mut st.schedule, phase, nav);
+        let previous = st.previous;
+        let s = schedule(
+            &cfg,
+            &mut self.tables,
+            &mut st.schedule,
+            phase,
+            nav,
+            previous,
+        );
         let mut flags = Faults::empty();
         if s.table_out_of_range {
             flags |= Faults::TABLE_OUT_OF_RANGE;
@@ -293,15 +279,15 @@ impl Guidance {
         let telemetry = Telemetry {
             gamma_dot_cmd_rad_s: finite_or_zero(out.gamma_dot_cmd_rad_s),
             v_dot_cmd_m_s2: finite_or_zero(out.v_dot_cmd_m_s2),
-            q_dot_cmd_pa_s: s.q_dot_cmd_pa_s,
-            ab_thrust_est_n: phi * s.ab_full_thrust_n,
-            rocket_thrust_est_n: s.rocket_thrust_n,
+            q_dot_cmd_pa_s: finite_or_zero(s.q_dot_cmd_pa_s),
+            ab_thrust_est_n: finite_or_zero(phi * s.ab_full_thrust_n),
+            rocket_thrust_est_n: finite_or_zero(s.rocket_thrust_n),
             apogee_altitude_m: if apogee_alt.is_finite() {
                 apogee_alt
             } else {
                 1e12
             },
-            pitch_rad: pitch,
+            pitch_rad: finite_or_zero(pitch),
             solve_iterations: out.iterations,
             solve_status: out.status.code(),
         };
@@ -333,6 +319,7 @@ impl Guidance {
                 rocket_on: s.rocket_on,
                 cutoff,
                 pitch_rad: pitch,
+                previous,
             },
             &design,
             &law_p,
@@ -341,6 +328,13 @@ impl Guidance {
             st.pitch_hold_rad = p;
         }
         st.phase = t.next;
+        st.previous = Some(Previous {
+            q_pa: nav.q_pa,
+            mach: nav.mach,
+            phi,
+            ab_thrust_to_weight_pct: s.ab_thrust_to_weight_pct,
+            apogee_altitude_m: telemetry.apogee_altitude_m,
+        });
         cmd
     }
 }

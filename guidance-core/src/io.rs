@@ -12,7 +12,7 @@
 //!
 //! | bit | flag | meaning |
 //! |---:|---|---|
-//! | 0 | [`Faults::NONFINITE_INPUT`] | an input field was NaN or infinite (or the altitude below −R_E/2) |
+//! | 0 | [`Faults::NONFINITE_INPUT`] | an input field was NaN or infinite |
 //! | 1 | [`Faults::INVALID_MASS`] | mass not positive |
 //! | 2 | [`Faults::INVALID_AIR_DATA`] | q < 0, M < 0, p < 0 or H ≤ 0 |
 //! | 3 | [`Faults::TICK_NOT_MONOTONIC`] | the tick did not increase |
@@ -21,6 +21,21 @@
 //! | 6 | [`Faults::ALPHA_LIMITED`] | α hit a limit: the commanded rate is not reachable |
 //! | 7 | [`Faults::INPUT_REJECTED`] | the input was rejected and the previous command held |
 //! | 8 | [`Faults::LOW_SPEED`] | speed below [`MIN_SPEED_M_S`] (the equations divide by V) |
+//! | 9 | [`Faults::IMPLAUSIBLE_SPEED`] | speed above its band ([`crate::validate::BANDS`]) |
+//! | 10 | [`Faults::IMPLAUSIBLE_GAMMA`] | flight-path angle outside its band |
+//! | 11 | [`Faults::IMPLAUSIBLE_ALTITUDE`] | altitude outside its band |
+//! | 12 | [`Faults::IMPLAUSIBLE_RANGE`] | ground range outside its band |
+//! | 13 | [`Faults::IMPLAUSIBLE_MASS`] | mass outside its band |
+//! | 14 | [`Faults::IMPLAUSIBLE_MACH`] | Mach number outside its band |
+//! | 15 | [`Faults::IMPLAUSIBLE_Q`] | dynamic pressure outside its band |
+//! | 16 | [`Faults::IMPLAUSIBLE_PRESSURE`] | static pressure outside its band |
+//! | 17 | [`Faults::IMPLAUSIBLE_SCALE_HEIGHT`] | density scale height outside its band |
+//! | 18 | [`Faults::INCONSISTENT_AIR_DATA`] | q ≠ (γ/2)·p·M² or V/M not a speed of sound ([`crate::validate`]) |
+//! | 19 | [`Faults::TICK_JUMP`] | the tick jumped more than [`crate::validate::MAX_TICK_JUMP`] ahead |
+//!
+//! Bits 0–3, 8–19 reject the input ([`crate::validate`] gives every check and its band); a
+//! rejected input never changes the kernel's state, apart from the tick re-anchoring run of
+//! [`crate::validate::TickGate`].
 
 use crate::law::SolveStatus;
 use crate::phase::Phase;
@@ -33,7 +48,8 @@ pub const MIN_SPEED_M_S: f64 = 1.0;
 /// Navigation and air-data input of one guidance step (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NavInput {
-    /// Guidance tick (integer time: tick × guidance period), strictly increasing.
+    /// Guidance tick (integer time: tick × guidance period), strictly increasing, at most
+    /// [`crate::validate::MAX_TICK_JUMP`] ahead of the last accepted tick.
     pub tick: u64,
     /// Speed relative to the atmosphere, m/s.
     pub speed_m_s: f64,
@@ -144,9 +160,32 @@ impl Faults {
     pub const INPUT_REJECTED: Faults = Faults(1 << 7);
     /// Speed below the kernel's minimum [`MIN_SPEED_M_S`] (the equations divide by V).
     pub const LOW_SPEED: Faults = Faults(1 << 8);
+    /// Speed (finite) above its plausibility band, m/s ([`crate::validate::BANDS`]).
+    pub const IMPLAUSIBLE_SPEED: Faults = Faults(1 << 9);
+    /// Flight-path angle (finite) outside its plausibility band, rad.
+    pub const IMPLAUSIBLE_GAMMA: Faults = Faults(1 << 10);
+    /// Altitude (finite) outside its plausibility band, m.
+    pub const IMPLAUSIBLE_ALTITUDE: Faults = Faults(1 << 11);
+    /// Ground range (finite) outside its plausibility band, m.
+    pub const IMPLAUSIBLE_RANGE: Faults = Faults(1 << 12);
+    /// Mass (finite) outside its plausibility band, kg.
+    pub const IMPLAUSIBLE_MASS: Faults = Faults(1 << 13);
+    /// Mach number (finite) outside its plausibility band.
+    pub const IMPLAUSIBLE_MACH: Faults = Faults(1 << 14);
+    /// Dynamic pressure (finite) outside its plausibility band, Pa.
+    pub const IMPLAUSIBLE_Q: Faults = Faults(1 << 15);
+    /// Static pressure (finite) outside its plausibility band, Pa.
+    pub const IMPLAUSIBLE_PRESSURE: Faults = Faults(1 << 16);
+    /// Density scale height (finite) outside its plausibility band, m.
+    pub const IMPLAUSIBLE_SCALE_HEIGHT: Faults = Faults(1 << 17);
+    /// In-band air data that contradict each other: q ≠ (γ/2)·p·M², or V/M is not a speed of
+    /// sound ([`crate::validate`]).
+    pub const INCONSISTENT_AIR_DATA: Faults = Faults(1 << 18);
+    /// The tick jumped more than [`crate::validate::MAX_TICK_JUMP`] ahead of the last accepted one.
+    pub const TICK_JUMP: Faults = Faults(1 << 19);
 
     /// Every named flag with its name, in bit order.
-    pub const NAMED: [(&'static str, Faults); 9] = [
+    pub const NAMED: [(&'static str, Faults); 20] = [
         ("NONFINITE_INPUT", Faults::NONFINITE_INPUT),
         ("INVALID_MASS", Faults::INVALID_MASS),
         ("INVALID_AIR_DATA", Faults::INVALID_AIR_DATA),
@@ -156,6 +195,17 @@ impl Faults {
         ("ALPHA_LIMITED", Faults::ALPHA_LIMITED),
         ("INPUT_REJECTED", Faults::INPUT_REJECTED),
         ("LOW_SPEED", Faults::LOW_SPEED),
+        ("IMPLAUSIBLE_SPEED", Faults::IMPLAUSIBLE_SPEED),
+        ("IMPLAUSIBLE_GAMMA", Faults::IMPLAUSIBLE_GAMMA),
+        ("IMPLAUSIBLE_ALTITUDE", Faults::IMPLAUSIBLE_ALTITUDE),
+        ("IMPLAUSIBLE_RANGE", Faults::IMPLAUSIBLE_RANGE),
+        ("IMPLAUSIBLE_MASS", Faults::IMPLAUSIBLE_MASS),
+        ("IMPLAUSIBLE_MACH", Faults::IMPLAUSIBLE_MACH),
+        ("IMPLAUSIBLE_Q", Faults::IMPLAUSIBLE_Q),
+        ("IMPLAUSIBLE_PRESSURE", Faults::IMPLAUSIBLE_PRESSURE),
+        ("IMPLAUSIBLE_SCALE_HEIGHT", Faults::IMPLAUSIBLE_SCALE_HEIGHT),
+        ("INCONSISTENT_AIR_DATA", Faults::INCONSISTENT_AIR_DATA),
+        ("TICK_JUMP", Faults::TICK_JUMP),
     ];
 
     /// No fault.
@@ -239,8 +289,9 @@ mod tests {
 
     #[test]
     fn flag_bits_are_the_wire_values() {
-        let bits: [u32; 9] = Faults::NAMED.map(|(_, f)| f.bits());
-        assert_eq!(bits, [1, 2, 4, 8, 16, 32, 64, 128, 256]);
+        let bits: [u32; 20] = Faults::NAMED.map(|(_, f)| f.bits());
+        let expected: [u32; 20] = core::array::from_fn(|i| 1 << i);
+        assert_eq!(bits, expected);
         assert_eq!(Faults::default(), Faults::empty());
         assert_eq!(core::mem::size_of::<Faults>(), 4);
     }
@@ -268,6 +319,6 @@ mod tests {
             Faults::from_bits(0x1_0001).to_string(),
             "NONFINITE_INPUT | 0x10000"
         );
-        assert_eq!(Faults::from_bits(0x200).to_string(), "0x200");
+        assert_eq!(Faults::from_bits(0x10_0000).to_string(), "0x100000");
     }
 }

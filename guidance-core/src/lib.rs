@@ -16,6 +16,7 @@
 //! * [`config`]: design parameters (Table 1), vehicle model, law parameters, planet, their one
 //!   validation, [`ConfigError`].
 //! * [`io`]: the step's input and output types and the [`Faults`] flag set.
+//! * [`validate`]: the input checks (domain, plausibility bands, air-data consistency, tick gate).
 //! * [`guidance`]: the kernel and its step (validate → schedule → phase law → transition).
 //! * [`phase`]: the phases and every transition trigger; [`schedule`]: engine scheduling and THR.
 //! * [`law`]: commanded rates and the bounded (α, φ) solve; [`model`]: the onboard vehicle model
@@ -29,7 +30,7 @@
 //! * [`math`]: the only door to transcendental math (libm).
 //!
 //! **Totality.** Every input, NaN and infinities included, gives a finite command within the
-//! actuator limits: an input that fails validation is rejected, the previous valid command is held
+//! actuator limits and finite telemetry: an input that fails validation is rejected, the previous valid command is held
 //! and [`Faults::INPUT_REJECTED`] plus the reason are raised. **Determinism.** All transcendental
 //! math goes through [`math`] (libm), no fused multiply-add, fixed iteration bounds: identical
 //! inputs give identical output bits on every target.
@@ -62,6 +63,7 @@ pub mod reference;
 pub mod schedule;
 pub mod table;
 pub mod table_text;
+pub mod validate;
 
 pub use config::{
     ConfigError, DesignParameters, GuidanceConfig, LawParameters, Planet, VehicleModel,

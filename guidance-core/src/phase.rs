@@ -7,6 +7,18 @@
 //! | `PullUp` | `OrbitInsertion` | the air-breathing engine reaches an operative limit (point E): q < q_ab,min or M > M_ab,max; the pitch θ = α + γ of that step is latched for the insertion |
 //! | `PullUp` (rocket lit) or `OrbitInsertion` | `Coast` | burnout: the cut-off predicate of [`crate::coast`] is confirmed (vacuum and predicted post-drag apogee ≥ target) |
 //!
+//! **Persistence.** A trigger fires only if it holds on the step's input **and** the previous
+//! accepted input was already near it ([`Previous`], margins below): the previous q at least
+//! [`PERSIST_Q_FRAC`]·q_cruise or its throttle at least [`PERSIST_PHI`] (point A'), the previous
+//! Mach within [`PERSIST_MACH`] of M_pull (point C) or of M_ab,max, the previous q below
+//! [`PERSIST_Q_AB_FRAC`]·q_ab,min (point E), the previous vacuum apogee at least
+//! [`PERSIST_APOGEE_FRAC`] of the target (burnout). A nominal flight moves far less than these
+//! margins in one guidance step, so its transitions fire on the same step as without the check;
+//! one outlying input (an accepted sample far from the previous one) cannot fire a transition.
+//! On the first accepted input only point A' by φ saturation can fire (the take-off solve of an
+//! underpowered vehicle; there is no earlier input to compare with). The engine latches of [`crate::schedule`]
+//! use the same rule.
+//!
 //! The cut-off is armed from rocket ignition: it fires in the pull-up too, and takes precedence
 //! over the pull-up's air-breathing limit (point E) on the same step. Transitions only move
 //! forward; each is evaluated once per guidance step, after the step's command, so the command of
@@ -62,6 +74,35 @@ impl Phase {
     }
 }
 
+/// Point A': the previous q must be at least this fraction of q_cruise [-].
+pub const PERSIST_Q_FRAC: f64 = 0.8;
+/// Point A': or the previous throttle at least this [-].
+pub const PERSIST_PHI: f64 = 0.8;
+/// Mach triggers (Mach-3 switch, point C, M_ab,max): the previous Mach within this of the
+/// threshold [-].
+pub const PERSIST_MACH: f64 = 1.0;
+/// Point E: the previous q below this multiple of q_ab,min [-].
+pub const PERSIST_Q_AB_FRAC: f64 = 1.5;
+/// Burnout: the previous vacuum apogee altitude at least this fraction of the target [-].
+pub const PERSIST_APOGEE_FRAC: f64 = 0.9;
+/// THR ignition: the previous thrust-to-weight estimate at most this multiple of THR [-].
+pub const PERSIST_THR_FRAC: f64 = 1.5;
+
+/// What the previous accepted step saw (SI units), for the persistence rule (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Previous {
+    /// Dynamic pressure, Pa.
+    pub q_pa: f64,
+    /// Mach number [-].
+    pub mach: f64,
+    /// Commanded air-breathing throttle (0 outside phases 1–3) [-].
+    pub phi: f64,
+    /// Full-throttle air-breathing thrust-to-weight estimate, % ([`crate::schedule`]).
+    pub ab_thrust_to_weight_pct: f64,
+    /// Vacuum apogee altitude, m (the step's apogee telemetry).
+    pub apogee_altitude_m: f64,
+}
+
 /// What one step saw that the transition triggers read (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionInput {
@@ -77,6 +118,8 @@ pub struct TransitionInput {
     pub cutoff: bool,
     /// Commanded pitch θ = α + γ of the step, rad.
     pub pitch_rad: f64,
+    /// The previous accepted step (`None` on the first): the persistence rule (module docs).
+    pub previous: Option<Previous>,
 }
 
 /// Outcome of [`transition`].
@@ -105,23 +148,32 @@ pub fn transition(
         next,
         pitch_hold_rad: None,
     };
-    match phase {
-        Phase::InitialAscent
-            if input.solve_status == SolveStatus::PhiSaturated
-                || input.q_pa >= design.q_cruise_pa =>
-        {
+    let saturated = input.solve_status == SolveStatus::PhiSaturated;
+    let Some(prev) = input.previous else {
+        // The first accepted input has nothing to persist from: only the take-off's own solve
+        // (φ saturated at once, an underpowered vehicle) may end the initial ascent.
+        return if phase == Phase::InitialAscent && saturated {
             to(Phase::Cruise)
-        }
-        Phase::Cruise if input.mach >= design.mach_pull => to(Phase::PullUp),
-        Phase::PullUp | Phase::OrbitInsertion if input.rocket_on && input.cutoff => {
-            to(Phase::Coast)
-        }
-        Phase::PullUp if input.q_pa < law.q_ab_min_pa || input.mach > law.mach_ab_max => {
-            Transition {
-                next: Phase::OrbitInsertion,
-                pitch_hold_rad: Some(input.pitch_rad),
-            }
-        }
+        } else {
+            stay
+        };
+    };
+    let point_a = (saturated || input.q_pa >= design.q_cruise_pa)
+        && (prev.q_pa >= PERSIST_Q_FRAC * design.q_cruise_pa || prev.phi >= PERSIST_PHI);
+    let point_c = input.mach >= design.mach_pull && prev.mach >= design.mach_pull - PERSIST_MACH;
+    let burnout = input.rocket_on
+        && input.cutoff
+        && prev.apogee_altitude_m >= PERSIST_APOGEE_FRAC * law.target_orbit_altitude_m;
+    let point_e = (input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa)
+        || (input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH);
+    match phase {
+        Phase::InitialAscent if point_a => to(Phase::Cruise),
+        Phase::Cruise if point_c => to(Phase::PullUp),
+        Phase::PullUp | Phase::OrbitInsertion if burnout => to(Phase::Coast),
+        Phase::PullUp if point_e => Transition {
+            next: Phase::OrbitInsertion,
+            pitch_hold_rad: Some(input.pitch_rad),
+        },
         _ => stay,
     }
 }
@@ -138,7 +190,65 @@ mod tests {
             rocket_on,
             cutoff,
             pitch_rad: 0.2,
+            previous: Some(Previous {
+                q_pa,
+                mach: 15.0,
+                phi: 1.0,
+                ab_thrust_to_weight_pct: 20.0,
+                apogee_altitude_m: 400_000.0,
+            }),
         }
+    }
+
+    #[test]
+    fn one_outlying_input_fires_no_transition() {
+        let (d, l) = (DesignParameters::TABLE_1, LawParameters::REFERENCE);
+        let mut i = input(false, false, 95_000.0);
+        // point A' on q, the previous q far below: stay; near: fire; first input: stay
+        i.previous = i.previous.map(|p| Previous {
+            q_pa: 20_000.0,
+            phi: 0.3,
+            ..p
+        });
+        assert_eq!(
+            transition(Phase::InitialAscent, &i, &d, &l).next,
+            Phase::InitialAscent
+        );
+        i.previous = i.previous.map(|p| Previous {
+            q_pa: 89_000.0,
+            ..p
+        });
+        assert_eq!(
+            transition(Phase::InitialAscent, &i, &d, &l).next,
+            Phase::Cruise
+        );
+        i.previous = None;
+        assert_eq!(
+            transition(Phase::InitialAscent, &i, &d, &l).next,
+            Phase::InitialAscent
+        );
+        // point C on a Mach-50 sample after Mach 2
+        let mut i = input(false, false, 90_000.0);
+        i.mach = 50.0;
+        i.previous = i.previous.map(|p| Previous { mach: 2.0, ..p });
+        assert_eq!(transition(Phase::Cruise, &i, &d, &l).next, Phase::Cruise);
+        // point E on a q = 0 sample after 50 kPa
+        let mut i = input(true, false, 0.0);
+        i.previous = i.previous.map(|p| Previous {
+            q_pa: 50_000.0,
+            ..p
+        });
+        assert_eq!(transition(Phase::PullUp, &i, &d, &l).next, Phase::PullUp);
+        // burnout with the previous apogee far below the target
+        let mut i = input(true, true, 1.0);
+        i.previous = i.previous.map(|p| Previous {
+            apogee_altitude_m: 90_000.0,
+            ..p
+        });
+        assert_eq!(
+            transition(Phase::OrbitInsertion, &i, &d, &l).next,
+            Phase::OrbitInsertion
+        );
     }
 
     #[test]

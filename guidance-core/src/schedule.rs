@@ -22,8 +22,12 @@
 //!   at point E if THR never fired, and always runs in the orbit insertion.
 //! * Scramjet and rocket overlap between D and E (the paper's Fig. 8, t ≈ 4000–4200 s).
 //! * Everything off after burnout.
+//! * **Persistence** ([`crate::phase`] module docs): the Mach-3 switch needs the previous
+//!   accepted Mach within [`PERSIST_MACH`] of M_switch, the THR ignition the previous
+//!   thrust-to-weight estimate at most [`PERSIST_THR_FRAC`]·THR; neither latches on the first
+//!   accepted input, so one outlying input cannot latch an engine.
 
-use crate::phase::Phase;
+use crate::phase::{Phase, PERSIST_MACH, PERSIST_THR_FRAC};
 
 /// Which air-breathing engine is selected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,19 +64,40 @@ impl Schedule {
         }
     }
 
-    /// Select the air-breather for this step (the Mach-3 switch).
-    pub fn select(&mut self, phase: Phase, mach: f64, mach_switch: f64) -> AirBreather {
+    /// Select the air-breather for this step (the Mach-3 switch); `mach_prev` is the previous
+    /// accepted input's Mach (`None` on the first), for the persistence rule (module docs).
+    pub fn select(
+        &mut self,
+        phase: Phase,
+        mach: f64,
+        mach_prev: Option<f64>,
+        mach_switch: f64,
+    ) -> AirBreather {
+        let persistent = mach_prev.is_some_and(|m| m >= mach_switch - PERSIST_MACH);
         if phase >= Phase::OrbitInsertion {
             self.air_breather = AirBreather::Off;
-        } else if self.air_breather == AirBreather::Turboramjet && mach >= mach_switch {
+        } else if self.air_breather == AirBreather::Turboramjet && mach >= mach_switch && persistent
+        {
             self.air_breather = AirBreather::RamScramjet;
         }
         self.air_breather
     }
 
-    /// Apply the THR trigger: `ab_thrust_to_weight_pct` is 100·T_ab,est/(m·g0).
-    pub fn thr_trigger(&mut self, phase: Phase, ab_thrust_to_weight_pct: f64, thr: f64) -> bool {
-        if phase == Phase::PullUp && !self.rocket_lit && !(ab_thrust_to_weight_pct > thr) {
+    /// Apply the THR trigger: `ab_thrust_to_weight_pct` is 100·T_ab,est/(m·g0), `prev_pct` the
+    /// previous accepted input's (`None` on the first), for the persistence rule (module docs).
+    pub fn thr_trigger(
+        &mut self,
+        phase: Phase,
+        ab_thrust_to_weight_pct: f64,
+        prev_pct: Option<f64>,
+        thr: f64,
+    ) -> bool {
+        let persistent = prev_pct.is_some_and(|p| !(p > PERSIST_THR_FRAC * thr));
+        if phase == Phase::PullUp
+            && !self.rocket_lit
+            && !(ab_thrust_to_weight_pct > thr)
+            && persistent
+        {
             self.rocket_lit = true;
         }
         if phase == Phase::OrbitInsertion {
@@ -92,23 +117,54 @@ mod tests {
     #[test]
     fn switch_at_mach_3_is_latched() {
         let mut s = Schedule::new();
-        assert_eq!(s.select(Phase::Cruise, 2.99, 3.0), AirBreather::Turboramjet);
-        assert_eq!(s.select(Phase::Cruise, 3.0, 3.0), AirBreather::RamScramjet);
-        assert_eq!(s.select(Phase::Cruise, 2.9, 3.0), AirBreather::RamScramjet);
-        assert_eq!(s.select(Phase::OrbitInsertion, 20.0, 3.0), AirBreather::Off);
+        let p = Some(2.99);
+        assert_eq!(
+            s.select(Phase::Cruise, 2.99, p, 3.0),
+            AirBreather::Turboramjet
+        );
+        // one Mach-50 sample after Mach 0.5, or on the first input, does not latch
+        assert_eq!(
+            s.select(Phase::Cruise, 50.0, Some(0.5), 3.0),
+            AirBreather::Turboramjet
+        );
+        assert_eq!(
+            s.select(Phase::Cruise, 50.0, None, 3.0),
+            AirBreather::Turboramjet
+        );
+        assert_eq!(
+            s.select(Phase::Cruise, 3.0, p, 3.0),
+            AirBreather::RamScramjet
+        );
+        assert_eq!(
+            s.select(Phase::Cruise, 2.9, p, 3.0),
+            AirBreather::RamScramjet
+        );
+        assert_eq!(
+            s.select(Phase::OrbitInsertion, 20.0, p, 3.0),
+            AirBreather::Off
+        );
     }
 
     #[test]
     fn thr_fires_only_in_pull_up_and_at_threshold() {
         let mut s = Schedule::new();
-        assert!(!s.thr_trigger(Phase::Cruise, 10.0, 27.277));
-        assert!(!s.thr_trigger(Phase::PullUp, 27.3, 27.277));
-        assert!(s.thr_trigger(Phase::PullUp, 27.277, 27.277));
-        assert!(s.thr_trigger(Phase::PullUp, 80.0, 27.277), "latched");
-        assert!(!s.thr_trigger(Phase::Coast, 0.0, 27.277));
+        let p = Some(27.3);
+        assert!(!s.thr_trigger(Phase::Cruise, 10.0, p, 27.277));
+        assert!(!s.thr_trigger(Phase::PullUp, 27.3, p, 27.277));
+        assert!(
+            !s.thr_trigger(Phase::PullUp, 0.0, Some(80.0), 27.277),
+            "one outlier"
+        );
+        assert!(
+            !s.thr_trigger(Phase::PullUp, 0.0, None, 27.277),
+            "first input"
+        );
+        assert!(s.thr_trigger(Phase::PullUp, 27.277, p, 27.277));
+        assert!(s.thr_trigger(Phase::PullUp, 80.0, p, 27.277), "latched");
+        assert!(!s.thr_trigger(Phase::Coast, 0.0, p, 27.277));
         let mut n = Schedule::new();
         assert!(
-            n.thr_trigger(Phase::PullUp, f64::NAN, 27.277),
+            n.thr_trigger(Phase::PullUp, f64::NAN, p, 27.277),
             "NaN estimate lights the rocket"
         );
     }

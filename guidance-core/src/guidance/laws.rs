@@ -12,7 +12,7 @@ use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
 use crate::model::{FlightCondition, ForceModel, OnboardTables};
-use crate::phase::Phase;
+use crate::phase::{Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
 
 /// Stage 2's output: the scheduled engines and the onboard model at the input, which every phase
@@ -22,6 +22,8 @@ pub(super) struct Scheduled {
     pub(super) engine: AirBreather,
     /// Full-throttle air-breathing thrust estimate, N.
     pub(super) ab_full_thrust_n: f64,
+    /// Its thrust-to-weight ratio 100·T_ab,est/(m·g0), % (the THR trigger's).
+    pub(super) ab_thrust_to_weight_pct: f64,
     /// Rocket lit this step (before the coast cut).
     pub(super) rocket_on: bool,
     /// Onboard rocket thrust estimate, N.
@@ -94,13 +96,14 @@ pub(super) fn schedule(
     sched: &mut Schedule,
     phase: Phase,
     nav: &NavInput,
+    previous: Option<Previous>,
 ) -> Scheduled {
     let planet = cfg.planet;
     let law = cfg.law;
     let design = cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
     let sample = tables.sample(nav.mach);
-    let engine = sched.select(phase, nav.mach, law.mach_switch);
+    let engine = sched.select(phase, nav.mach, previous.map(|p| p.mach), law.mach_switch);
     let ab_full = match engine {
         AirBreather::Turboramjet => {
             sample.trj_ct
@@ -118,7 +121,8 @@ pub(super) fn schedule(
     };
     let weight = nav.mass_kg * planet.g0_m_s2;
     let tw_pct = 100.0 * ab_full / weight;
-    let rocket_on = sched.thr_trigger(phase, tw_pct, design.thr);
+    let prev_pct = previous.map(|p| p.ab_thrust_to_weight_pct);
+    let rocket_on = sched.thr_trigger(phase, tw_pct, prev_pct, design.thr);
     let rocket_thrust = if rocket_on {
         let f = cfg.vehicle.rocket_vacuum_thrust_n
             - nav.static_pressure_pa * cfg.vehicle.rocket_exit_area_m2;
@@ -139,6 +143,7 @@ pub(super) fn schedule(
     Scheduled {
         engine,
         ab_full_thrust_n: ab_full,
+        ab_thrust_to_weight_pct: tw_pct,
         rocket_on,
         rocket_thrust_n: rocket_thrust,
         table_out_of_range: sample.aero_out_of_range,
