@@ -316,8 +316,8 @@ mod tests {
         assert_eq!(format!("{f:?}"), "Faults(NONFINITE_INPUT | INPUT_REJECTED)");
         assert_eq!(Faults::empty().to_string(), "NONE");
         assert_eq!(
-            Faults::from_bits(0x1_0001).to_string(),
-            "NONFINITE_INPUT | 0x10000"
+            Faults::from_bits(0x100_0001).to_string(),
+            "NONFINITE_INPUT | 0x1000000"
         );
         assert_eq!(Faults::from_bits(0x10_0000).to_string(), "0x100000");
     }

@@ -15,7 +15,7 @@
 //! It checks: every command finite and within limits; every absurd or non-finite sample rejected;
 //! a clean sample after a bad one accepted (never wedged); the faulted kernel never ahead of its
 //! twin (phase, Mach-3 switch, rocket) for more than 2 steps, and back in its twin's phase at the
-//! end. Deterministic (xorshift seed), bounded: about 10⁵ kernel steps.
+//! end. Deterministic (xorshift seed), bounded: about 1000 sequences, 1.3·10⁵ kernel steps, under 10 s in debug.
 
 use guidance_core::reference::{config, tables};
 use guidance_core::schedule::AirBreather;
@@ -31,11 +31,11 @@ const P0_PA: f64 = 101_325.0;
 /// Length of the synthetic flight, ticks.
 const PROFILE_TICKS: u64 = 8000;
 /// Fuzz: snapshots of the clean flight.
-const SNAPSHOTS: u64 = 64;
+const SNAPSHOTS: u64 = 128;
 /// Fuzz: sequences per snapshot.
-const SEQS_PER_SNAPSHOT: u64 = 3;
+const SEQS_PER_SNAPSHOT: u64 = 8;
 /// Fuzz: steps per sequence.
-const WINDOW: u64 = 48;
+const WINDOW: u64 = 64;
 
 fn kernel() -> Guidance {
     Guidance::new(config(), tables().unwrap()).unwrap()
@@ -106,6 +106,9 @@ fn flown_to(tick: u64) -> (Guidance, Vec<(u64, Phase)>) {
 
 /// First tick of `phase` in the clean flight.
 fn phase_start(phase: Phase) -> u64 {
+    if phase == Phase::InitialAscent {
+        return 0;
+    }
     let (_, events) = flown_to(PROFILE_TICKS);
     events
         .iter()

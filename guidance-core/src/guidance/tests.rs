@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::model::{self, rates, FlightCondition, ForceModel};
+use crate::phase::Previous;
 use crate::reference::config;
 use crate::schedule;
 use proptest::prelude::*;
@@ -25,6 +26,18 @@ fn nav(tick: u64, v: f64, gamma: f64, h: f64, m: f64, q: f64) -> NavInput {
 
 fn kernel() -> Guidance {
     Guidance::with_reference_tables(config()).unwrap()
+}
+
+/// As if `n` had been the previous accepted input (full throttle, apogee at the target): the
+/// persistence rule of `crate::phase` then lets a trigger fire on the next input.
+fn seed_previous(g: &mut Guidance, n: &NavInput) {
+    g.state.previous = Some(Previous {
+        q_pa: n.q_pa,
+        mach: n.mach,
+        phi: 1.0,
+        ab_thrust_to_weight_pct: 30.0,
+        apogee_altitude_m: 400_000.0,
+    });
 }
 
 /// Rebuild the force model the kernel used, from its own tables, to check a command.
@@ -102,6 +115,7 @@ fn cruise_scramjet_throttle_free_gives_commanded_rates_then_saturates() {
     let mut g = kernel();
     g.state.phase = Phase::Cruise;
     let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
     let c = g.step(&n);
     assert_eq!(c.turboramjet_throttle, 0.0, "switched at Mach 3");
     assert!(c.ramscramjet_throttle > 0.0 && c.ramscramjet_throttle < 1.0);
@@ -124,6 +138,7 @@ fn cruise_ends_at_mach_pull_and_pull_up_holds_gamma_rate() {
     g.state.schedule.air_breather = schedule::AirBreather::RamScramjet;
     let v = 14.92 * 295.07;
     let n = nav(1, v, 0.01, 33_000.0, 260_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
     let c = g.step(&n);
     assert_eq!(c.phase, Phase::Cruise);
     assert_eq!(g.phase(), Phase::PullUp);
@@ -148,8 +163,10 @@ fn rocket_ignites_at_thr_and_airbreather_shuts_down_at_q_limit() {
     // thrust-to-weight above THR: rocket off
     let c = g.step(&nav(1, v, 0.01, 35_000.0, 250_000.0, 80_000.0));
     assert!(!c.rocket_on);
-    // q lower: T/W below 27.277 %
-    let c = g.step(&nav(2, v, 0.01, 40_000.0, 250_000.0, 40_000.0));
+    // q lower: T/W below 27.277 %; lit once the previous input's T/W was near THR too
+    // (persistence), i.e. on the first or the second such input
+    g.step(&nav(2, v, 0.01, 40_000.0, 250_000.0, 40_000.0));
+    let c = g.step(&nav(3, v, 0.01, 40_000.0, 250_000.0, 40_000.0));
     assert!(
         c.rocket_on,
         "ab T/W {}",
@@ -157,10 +174,14 @@ fn rocket_ignites_at_thr_and_airbreather_shuts_down_at_q_limit() {
     );
     assert!(c.ramscramjet_throttle > 0.0, "overlap");
     assert_eq!(g.phase(), Phase::PullUp);
-    let c = g.step(&nav(3, v, 0.01, 45_000.0, 250_000.0, 9_000.0));
+    // q below q_ab,min: point E on the second such input (the first follows q = 40 kPa)
+    let c = g.step(&nav(4, v, 0.01, 45_000.0, 250_000.0, 9_000.0));
+    assert_eq!(c.phase, Phase::PullUp);
+    assert_eq!(g.phase(), Phase::PullUp, "one input far below q_ab,min");
+    let c = g.step(&nav(5, v, 0.01, 45_000.0, 250_000.0, 9_000.0));
     assert_eq!(c.phase, Phase::PullUp);
     assert_eq!(g.phase(), Phase::OrbitInsertion);
-    let c = g.step(&nav(4, v, 0.012, 45_500.0, 249_000.0, 8_000.0));
+    let c = g.step(&nav(6, v, 0.012, 45_500.0, 249_000.0, 8_000.0));
     assert_eq!(c.phase, Phase::OrbitInsertion);
     assert!(c.rocket_on);
     assert_eq!(c.ramscramjet_throttle, 0.0);
@@ -179,8 +200,12 @@ fn insertion_holds_pitch_and_cuts_off_at_target_apogee() {
     // inertial speed for a 400 km apogee from 80 km perigee region: well above
     let c = g.step(&nav(2, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
     assert!(c.telemetry.apogee_altitude_m >= 400_000.0);
+    // the previous input's apogee was far below the target: one such input does not cut off
+    assert_eq!(g.phase(), Phase::OrbitInsertion);
+    let c = g.step(&nav(3, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
+    assert!(c.rocket_on);
     assert_eq!(g.phase(), Phase::Coast);
-    let c = g.step(&nav(3, 7600.0, 0.02, 81_000.0, 150_000.0, 1.0));
+    let c = g.step(&nav(4, 7600.0, 0.02, 81_000.0, 150_000.0, 1.0));
     assert!(!c.rocket_on);
     assert_eq!(c.phase, Phase::Coast);
 }
