@@ -191,6 +191,24 @@ pub struct OnboardTables {
     sj_cursor: Cursor,
 }
 
+/// Speed of sound the engine tables' C_T column was derived with, a_ref (m/s): US76 at 20 km.
+///
+/// The tables carry `C_T,tab(M) = 2·f_st·g0·Isp(M)·CA(M)/(M·a_ref)`; the physical thrust
+/// coefficient of an airflow-limited engine is `2·f_st·g0·Isp·CA/V` with the local speed
+/// `V = M·a(h)` (T = φ·ṁ_air·f_st·g0·Isp, ṁ_air = ρ·V·CA·A_inlet).
+pub const CT_REFERENCE_SOUND_SPEED_M_S: f64 = 295.07;
+
+/// Factor that refers a tabulated C_T to the local speed: `M·a_ref/V` (= a_ref/a(h)), or 1 when
+/// the speed or Mach number is not positive and finite (total: never NaN for any input).
+pub fn local_speed_factor(mach: f64, speed_m_s: f64) -> f64 {
+    let k = mach * CT_REFERENCE_SOUND_SPEED_M_S / speed_m_s;
+    if mach > 0.0 && speed_m_s >= 1.0 && k.is_finite() && k > 0.0 && k < 10.0 {
+        k
+    } else {
+        1.0
+    }
+}
+
 /// One Mach lookup of every onboard table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSample {
@@ -217,7 +235,17 @@ impl OnboardTables {
         }
     }
 
-    /// Look every table up at `mach`.
+    /// Look every table up at `mach` and refer the engine C_T to the local speed `speed_m_s`:
+    /// `C_T = C_T,tab(M)·local_speed_factor(M, V)` (see [`local_speed_factor`]).
+    pub fn sample_at(&mut self, mach: f64, speed_m_s: f64) -> TableSample {
+        let k = local_speed_factor(mach, speed_m_s);
+        let mut s = self.sample(mach);
+        s.trj_ct *= k;
+        s.sj_ct *= k;
+        s
+    }
+
+    /// Look every table up at `mach` (engine C_T as tabulated, i.e. at V = M·a_ref).
     pub fn sample(&mut self, mach: f64) -> TableSample {
         let a = self.aero.lookup(&mut self.aero_cursor, mach);
         let t = self.turboramjet.lookup(&mut self.trj_cursor, mach);

@@ -99,7 +99,7 @@ pub(super) fn schedule(
     let law = cfg.law;
     let design = cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
-    let sample = tables.sample(nav.mach);
+    let sample = tables.sample_at(nav.mach, nav.speed_m_s);
     let engine = sched.select(phase, nav.mach, law.mach_switch);
     let ab_full = match engine {
         AirBreather::Turboramjet => {

@@ -30,7 +30,7 @@ fn kernel() -> Guidance {
 /// Rebuild the force model the kernel used, from its own tables, to check a command.
 fn replay(g: &mut Guidance, n: &NavInput, c: &Command) -> model::Rates {
     let cfg = *g.config();
-    let s = g.tables.sample(n.mach);
+    let s = g.tables.sample_at(n.mach, n.speed_m_s);
     let ab = if c.turboramjet_throttle > 0.0
         || (c.phase <= Phase::Cruise && n.mach < cfg.law.mach_switch)
     {

@@ -186,22 +186,28 @@ pub struct CalibrationSection {
     pub turboramjet_isp: f64,
     /// Factor on the ram/scramjet Isp table [-].
     pub ramscramjet_isp: f64,
-    /// Factor on the drag coefficient [-].
-    pub drag: f64,
+    /// Factor k_0 on the zero-lift drag coefficient cd0 [-].
+    pub drag_cd0: f64,
+    /// Factor k_i on the induced-drag factor ckk [-].
+    pub drag_induced: f64,
     /// Body structure WER factor [-].
     pub body_structure: f64,
-    /// TPS WER factor [-].
-    pub tps: f64,
+    /// TPS areal mass at zero heat load, kg/m² of protected area.
+    pub tps_base_kg_m2: f64,
+    /// Growth of the TPS areal mass with the stagnation heat-load proxy, (kg/m²) per (GJ/m²).
+    pub tps_kg_m2_per_gj_m2: f64,
     /// LH2 tank WER factor [-].
     pub lh2_tank: f64,
     /// LOX tank WER factor [-].
     pub lox_tank: f64,
     /// Turboramjet WER factor [-].
     pub turboramjets: f64,
-    /// Scramjet WER factor [-].
-    pub scramjets: f64,
-    /// Rocket WER factor [-].
-    pub rocket: f64,
+    /// Ram/scramjet areal mass, kg per m² of inlet (cowl) area.
+    pub scramjet_kg_per_inlet_m2: f64,
+    /// Rocket engine thrust-to-weight without its nozzle extension/plug, F_vac/(m·g0) [-].
+    pub rocket_core_thrust_to_weight: f64,
+    /// Nozzle extension/plug areal mass, kg per m² of exit area ε·A_t.
+    pub nozzle_kg_per_exit_m2: f64,
     /// Thrust structure WER factor [-].
     pub thrust_structure: f64,
     /// Landing gear WER factor [-].
@@ -403,14 +409,12 @@ impl Mission {
             ("calibration.ramscramjet_ct", c.ramscramjet_ct),
             ("calibration.turboramjet_isp", c.turboramjet_isp),
             ("calibration.ramscramjet_isp", c.ramscramjet_isp),
-            ("calibration.drag", c.drag),
+            ("calibration.drag_cd0", c.drag_cd0),
+            ("calibration.drag_induced", c.drag_induced),
             ("calibration.body_structure", c.body_structure),
-            ("calibration.tps", c.tps),
             ("calibration.lh2_tank", c.lh2_tank),
             ("calibration.lox_tank", c.lox_tank),
             ("calibration.turboramjets", c.turboramjets),
-            ("calibration.scramjets", c.scramjets),
-            ("calibration.rocket", c.rocket),
             ("calibration.thrust_structure", c.thrust_structure),
             ("calibration.landing_gear", c.landing_gear),
             ("calibration.subsystems", c.subsystems),
@@ -419,6 +423,30 @@ impl Mission {
             if !(x.is_finite() && x > 0.0 && x <= 10.0) {
                 return Err(bad(k, x, "a calibration factor in (0, 10]"));
             }
+        }
+        let unit_masses = [
+            ("calibration.tps_base_kg_m2", c.tps_base_kg_m2),
+            (
+                "calibration.scramjet_kg_per_inlet_m2",
+                c.scramjet_kg_per_inlet_m2,
+            ),
+            (
+                "calibration.rocket_core_thrust_to_weight",
+                c.rocket_core_thrust_to_weight,
+            ),
+            ("calibration.nozzle_kg_per_exit_m2", c.nozzle_kg_per_exit_m2),
+        ];
+        for (k, x) in unit_masses {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad(k, x, "a finite number > 0"));
+            }
+        }
+        if !(c.tps_kg_m2_per_gj_m2.is_finite() && c.tps_kg_m2_per_gj_m2 >= 0.0) {
+            return Err(bad(
+                "calibration.tps_kg_m2_per_gj_m2",
+                c.tps_kg_m2_per_gj_m2,
+                "a finite number >= 0",
+            ));
         }
         let ranges: [(&str, f64, f64, f64); 15] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
