@@ -16,11 +16,35 @@
 //!   `q̇_c = (q_cruise − q)/τ_q`, the commanded q̇ clamped to ±q̇_max.
 //! * **Initial ascent**: `γ̇_c = γ̇_ascent` (design parameter) and, from (1),
 //!   `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`. Both rates given → 2×2 solve for (α, φ).
-//! * **Cruise, throttle free**: `V̇_c = a_cruise` (law parameter); the flight-path angle that makes
-//!   (1) give q̇_c at that acceleration is `sinγ_q = H·(2·V̇_c/V − q̇_c/q)/V` (clamped to ±γ_q,max), and
-//!   the flight-path angle is steered to it, `γ̇_c = (γ_q − γ)/τ_γ`. 2×2 solve for (α, φ).
-//! * **Cruise, throttle saturated** (φ = 1): as above but V̇ is the vehicle's own at the candidate
-//!   α, so `γ̇_c(α) = (γ_q(V̇(α, 1)) − γ)/τ_γ`; 1-D solve for α.
+//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull): the throttle is the law's own
+//!   objective, not a commanded acceleration: φ maximizes the effective specific impulse
+//!   ([`cruise_throttle`], below); then q is held with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
+//!   with V̇ the vehicle's own at the candidate α and `sinγ_q = H·(2·V̇/V − q̇_c/q)/V` (the
+//!   flight-path angle that makes (1) give q̇_c at that acceleration, clamped to ±γ_q,max):
+//!   1-D solve for α. Once φ reaches 1 it stays there (the paper: "as soon as it saturates at
+//!   its maximum the control law is enforced through variations of the angle of attack only").
+//! * **Cruise, turboramjet** (below M_switch): φ = 1 (the paper's turboramjet is at its maximum
+//!   from t ≈ 150 s), the same q-hold 1-D solve for α.
+//!
+//! # The cruise throttle (effective specific impulse)
+//!
+//! Energy gained per unit of fuel is the effective specific impulse (Heiser & Pratt,
+//! *Hypersonic Airbreathing Propulsion*, AIAA 1994, §2.4.3 / §5.2: I_eff = (T − D)/(g0·ṁ_f)
+//! = Isp·(1 − D/T)). With T = φ·T_full and Isp(φ) = Isp(1)·r_I(φ, x₁) ([`crate::model`],
+//! "Isp at part throttle": r_I = (2 + w)/(2 + φ·w), w = √(1+x₁) − 1), and d = D/T_full with the
+//! drag at the current α,
+//!
+//! ```text
+//! I_eff(φ)/Isp(1) = (2 + w)·(1 − d/φ)/(2 + φ·w)
+//! dI_eff/dφ = 0  ⇔  w·φ² − 2·d·w·φ − 2·d = 0  ⇔  φ* = d + √(d² + 2·d/w)
+//! ```
+//!
+//! — a closed form, so the "bounded 1-D maximization" needs no iteration: I_eff rises for
+//! φ < φ* and falls beyond (the numerator of dI_eff/dφ is −w·φ² + 2dwφ + 2d, positive below the
+//! root and negative above), and φ = clamp(φ*, φ_min, 1). The throttle saturates (φ* ≥ 1) when
+//! `d ≥ w/(2·(1 + w))`: 0.29 at M 3 (x₁ ≈ 4.8), 0.19 at M 6, 0.09 at M 12 — i.e. lean cruise pays
+//! only while the full-throttle thrust exceeds ≈ 3.4–11 times the drag. Totality: d not finite or
+//! T_full ≤ 0 → φ = 1; d ≤ 0 → φ_min; w ≤ 1e-12 (no heat-release data) → 1.
 //! * **Pull-up**: `γ̇_c = γ̇_pull` (design parameter), φ = 1; 1-D solve for α.
 //! * **Orbit insertion**: constant pitch θ = α + γ held at its value at entry: `α = θ_hold − γ`.
 //!
@@ -381,10 +405,124 @@ pub fn solve_alpha_phi(
     s
 }
 
+/// Effective specific impulse ratio I_eff(φ)/Isp(M, 1) = r_I(φ, x₁)·(1 − d/φ) [-] at throttle
+/// `phi`, drag-to-full-thrust ratio `drag_to_full_thrust` d = D/T_full [-] and heat-release
+/// parameter `x1` [-] (module docs). −∞ at φ ≤ 0 (no thrust against positive drag).
+pub fn effective_isp_ratio(phi: f64, drag_to_full_thrust: f64, x1: f64) -> f64 {
+    if !(phi > 0.0) {
+        return f64::NEG_INFINITY;
+    }
+    crate::model::isp_throttle_ratio(phi, x1) * (1.0 - drag_to_full_thrust / phi)
+}
+
+/// The cruise throttle: φ in [`Limits::phi_min`, 1] maximizing the effective specific impulse,
+/// `φ* = d + √(d² + 2d/w)` with d = `drag_n`/`full_thrust_n` (N/N) and w = √(1+x₁) − 1 from the
+/// heat-release parameter `x1` [-] (module docs, "The cruise throttle"). Total: 1 for a
+/// non-finite d, T_full ≤ 0 or x₁ ≤ 1e-12; φ_min for d ≤ 0.
+pub fn cruise_throttle(drag_n: f64, full_thrust_n: f64, x1: f64, phi_min: f64) -> f64 {
+    let lo = if phi_min > 0.0 && phi_min < 1.0 {
+        phi_min
+    } else {
+        0.0
+    };
+    if !(full_thrust_n > 0.0) {
+        return 1.0;
+    }
+    let d = drag_n / full_thrust_n;
+    if !d.is_finite() {
+        return 1.0;
+    }
+    if d <= 0.0 {
+        return lo;
+    }
+    let x = if x1.is_finite() { x1 } else { 0.0 };
+    let w = crate::model::heat_release_root(clamp(x, 0.0, crate::model::HEAT_RELEASE_MAX));
+    if !(w > 1e-12) {
+        return 1.0;
+    }
+    let phi = d + math::sqrt(d * d + 2.0 * d / w);
+    if phi.is_finite() {
+        clamp(phi, lo, 1.0)
+    } else {
+        1.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::model::AeroCoefficients;
+
+    #[test]
+    fn cruise_throttle_maximizes_effective_isp() {
+        // Analytic case: w = 1 (x₁ = 3), d = 0.1 → φ* = 0.1 + √(0.01 + 0.2) = 0.558258...
+        let phi = cruise_throttle(0.1, 1.0, 3.0, 0.0);
+        assert!((phi - (0.1 + 0.21_f64.sqrt())).abs() < 1e-15, "{phi}");
+        // It is the maximum of I_eff over a fine grid, for several (d, x₁).
+        for (d, x1) in [
+            (0.1, 3.0),
+            (0.02, 4.8),
+            (0.05, 1.5),
+            (0.01, 0.4),
+            (0.2, 9.0),
+        ] {
+            let p = cruise_throttle(d, 1.0, x1, 0.0);
+            assert!(p > d && p < 1.0, "d {d} x1 {x1}: {p}");
+            let best = effective_isp_ratio(p, d, x1);
+            for k in 1..=10_000 {
+                let q = f64::from(k) / 10_000.0;
+                assert!(
+                    effective_isp_ratio(q, d, x1) <= best + 1e-12,
+                    "d {d} x1 {x1} q {q}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn cruise_throttle_saturates_when_drag_is_a_large_fraction_of_full_thrust() {
+        for x1 in [0.4, 1.5, 4.8, 9.0] {
+            let w = crate::model::heat_release_root(x1);
+            let d_sat = w / (2.0 * (1.0 + w));
+            assert!(cruise_throttle(1.001 * d_sat, 1.0, x1, 0.0) >= 1.0);
+            assert_eq!(cruise_throttle(1.001 * d_sat, 1.0, x1, 0.0), 1.0);
+            assert!(cruise_throttle(0.999 * d_sat, 1.0, x1, 0.0) < 1.0);
+            // at the threshold φ* = 1 exactly (continuous saturation)
+            let at = cruise_throttle(d_sat, 1.0, x1, 0.0);
+            assert!((at - 1.0).abs() < 1e-12, "{at}");
+            assert_eq!(cruise_throttle(0.5, 1.0, x1, 0.0), 1.0);
+        }
+        // the threshold falls with Mach (x₁ falls as T_t0 rises): saturation comes later in d
+        let ws = [4.8, 1.5, 0.4].map(crate::model::heat_release_root);
+        assert!(ws[0] / (1.0 + ws[0]) > ws[1] / (1.0 + ws[1]));
+        assert!(ws[1] / (1.0 + ws[1]) > ws[2] / (1.0 + ws[2]));
+    }
+
+    #[test]
+    fn cruise_throttle_is_total() {
+        let nan = f64::NAN;
+        let inf = f64::INFINITY;
+        for (dn, t, x, pm) in [
+            (nan, 1.0, 1.0, 0.0),
+            (1.0, nan, 1.0, 0.0),
+            (1.0, 0.0, 1.0, 0.0),
+            (1.0, -1.0, 1.0, 0.0),
+            (inf, 1.0, 1.0, 0.0),
+            (1.0, inf, 1.0, 0.2),
+            (0.1, 1.0, nan, 0.0),
+            (0.1, 1.0, inf, 0.0),
+            (0.1, 1.0, -1.0, 0.0),
+            (0.1, 1.0, 1.0, nan),
+            (-5.0, 1.0, 1.0, 0.3),
+            (1e-300, 1.0, 100.0, 0.0),
+        ] {
+            let p = cruise_throttle(dn, t, x, pm);
+            assert!((0.0..=1.0).contains(&p), "{dn} {t} {x} {pm}: {p}");
+        }
+        assert_eq!(cruise_throttle(-5.0, 1.0, 1.0, 0.3), 0.3);
+        assert_eq!(cruise_throttle(1.0, inf, 1.0, 0.2), 0.2);
+        assert_eq!(cruise_throttle(0.1, 1.0, 0.0, 0.0), 1.0);
+    }
 
     fn fc() -> FlightCondition {
         FlightCondition {

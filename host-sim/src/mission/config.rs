@@ -94,8 +94,6 @@ pub struct LawSection {
     pub tau_q_s: f64,
     /// Largest commanded |q̇|, Pa/s.
     pub q_dot_max_pa_s: f64,
-    /// Cruise acceleration while the throttle is free, m/s².
-    pub cruise_accel_m_s2: f64,
     /// Flight-path steering time constant, s.
     pub tau_gamma_s: f64,
     /// Largest q-hold flight-path angle, deg.
@@ -273,13 +271,49 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// Keys that were once part of the mission file, with why they went: `(section, key, reason)`.
+/// They are unknown keys like any other (`deny_unknown_fields`), and the error says why.
+pub const REMOVED_KEYS: [(&str, &str, &str); 1] = [(
+    "law",
+    "cruise_accel_m_s2",
+    "the fixed cruise acceleration was removed (issue 9): the ram/scramjet cruise throttle now \
+     maximizes the effective specific impulse (docs/model.md, \"Cruise throttle\"); delete the key",
+)];
+
+/// "`section.key` was removed: reason" when `name` is a removed key.
+fn removed_reason(name: &str) -> Option<String> {
+    REMOVED_KEYS
+        .iter()
+        .find(|(_, key, _)| *key == name)
+        .map(|(section, key, reason)| format!("`{section}.{key}` was removed: {reason}"))
+}
+
+/// An unknown-key message with the reason appended when `name` is a removed key.
+fn unknown_key(message: String, name: &str) -> String {
+    match removed_reason(name) {
+        Some(why) => format!("{message}\n{why}"),
+        None => message,
+    }
+}
+
+/// The TOML reader's message, with the reason appended when it names a removed key.
+fn explain_removed(message: &str) -> String {
+    let m = message.trim();
+    for (_, key, _) in REMOVED_KEYS {
+        if m.contains(&format!("unknown field `{key}`")) {
+            return unknown_key(m.to_string(), key);
+        }
+    }
+    m.to_string()
+}
+
 fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> MissionError {
     let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
     MissionError::Parse {
         file: file.to_string(),
         line,
         column,
-        message: e.message().trim().to_string(),
+        message: explain_removed(e.message()),
     }
 }
 
@@ -324,7 +358,7 @@ impl Mission {
                 .try_into()
                 .map_err(|e: toml::de::Error| MissionError::Set {
                     arg: sets.join(" "),
-                    message: e.message().trim().to_string(),
+                    message: explain_removed(e.message()),
                 })?
         };
         mission.validate(file)?;
@@ -420,7 +454,7 @@ impl Mission {
                 return Err(bad(k, x, "a calibration factor in (0, 10]"));
             }
         }
-        let ranges: [(&str, f64, f64, f64); 15] = [
+        let ranges: [(&str, f64, f64, f64); 14] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -446,7 +480,6 @@ impl Mission {
                 0.0,
                 30_000.0,
             ),
-            ("law.cruise_accel_m_s2", l.cruise_accel_m_s2, 0.0, 20.0),
             ("law.q_ab_min_pa", l.q_ab_min_pa, 0.0, 200_000.0),
             ("law.alpha_min_deg", l.alpha_min_deg, -30.0, 0.0),
             ("law.alpha_max_deg", l.alpha_max_deg, 0.0, 45.0),
@@ -493,7 +526,6 @@ impl Mission {
         LawParameters {
             tau_q_s: l.tau_q_s,
             q_dot_max_pa_s: l.q_dot_max_pa_s,
-            cruise_accel_m_s2: l.cruise_accel_m_s2,
             tau_gamma_s: l.tau_gamma_s,
             gamma_q_max_rad: l.gamma_q_max_deg * rad,
             mach_switch: l.mach_switch,
@@ -561,7 +593,7 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
                     break;
                 }
             }
-            let s = found.ok_or_else(|| err(format!("unknown key `{key}`")))?;
+            let s = found.ok_or_else(|| err(unknown_key(format!("unknown key `{key}`"), key)))?;
             (s, key.to_string())
         }
     };
@@ -569,9 +601,12 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
         .get_mut(&section)
         .and_then(|t| t.as_table_mut())
         .ok_or_else(|| err(format!("unknown section `{section}`")))?;
-    let old = sec
-        .get(&name)
-        .ok_or_else(|| err(format!("unknown key `{section}.{name}`")))?;
+    let old = sec.get(&name).ok_or_else(|| {
+        err(unknown_key(
+            format!("unknown key `{section}.{name}`"),
+            &name,
+        ))
+    })?;
     // Keep the type of the original (an integer given for a float key is widened).
     let value = match (old, value) {
         (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
@@ -609,6 +644,36 @@ mod tests {
         let s = e.to_string();
         assert!(s.starts_with("m.toml:"), "{s}");
         assert!(s.contains("q_cruise_kpa"), "{s}");
+    }
+
+    #[test]
+    fn removed_cruise_accel_key_is_named_with_line_and_reason() {
+        let text = REFERENCE_MISSION_TOML.replace(
+            "tau_gamma_s = 20.0",
+            "cruise_accel_m_s2 = 1.1\ntau_gamma_s = 20.0",
+        );
+        let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
+        let MissionError::Parse { line, .. } = &e else {
+            panic!("{e:?}");
+        };
+        let want = text
+            .lines()
+            .position(|l| l.starts_with("cruise_accel_m_s2"))
+            .unwrap()
+            + 1;
+        assert_eq!(*line, want);
+        let s = e.to_string();
+        assert!(s.starts_with("m.toml:"), "{s}");
+        assert!(s.contains("`law.cruise_accel_m_s2` was removed"), "{s}");
+        assert!(s.contains("effective specific impulse"), "{s}");
+        // through --set too
+        let e = Mission::from_toml_str(
+            REFERENCE_MISSION_TOML,
+            "m.toml",
+            &["law.cruise_accel_m_s2=1.1".to_string()],
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("was removed"), "{e}");
     }
 
     #[test]

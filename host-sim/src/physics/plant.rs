@@ -18,7 +18,9 @@
 //! ```text
 //! air:     US76 (crate::physics::atmosphere) at h → ρ, p, a;  q = ½ρV², M = V/a
 //! aero:    CL = cla0 + cla·α_deg;  CD = k_D·(cd0 + ckk·(CL − cl0)²);  L = qS·CL, D = qS·CD
-//! air-breathers: T_i = φ_i·C_T,i(M)·q·A_i;  ṁ_i = T_i/(g0·Isp_i(M))     (LH2)
+//! air-breathers: T_i = φ_i·C_T,i(M)·q·A_i;  ṁ_i = T_i/(g0·Isp_i(M)·r_I(φ_i, x₁))   (LH2)
+//!          r_I = guidance_core::model::isp_throttle_ratio (lean-burning Isp gain of the ideal
+//!          ramjet cycle), x₁ = f_st·h_PR/(c_p·T_t0), T_t0 = T(h)·(1 + 0.2·M²) from US76
 //! rocket:  F(p) and ṁ from the nozzle relations (crate::physics::rocket);
 //!          ṁ_LH2 = ṁ/(1+OF), ṁ_LOX = ṁ·OF/(1+OF)
 //! forces:  ForceModel { S, T_ab = T_trj + T_sj, T_rk }, rates(·, α, φ = 1) → V̇, γ̇, L, D, T
@@ -40,7 +42,10 @@
 use crate::math;
 use crate::physics::atmosphere::us76;
 use crate::physics::rocket::RocketPerformance;
-use guidance_core::model::{rates, AeroCoefficients, FlightCondition, ForceModel, OnboardTables};
+use guidance_core::model::{
+    heat_release_parameter, isp_throttle_ratio, rates, stagnation_temperature_k, AeroCoefficients,
+    FlightCondition, ForceModel, OnboardTables,
+};
 use guidance_core::table::Cursor;
 use guidance_core::{Command, Planet};
 
@@ -203,6 +208,7 @@ impl<'a> Plant<'a> {
         let mach = v / air.speed_of_sound_m_s;
         let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
         let aero = AeroCoefficients::from_row(a_row);
+        let x1 = heat_release_parameter(stagnation_temperature_k(air.temperature_k, mach));
         let (t_trj, mdot_trj) = if c.turboramjet_throttle > 0.0 {
             let r = self
                 .tables
@@ -210,7 +216,8 @@ impl<'a> Plant<'a> {
                 .lookup(&mut self.trj_cursor, mach)
                 .values;
             let t = c.turboramjet_throttle * r[0] * q * veh.turboramjet_inlet_area_m2;
-            (t, t / (p.g0_m_s2 * r[1]))
+            let isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };
@@ -221,7 +228,8 @@ impl<'a> Plant<'a> {
                 .lookup(&mut self.sj_cursor, mach)
                 .values;
             let t = c.ramscramjet_throttle * r[0] * q * veh.ramscramjet_inlet_area_m2;
-            (t, t / (p.g0_m_s2 * r[1]))
+            let isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };
