@@ -9,24 +9,29 @@
 //! # Predictor ([`predict`])
 //!
 //! Unpowered point-mass equations ([`crate::model::rates`] with zero thrust, the onboard aero
-//! table at the coast α), mass constant, RK4 with the fixed step [`COAST_STEP_S`] for at most
-//! [`COAST_MAX_STEPS`] steps, from the navigation state. The atmosphere is a locally exponential
-//! one anchored on the navigation air data at the start (ρ0 and H0 measured) whose scale height
-//! follows the standard's profile shape ([`STD_SCALE_HEIGHT_M`], the US76 density scale height
-//! every 5 km from 20 to 120 km, piecewise linear, clamped outside); the speed of sound likewise
-//! ([`STD_SPEED_OF_SOUND_M_S`]) for the Mach number of the aero lookup:
+//! table at the coast α, its cd0 raised by the coast configuration's increment
+//! [`crate::VehicleModel::coast_cd0_increment`] — the closed inlets' residual drag, which the
+//! plant flies too), mass constant, RK4 with the fixed step [`COAST_STEP_S`] for at most
+//! [`COAST_MAX_STEPS`] steps, from the navigation state. The atmosphere is the standard's
+//! density profile anchored on the navigation air data at the start (ρ0 measured):
+//! [`STD_LN_DENSITY`], the US76 `ln ρ` every 1 km from 20 to 120 km, piecewise linear, clamped
+//! outside; the speed of sound likewise ([`STD_SPEED_OF_SOUND_M_S`]) for the Mach number of
+//! the aero lookup:
 //!
 //! ```text
-//! ρ0 = 2·q/V²,  H(h) = H_std(h)·H0/H_std(h0),  H0 = nav.density_scale_height_m
-//! d ln(ρ/ρ0)/dt = −ḣ/H(h)   (integrated with the state),  q = ½ρV²
+//! ρ0 = 2·q/V²,  ρ(h) = ρ0·exp(lnρ_std(h) − lnρ_std(h0)),  q = ½ρV²
 //! a(h) = a_std(h)·a0/a_std(h0),  a0 = V0/M0,  M = V/a(h)  (aero table lookup)
+//! CD = cd0(M) + Δcd0,coast + ckk(M)·(CL(α_coast) − cl0(M))²
 //! ```
 //!
-//! (A single exponential with H0 — the first design — over-predicted the reference coast's drag
-//! loss by about a quarter, 10 km of apogee: the scale height falls from 8.5 km at 55 km to
-//! 5.5 km at 95 km; holding the speed of sound left another 1.5 km, through the table's
-//! cd0(M). Scaling an onboard standard profile by measured air data is the usual
-//! entry-guidance practice.)
+//! (History, issue 9. A single exponential with the measured H0 over-predicted the reference
+//! coast's drag loss by about a quarter, 10 km of apogee. A scale-height profile every 5 km
+//! rescaled by H0/H_std(h0) still over-predicted it by 0.9 m/s, 3.6 km of apogee: linear
+//! interpolation of H between 5-km nodes does not reproduce the local H at the burnout
+//! altitude (the 51-km lapse-rate break of the stratopause), and the ratio then scaled the whole
+//! profile by 4 %. The density ratio itself, at 1-km nodes, has an interpolation error below
+//! 0.1 % of ρ. The coast drag increment of the closed inlets was the other 1.5 m/s the plant
+//! flew and the predictor did not know.)
 //!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back
@@ -67,21 +72,46 @@ use crate::table::Cursor;
 pub const COAST_STEP_S: f64 = 2.0;
 /// Largest number of predictor steps (bound on the predicted coast: 1024 s).
 pub const COAST_MAX_STEPS: u32 = 512;
-/// US76 density scale height at 20, 25, …, 120 km (m), the shape of the predictor's atmosphere.
-pub const STD_SCALE_HEIGHT_M: [f64; 21] = [
-    6382.0, 6350.0, 6503.0, 6469.0, 6858.0, 7248.0, 8047.0, 8459.0, 8026.0, 7591.0, 7156.0, 6633.0,
-    6332.0, 6031.0, 5574.0, 5491.0, 5704.0, 5704.0, 6782.0, 6782.0, 9973.0,
+/// Lowest altitude of the predictor's standard profiles, m.
+pub const STD_PROFILE_BASE_M: f64 = 20_000.0;
+/// Altitude spacing of the predictor's standard profiles, m.
+pub const STD_PROFILE_STEP_M: f64 = 1_000.0;
+
+/// US76 `ln(ρ / 1 kg·m⁻³)` at 20, 21, …, 120 km, the shape of the predictor's density profile
+/// (generated from `host_sim::physics::atmosphere::us76`, which a host test checks it against).
+pub const STD_LN_DENSITY: [f64; 101] = [
+    -2.420132, -2.580781, -2.740938, -2.900318, -3.058930, -3.216781, -3.373877, -3.530225,
+    -3.685832, -3.840706, -3.994852, -4.148277, -4.300989, -4.459077, -4.616494, -4.772007,
+    -4.925662, -5.077502, -5.227569, -5.375902, -5.522542, -5.667526, -5.810890, -5.952669,
+    -6.092899, -6.231612, -6.368839, -6.504613, -6.632627, -6.756949, -6.881232, -7.005477,
+    -7.123903, -7.239170, -7.355600, -7.473215, -7.592041, -7.712104, -7.833429, -7.956044,
+    -8.079978, -8.205259, -8.331918, -8.459985, -8.589492, -8.720473, -8.852963, -8.986997,
+    -9.122611, -9.259844, -9.398737, -9.539329, -9.682375, -9.829793, -9.978529, -10.128606,
+    -10.280050, -10.432886, -10.587139, -10.742839, -10.900011, -11.058685, -11.218890, -11.380657,
+    -11.544017, -11.709001, -11.875644, -12.053493, -12.231342, -12.409191, -12.587040, -12.766442,
+    -12.945845, -13.125247, -13.304649, -13.484051, -13.666164, -13.848277, -14.030389, -14.212502,
+    -14.394615, -14.569927, -14.745238, -14.920550, -15.095861, -15.271173, -15.446484, -15.621796,
+    -15.797107, -15.972419, -16.147730, -16.295185, -16.442639, -16.590093, -16.737547, -16.885002,
+    -17.032456, -17.179910, -17.327365, -17.474819, -17.622273,
 ];
 
-/// US76 speed of sound at 20, 25, …, 120 km (m/s), the shape of the predictor's Mach profile.
-pub const STD_SPEED_OF_SOUND_M_S: [f64; 21] = [
-    295.1, 298.4, 301.7, 308.3, 317.2, 325.8, 329.8, 323.7, 315.1, 306.2, 297.1, 289.4, 282.5,
-    275.5, 274.3, 276.3, 282.8, 300.9, 320.1, 357.8, 399.9,
+/// US76 speed of sound at 20, 21, …, 120 km (m/s), the shape of the predictor's Mach profile
+/// (checked against `host_sim::physics::atmosphere::us76` by a host test).
+pub const STD_SPEED_OF_SOUND_M_S: [f64; 101] = [
+    295.07, 295.70, 296.38, 297.05, 297.72, 298.39, 299.06, 299.72, 300.39, 301.05, 301.71, 302.37,
+    303.02, 304.67, 306.49, 308.30, 310.10, 311.89, 313.67, 315.43, 317.19, 318.94, 320.67, 322.40,
+    324.12, 325.82, 327.52, 329.21, 329.80, 329.80, 329.80, 329.80, 328.81, 327.12, 325.43, 323.72,
+    322.01, 320.29, 318.56, 316.82, 315.07, 313.32, 311.55, 309.77, 307.99, 306.19, 304.39, 302.57,
+    300.75, 298.91, 297.06, 295.20, 293.44, 292.10, 290.75, 289.40, 288.04, 286.67, 285.30, 283.92,
+    282.54, 281.15, 279.75, 278.35, 276.94, 275.52, 274.10, 274.15, 274.20, 274.25, 274.30, 274.70,
+    275.10, 275.51, 275.91, 276.31, 277.59, 278.88, 280.18, 281.48, 282.79, 286.31, 289.88, 293.50,
+    297.15, 300.86, 304.61, 308.40, 312.25, 316.14, 320.08, 327.29, 334.65, 342.19, 349.89, 357.77,
+    365.83, 374.06, 382.49, 391.10, 399.90,
 ];
 
-/// [`STD_SCALE_HEIGHT_M`] at altitude `h_m` (m), piecewise linear, clamped outside 20–120 km.
-pub fn std_scale_height_m(h_m: f64) -> f64 {
-    std_profile(&STD_SCALE_HEIGHT_M, h_m)
+/// [`STD_LN_DENSITY`] at altitude `h_m` (m), piecewise linear, clamped outside 20–120 km.
+pub fn std_ln_density(h_m: f64) -> f64 {
+    std_profile(&STD_LN_DENSITY, h_m)
 }
 
 /// [`STD_SPEED_OF_SOUND_M_S`] at altitude `h_m` (m), piecewise linear, clamped outside
@@ -90,9 +120,9 @@ pub fn std_speed_of_sound_m_s(h_m: f64) -> f64 {
     std_profile(&STD_SPEED_OF_SOUND_M_S, h_m)
 }
 
-/// A 5-km profile from 20 km at `h_m` (m), piecewise linear, clamped.
-fn std_profile(table: &[f64; 21], h_m: f64) -> f64 {
-    let x = (h_m - 20_000.0) / 5_000.0;
+/// A 1-km profile from 20 km at `h_m` (m), piecewise linear, clamped.
+fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
+    let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
     let last = table.len() - 1;
     let x = if x.is_nan() || x < 0.0 {
         0.0
@@ -136,13 +166,12 @@ pub struct CoastPrediction {
     pub exit_reached: bool,
 }
 
-/// Predicted coast state (V, γ, h, ln(ρ/ρ0)).
+/// Predicted coast state (V, γ, h).
 #[derive(Clone, Copy)]
 struct Y {
     v: f64,
     g: f64,
     h: f64,
-    l: f64,
 }
 
 /// Predict the unpowered coast from `nav` to the exit altitude (module docs); `cfg` gives the
@@ -154,7 +183,7 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     let alpha = coast_alpha_rad(&law);
     let v0 = nav.speed_m_s;
     let rho0 = 2.0 * nav.q_pa / (v0 * v0);
-    let h_ratio = nav.density_scale_height_m / std_scale_height_m(nav.altitude_m);
+    let ln0 = std_ln_density(nav.altitude_m);
     let a0 = if nav.mach > 1e-6 {
         v0 / nav.mach
     } else {
@@ -162,9 +191,10 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     };
     let a_ratio = a0 / std_speed_of_sound_m_s(nav.altitude_m);
     let h0 = nav.altitude_m;
+    let cd0_inc = cfg.vehicle.coast_cd0_increment;
     let mut cursor = Cursor::new();
     let mut f = |y: &Y| -> (Y, f64) {
-        let rho = rho0 * math::exp(y.l);
+        let rho = rho0 * math::exp(std_ln_density(y.h) - ln0);
         let q = 0.5 * rho * y.v * y.v;
         let a = a_ratio * std_speed_of_sound_m_s(y.h);
         let row = aero.lookup(&mut cursor, y.v / a).values;
@@ -177,8 +207,10 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             mu_m3_s2: planet.mu_m3_s2,
             omega_rad_s: planet.omega_rad_s,
         };
+        let mut aero_c = AeroCoefficients::from_row(row);
+        aero_c.cd0 += cd0_inc;
         let fm = ForceModel {
-            aero: AeroCoefficients::from_row(row),
+            aero: aero_c,
             reference_area_m2: cfg.vehicle.reference_area_m2,
             ab_full_thrust_n: 0.0,
             rocket_thrust_n: 0.0,
@@ -189,7 +221,6 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             v: r.v_dot_m_s2,
             g: r.gamma_dot_rad_s,
             h: h_dot,
-            l: -h_dot / (h_ratio * std_scale_height_m(y.h)),
         };
         (dy, r.drag_n / nav.mass_kg)
     };
@@ -197,14 +228,12 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         v: y.v + s * k.v,
         g: y.g + s * k.g,
         h: y.h + s * k.h,
-        l: y.l + s * k.l,
     };
     let dt = COAST_STEP_S;
     let mut y = Y {
         v: v0,
         g: nav.gamma_rad,
         h: h0,
-        l: 0.0,
     };
     let mut loss = 0.0;
     let mut time = 0.0;

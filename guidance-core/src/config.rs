@@ -80,6 +80,14 @@ pub struct VehicleModel {
     pub turboramjet_ct_factor: f64,
     /// Calibration factor on the ram/scramjet C_T table [-].
     pub ramscramjet_ct_factor: f64,
+    /// Zero-lift drag coefficient increment of the coast configuration on S [-]: the residual
+    /// drag of the closed (faired) air-breathing inlets, `Σ_i c_d,closed,i·A_i/S`, added to the
+    /// aero table's cd0 by the coast predictor ([`crate::coast::predict`]) so that it flies the
+    /// same drag as the plant. The host computes it from its inlet model at hypersonic Mach
+    /// (`host_sim::physics::inlet::closed_inlet_coast_coefficient`, Mach-independent above
+    /// M ≈ 5.9, and a coast that reaches the cut-off starts near orbital speed, M > 20); 0 for
+    /// a vehicle without inlet drag.
+    pub coast_cd0_increment: f64,
 }
 
 /// Parameters of the guidance laws that are not design parameters (SI units).
@@ -236,9 +244,10 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 5] = [
+        let nonneg: [(&'static str, f64); 6] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
+            ("coast_cd0_increment", v.coast_cd0_increment),
             ("q_ab_min_pa", l.q_ab_min_pa),
             ("phi_min", l.phi_min),
             ("omega_rad_s", p.omega_rad_s),

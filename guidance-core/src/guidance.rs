@@ -22,7 +22,10 @@
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
 //!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
 //!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
-//! 4. **transition** ([`crate::phase::transition`]), after the command.
+//! 4. **transition** ([`crate::phase::transition`]), after the command; except that a confirmed
+//!    cut-off already gives this step's command the coast configuration (phase `Coast`, every
+//!    engine off, the coast attitude [`crate::coast::coast_alpha_rad`]): the rocket is cut in the
+//!    step that confirms it, not one tick late.
 //!
 //! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing
 //! panics, every comparison takes the safe branch on NaN.
@@ -289,6 +292,15 @@ impl Guidance {
             (ra - planet.radius_m, false)
         };
         let pitch = alpha + nav.gamma_rad;
+        // A confirmed cut-off takes effect in this step's own command: the coast command
+        // (phase Coast, every engine off, the coast attitude), not one tick late (the coast
+        // predictor flies the coast attitude from the cut-off on).
+        let cut_now = armed && cutoff;
+        let (cmd_phase, alpha, phi) = if cut_now {
+            (Phase::Coast, coast::coast_alpha_rad(&law_p), 0.0)
+        } else {
+            (phase, alpha, phi)
+        };
         let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
         let telemetry = Telemetry {
             gamma_dot_cmd_rad_s: finite_or_zero(out.gamma_dot_cmd_rad_s),
@@ -307,7 +319,7 @@ impl Guidance {
         };
         let cmd = Command {
             tick: nav.tick,
-            phase,
+            phase: cmd_phase,
             alpha_rad: alpha,
             turboramjet_throttle: if s.engine == AirBreather::Turboramjet {
                 phi
@@ -319,7 +331,7 @@ impl Guidance {
             } else {
                 0.0
             },
-            rocket_on: s.rocket_on && phase != Phase::Coast,
+            rocket_on: s.rocket_on && cmd_phase != Phase::Coast,
             faults: flags,
             telemetry,
         };

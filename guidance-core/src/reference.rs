@@ -36,7 +36,7 @@ pub fn tables() -> Result<OnboardTables, TableError> {
 
 /// The reference kernel configuration (test and benchmark fixture, module docs):
 /// [`DesignParameters::TABLE_1`], [`LawParameters::REFERENCE`], [`Planet::EARTH`], a vehicle of
-/// S = 450 m², F_vac = 1.3 MN, effective exit area 6 m² and uncalibrated (1.0) C_T factors. The kernel's
+/// S = 450 m², F_vac = 1.3 MN, effective exit area 6 m², uncalibrated (1.0) C_T factors and no coast drag increment. The kernel's
 /// per-phase parity pins are taken with it.
 pub const fn config() -> GuidanceConfig {
     GuidanceConfig {
@@ -47,6 +47,7 @@ pub const fn config() -> GuidanceConfig {
             rocket_exit_area_m2: 6.0,
             turboramjet_ct_factor: 1.0,
             ramscramjet_ct_factor: 1.0,
+            coast_cd0_increment: 0.0,
         },
         law: LawParameters::REFERENCE,
         planet: Planet::EARTH,

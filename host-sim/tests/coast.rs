@@ -13,13 +13,15 @@ fn reference_coast_loses_drag_and_the_predictor_aims_at_the_target() {
     let s = evaluate(&mission(&[]), false).summary;
     println!("{s:#?}");
     assert_eq!(s.status, MissionStatus::Orbit, "{:?}", s.failure);
-    assert!(s.coast_drag_loss_m_s > 5.0 && s.coast_drag_loss_m_s < 40.0);
+    assert!(s.coast_drag_loss_m_s > 5.0 && s.coast_drag_loss_m_s < 60.0);
     assert!(s.atmospheric_coast_time_s > 0.0);
-    // The onboard prediction aims at 400 km; the flown apogee is within the 1 km band.
+    // The onboard prediction aims at 400 km; the flown apogee is within 100 m of it (the
+    // predictor flies the plant's coast: closed-inlet drag, US76 density ratio at 1-km nodes,
+    // coast attitude from the cut-off on; issue 9 integration), far inside the 1 km band.
     let predicted = s.predicted_apogee_km.unwrap();
     assert!((predicted - 400.0).abs() < 0.01, "{predicted}");
     assert!(
-        (s.apogee_reached_km - 400.0).abs() < 1.0,
+        (s.apogee_reached_km - 400.0).abs() < 0.1,
         "{}",
         s.apogee_reached_km
     );

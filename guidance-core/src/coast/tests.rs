@@ -64,7 +64,32 @@ fn predicate_needs_both_apogees_and_the_band_confirms_just_below() {
         ..c
     };
     assert!(c.reached());
-    assert_eq!(std_scale_height_m(55_000.0), 8459.0);
-    assert_eq!(std_scale_height_m(1e9), 9973.0);
-    assert_eq!(std_speed_of_sound_m_s(f64::NAN), 295.1);
+    assert_eq!(std_ln_density(55_000.0), STD_LN_DENSITY[35]);
+    assert_eq!(std_ln_density(1e9), STD_LN_DENSITY[100]);
+    assert_eq!(std_ln_density(f64::NAN), STD_LN_DENSITY[0]);
+    assert_eq!(std_speed_of_sound_m_s(f64::NAN), 295.07);
+    assert_eq!(std_speed_of_sound_m_s(1e9), 399.9);
+}
+
+#[test]
+fn coast_drag_increment_raises_the_predicted_loss() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    let n = nav(7_300.0, 0.05, 55_000.0, 6.0e-4, 8_400.0);
+    let clean = predict(&n, &cfg, &tables.aero);
+    let mut cfg_inlets = cfg;
+    cfg_inlets.vehicle.coast_cd0_increment = 4e-4;
+    let inlets = predict(&n, &cfg_inlets, &tables.aero);
+    assert!(inlets.drag_loss_m_s > clean.drag_loss_m_s);
+    assert!(inlets.apogee_altitude_m < clean.apogee_altitude_m);
+    // The measured scale height no longer enters the prediction (density ratio profile).
+    let other_h = predict(
+        &NavInput {
+            density_scale_height_m: 5_000.0,
+            ..n
+        },
+        &cfg,
+        &tables.aero,
+    );
+    assert_eq!(other_h, clean);
 }

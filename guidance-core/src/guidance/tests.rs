@@ -223,6 +223,10 @@ fn insertion_holds_pitch_and_cuts_off_at_target_apogee() {
     let c = g.step(&nav(2, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
     assert!(c.telemetry.apogee_altitude_m >= 400_000.0);
     assert_eq!(g.phase(), Phase::Coast);
+    // The confirming step's own command is already the coast command (no tick of lag).
+    assert!(!c.rocket_on);
+    assert_eq!(c.phase, Phase::Coast);
+    assert_eq!(c.alpha_rad, 0.0);
     let c = g.step(&nav(3, 7600.0, 0.02, 81_000.0, 150_000.0, 1.0));
     assert!(!c.rocket_on);
     assert_eq!(c.phase, Phase::Coast);

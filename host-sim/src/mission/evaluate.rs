@@ -40,6 +40,7 @@ use crate::mission::flight::{
 };
 use crate::mission::sizing::evaluate_with;
 use crate::mission::tables::scale_column;
+use crate::physics::inlet::closed_inlet_coast_coefficient;
 use crate::physics::insertion::{burn_coast_burn, Insertion};
 use crate::physics::plant::TruthVehicle;
 use crate::physics::rocket::{RocketEngine, RocketPerformance};
@@ -274,6 +275,14 @@ pub fn flight_setup(
 ) -> FlightSetup {
     let rocket = RocketPerformance::new(rocket_engine(mission));
     let aero_area = mission.vehicle.reference_aero_area_m2 * s * s;
+    // The coast predictor flies the plant's coast drag: both inlets closed (physics::inlet).
+    let inlet_area =
+        mission.design.turboramjet_inlet_area_m2 + mission.design.ramscramjet_inlet_area_m2;
+    let coast_cd0_increment = if aero_area > 0.0 {
+        closed_inlet_coast_coefficient() * inlet_area / aero_area
+    } else {
+        0.0
+    };
     FlightSetup {
         guidance: GuidanceConfig {
             design: mission.design_parameters(),
@@ -283,6 +292,7 @@ pub fn flight_setup(
                 rocket_exit_area_m2: rocket.engine.thrust_efficiency * rocket.exit_area_m2,
                 turboramjet_ct_factor: 1.0,
                 ramscramjet_ct_factor: 1.0,
+                coast_cd0_increment,
             },
             law: mission.law_parameters(),
             planet: Planet::EARTH,

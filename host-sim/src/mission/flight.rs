@@ -361,6 +361,17 @@ fn engines_off(cmd: &Command) -> Command {
     }
 }
 
+/// The coast command after an in-step cut-off: every engine off and the kernel's coast
+/// attitude ([`coast::coast_alpha_rad`]), which the kernel commands from the next tick on and
+/// its coast predictor flies from the cut-off on (the cut-off is time-tagged like the engine
+/// events; the plant's attitude follows its command at once everywhere).
+fn coast_command(cmd: &Command, setup: &FlightSetup) -> Command {
+    Command {
+        alpha_rad: coast::coast_alpha_rad(&setup.guidance.law),
+        ..engines_off(cmd)
+    }
+}
+
 /// Record burnout at time `t_s` in state `y` (the plant latches its engines off).
 fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &PlantState) {
     let nav = nav_of(y, 0);
@@ -505,7 +516,7 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             let yb = plant.rk4(&y, &cmd, hi * dt);
             record_burnout(&mut traj, setup, t + hi * dt, &yb);
             cut = true;
-            y1 = plant.rk4(&yb, &engines_off(&cmd), (1.0 - hi) * dt);
+            y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
         y = y1;

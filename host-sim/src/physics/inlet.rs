@@ -71,6 +71,24 @@ pub fn inlet_drag_coefficient(mach: f64, running: bool) -> f64 {
     }
 }
 
+/// Mach number above which the ramp pressure coefficient is the Newtonian floor `2·sin²θ` (–):
+/// `2θ/sqrt(M² − 1) = 2·sin²θ` at `M = sqrt(1 + (θ/sin²θ)²)` ≈ 5.87.
+pub fn newtonian_floor_mach() -> f64 {
+    let s = math::sin(RAMP_ANGLE_RAD);
+    let r = RAMP_ANGLE_RAD / (s * s);
+    math::sqrt(1.0 + r * r)
+}
+
+/// Closed-inlet drag coefficient of the coast (–): `c_closed·2·sin²θ`, the value of
+/// [`inlet_drag_coefficient`]`(M, false)` at every Mach above [`newtonian_floor_mach`]. The coast
+/// after a rocket cut-off starts near orbital speed (M > 20) and stays hypersonic to the exit
+/// altitude, so this constant is the plant's closed-inlet drag over the whole coast; the host
+/// passes `Σ A_i/S` times it to the kernel's coast predictor
+/// (`guidance_core::VehicleModel::coast_cd0_increment`).
+pub fn closed_inlet_coast_coefficient() -> f64 {
+    inlet_drag_coefficient(2.0 * newtonian_floor_mach(), false)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,6 +113,16 @@ mod tests {
         assert_eq!(inlet_drag_coefficient(10.0, true), 0.0);
         let s = math::sin(RAMP_ANGLE_RAD);
         assert!((inlet_drag_coefficient(20.0, false) - 0.2 * s * s).abs() < 1e-12);
+        // The coast constant is the closed-inlet coefficient at every hypersonic Mach.
+        let m_n = newtonian_floor_mach();
+        assert!((m_n - 5.874).abs() < 1e-3, "{m_n}");
+        let c_coast = closed_inlet_coast_coefficient();
+        assert!((c_coast - 0.2 * s * s).abs() < 1e-15);
+        for i in 0..=200 {
+            let m = m_n + 1e-9 + 0.1 * f64::from(i);
+            assert_eq!(inlet_drag_coefficient(m, false), c_coast, "M {m}");
+        }
+        assert!(inlet_drag_coefficient(m_n - 0.5, false) > c_coast);
         let mut prev = inlet_drag_coefficient(1.0, true);
         for i in 1..=400 {
             let c = inlet_drag_coefficient(1.0 + 0.001 * f64::from(i), true);
