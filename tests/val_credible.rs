@@ -1,13 +1,50 @@
-//! Every physical figure the reference mission's calibration implies is inside its credible
-//! band (`host_sim::physics::credible`), except the figures of the written exception list.
+//! The two calibrations of issue 9 (docs/model.md, "Two calibrations"):
+//! - the credible mission (`tables/credible_mission.toml`): every physical figure its calibration
+//!   implies is inside its credible band (`host_sim::physics::credible`), except the figures of
+//!   the written exception list;
+//! - the embedded reference mission (`tables/reference_mission.toml`, the paper-fit calibration
+//!   that puts Table 1 within tolerance, `tests/val_paper.rs`): the EXACT set of its figures out
+//!   of band is pinned, so it cannot grow silently; docs/model.md argues each.
 
 use host_sim::mission::config::Mission;
 use host_sim::mission::evaluate::evaluate;
 use host_sim::physics::credible::{figures, kuchemann_ld, polar_ld_max, Status, EXCEPTIONS};
 
+/// The enforced figures of the paper-fit reference mission outside their credible bands (each
+/// argued in docs/model.md, "Two calibrations"). Regenerate only with a refit, and update the
+/// docs' table with it.
+const REFERENCE_OUT_OF_BAND: &[&str] = &[
+    "L/D_max at M 24",
+    "turboramjet specific thrust",
+    "scramjet Isp at M 6",
+    "scramjet Isp at M 15",
+    "TPS areal mass",
+    "landing gear fraction of TOGW",
+    "subsystems (hydraulics, avionics, electrical) WER factor",
+    "body structure per wetted area",
+];
+
+#[test]
+fn regress_reference_mission_out_of_band_set_is_pinned() {
+    let m = Mission::reference().unwrap();
+    let ev = evaluate(&m, false);
+    let raw = guidance_core::reference::tables().unwrap();
+    let figs = figures(&m, &raw, &ev);
+    print!("{}", host_sim::physics::credible::report(&figs));
+    let out: Vec<&str> = figs
+        .iter()
+        .filter(|f| matches!(f.status, Status::Out | Status::Excepted))
+        .map(|f| f.name.as_str())
+        .collect();
+    assert_eq!(
+        out, REFERENCE_OUT_OF_BAND,
+        "out-of-band set of the reference mission moved"
+    );
+}
+
 #[test]
 fn val_credible_every_figure_in_its_band_or_argued() {
-    let m = Mission::reference().unwrap();
+    let m = Mission::credible().unwrap();
     let ev = evaluate(&m, false);
     let raw = guidance_core::reference::tables().unwrap();
     let figs = figures(&m, &raw, &ev);

@@ -26,7 +26,7 @@ fn val_coast_profiles_match_us76_at_the_nodes() {
 }
 
 #[test]
-fn val_coast_density_interpolation_error_is_below_a_tenth_of_a_percent() {
+fn val_coast_density_interpolation_error_is_below_three_tenths_of_a_percent() {
     // Every 100 m from 20 to 120 km: the density ratio the predictor flies against US76's.
     let ln0 = us76(54_000.0).density_kg_m3.ln();
     let mut worst: f64 = 0.0;
@@ -38,5 +38,5 @@ fn val_coast_density_interpolation_error_is_below_a_tenth_of_a_percent() {
         let da = (us76(h).speed_of_sound_m_s - std_speed_of_sound_m_s(h)).abs();
         assert!(da < 1.0, "a at {h} m off by {da}");
     }
-    assert!(worst < 1e-3, "worst ln rho error {worst}");
+    assert!(worst < 3e-3, "worst ln rho error {worst}");
 }

@@ -385,7 +385,9 @@ fn parity_kernel_step_per_phase() {
         (
             Phase::Coast,
             nav(1, 7800.0, 0.02, 90_000.0, 150_000.0, 0.1),
-            0x00ad_a2fe_d426_c2ff,
+            // moved (issue 9 merge, (c)): the coast step's telemetry apogee is the robust
+            // element-form orbit::apogee_radius_m (already moved at 93063fd, before the fit).
+            0x2850_9ae1_a12e_5637,
         ),
     ];
     let mut moved = Vec::new();

@@ -20,6 +20,10 @@ use std::path::Path;
 /// The embedded reference mission (the paper's Table 1 design).
 pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference_mission.toml");
 
+/// The credible mission: the Table 1 design with the in-band calibration (every credible figure
+/// in its band except the written exceptions, `host_sim::physics::credible`; docs/model.md).
+pub const CREDIBLE_MISSION_TOML: &str = include_str!("../../../tables/credible_mission.toml");
+
 /// Why a mission could not be loaded (named `MissionError` so it does not clash with the
 /// kernel's [`guidance_core::ConfigError`]).
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -344,6 +348,11 @@ impl Mission {
     /// it loads, so the error arm is for builds that skipped the tests).
     pub fn reference() -> Result<Self, MissionError> {
         Self::from_toml_str(REFERENCE_MISSION_TOML, "<embedded reference mission>", &[])
+    }
+
+    /// The embedded credible mission (`tables/credible_mission.toml`, [`CREDIBLE_MISSION_TOML`]).
+    pub fn credible() -> Result<Self, MissionError> {
+        Self::from_toml_str(CREDIBLE_MISSION_TOML, "<embedded credible mission>", &[])
     }
 
     /// Read a mission file, apply `--set KEY=VALUE` overrides, validate.
