@@ -100,9 +100,6 @@ enum Cmd {
         /// Print the summary JSON on stdout and nothing else.
         #[arg(long)]
         json: bool,
-        /// Also list the physical figures the calibration implies, each against its credible band.
-        #[arg(long)]
-        credible: bool,
     },
     /// Fly the mission against a guidance node in a separate process, in lockstep over the wire protocol.
     Hil {
@@ -437,7 +434,6 @@ fn main() -> ExitCode {
             sets,
             out,
             json,
-            credible,
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
@@ -456,9 +452,6 @@ fn main() -> ExitCode {
                 }
             } else {
                 print!("{}", ssto::simulate_report(&ev));
-                if credible {
-                    print!("{}", host_sim::physics::credible::report_for(&m, &ev));
-                }
             }
             ExitCode::SUCCESS
         }

@@ -27,7 +27,11 @@
 //! 4. **transition** ([`crate::phase::transition`]), after the command; except that a confirmed
 //!    cut-off already gives this step's command the coast configuration (phase `Coast`, every
 //!    engine off, the coast attitude [`crate::coast::coast_alpha_rad`]): the rocket is cut in the
-//!    step that confirms it, not one tick late.
+//!    step that confirms it, not one tick late. Every trigger and engine latch also needs the
+//!    previous accepted input near it (the persistence rule of [`crate::phase`]), so one outlying
+//!    input cannot change the phase or latch an engine.
+//!
+//! Every telemetry field is finite (a non-finite value is reported as 0, the apogee as 1e12 m).
 //!
 //! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing
 //! panics, every comparison takes the safe branch on NaN.
