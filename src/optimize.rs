@@ -131,7 +131,7 @@ pub fn load_initial(mission: &Option<PathBuf>, sets: &[String]) -> Result<Missio
         None => {
             let mut base = Mission::reference()?;
             base.design = host_sim::design::optimize::INITIAL_DESIGN;
-            let text = base.to_toml_string();
+            let text = base.to_toml_string()?;
             Mission::from_toml_str(&text, "<embedded initial design>", sets)
         }
     }
@@ -227,7 +227,7 @@ pub fn run_optimize(
         "iterations": r.iterations,
         "evaluations": r.evaluations,
         "trace": r.trace,
-        "mission_toml": m.to_toml_string(),
+        "mission_toml": m.to_toml_string()?,
     });
     let text = serde_json::to_string_pretty(&result).map_err(json_out)?;
     // The report is staged first, so that neither it nor result.json is left half done.

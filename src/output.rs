@@ -39,6 +39,13 @@ pub enum OutputError {
         /// The path.
         path: PathBuf,
     },
+    /// A write failed and a previous output file could not be put back: the previous files are
+    /// kept in `backup` (not deleted).
+    #[error("{}: a write failed and previous outputs could not be restored; they are kept here", backup.display())]
+    RestoreFailed {
+        /// The directory holding the previous files.
+        backup: PathBuf,
+    },
     /// The summary could not be serialized to JSON.
     #[error(transparent)]
     Json(#[from] serde_json::Error),
@@ -176,6 +183,9 @@ impl Staging {
         std::fs::create_dir(&backup).map_err(read)?;
         let mut moved: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
         let mut result = Ok(());
+        // A previous file that could not be put back stays in the staging directory's backup,
+        // which is then kept (not deleted) and named in the error.
+        let mut restore_failed = false;
         for name in &names {
             let target = self.target.join(name);
             let kept = backup.join(name);
@@ -190,8 +200,8 @@ impl Staging {
                 }
             }
             if let Err(source) = std::fs::rename(self.path.join(name), &target) {
-                if had_old {
-                    let _ = std::fs::rename(&kept, &target);
+                if had_old && std::fs::rename(&kept, &target).is_err() {
+                    restore_failed = true;
                 }
                 result = Err(OutputError::Write {
                     path: target,
@@ -205,13 +215,19 @@ impl Staging {
             for (target, kept) in moved.into_iter().rev() {
                 match kept {
                     Some(k) => {
-                        let _ = std::fs::rename(&k, &target);
+                        if std::fs::rename(&k, &target).is_err() {
+                            restore_failed = true;
+                        }
                     }
                     None => {
                         let _ = std::fs::remove_file(&target);
                     }
                 }
             }
+        }
+        if restore_failed {
+            self.done = true;
+            return Err(OutputError::RestoreFailed { backup });
         }
         result
     }

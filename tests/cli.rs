@@ -230,6 +230,23 @@ fn regress_limits_are_validated() {
 }
 
 #[test]
+fn regress_target_orbit_must_lie_above_the_coast_exit() {
+    // Was: a 100 km target with the 120 km coast exit was accepted; the predictor can never reach
+    // it, so the rocket burned on and the run ended apogee_missed. An exit above 120 km (beyond
+    // the predictor's US76 profiles) was accepted too.
+    assert_rejected(
+        "low_target",
+        &["mission.target_orbit_altitude_m=100000"],
+        "mission.target_orbit_altitude_m",
+    );
+    assert_rejected(
+        "high_exit",
+        &["mission.coast_exit_altitude_m=150000"],
+        "mission.coast_exit_altitude_m",
+    );
+}
+
+#[test]
 fn regress_kernel_config_rejections_are_caught_first_with_the_key() {
     // Was: exit 0 with "guidance configuration rejected" and no key.
     assert_rejected(

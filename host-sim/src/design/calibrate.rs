@@ -58,6 +58,9 @@ use toml::Spanned;
 /// Why a fit file could not be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// The mission could not be written as TOML (the fit re-reads it with each factor set).
+    #[error(transparent)]
+    Mission(crate::mission::config::MissionError),
     /// The file could not be read.
     #[error("{file}: cannot read: {message}")]
     Io {
@@ -244,7 +247,7 @@ pub fn sets(spec: &FitSpec, c: &[f64]) -> Vec<String> {
 
 /// `mission` with the factor values `c`.
 pub fn with_factors(mission: &Mission, spec: &FitSpec, c: &[f64]) -> Result<Mission, MissionError> {
-    Mission::from_toml_str(&mission.to_toml_string(), "<calibration>", &sets(spec, c))
+    Mission::from_toml_str(&mission.to_toml_string()?, "<calibration>", &sets(spec, c))
 }
 
 /// Parses and checks fit-file text `text` (named `file`) against `mission`.
@@ -401,12 +404,12 @@ pub struct Problem<'a> {
 
 impl<'a> Problem<'a> {
     /// The problem of `spec` around `mission`.
-    pub fn new(mission: &'a Mission, spec: &'a FitSpec) -> Self {
-        Problem {
+    pub fn new(mission: &'a Mission, spec: &'a FitSpec) -> Result<Self, FitError> {
+        Ok(Problem {
             mission,
             spec,
-            text: mission.to_toml_string(),
-        }
+            text: mission.to_toml_string().map_err(FitError::Mission)?,
+        })
     }
 
     fn mission_at(&self, c: &[f64]) -> Option<Mission> {
@@ -538,7 +541,7 @@ pub struct Calibration {
 
 /// Runs the fit of `spec` on `mission`.
 pub fn calibrate(mission: &Mission, spec: &FitSpec) -> Result<Calibration, FitError> {
-    let problem = Problem::new(mission, spec);
+    let problem = Problem::new(mission, spec)?;
     let start: Vec<f64> = spec
         .factors
         .iter()

@@ -32,6 +32,9 @@ use std::path::{Path, PathBuf};
 /// Why the history could not be read, opened or written.
 #[derive(Debug, thiserror::Error)]
 pub enum HistoryError {
+    /// The mission could not be written as TOML for its identity hash.
+    #[error(transparent)]
+    Mission(#[from] crate::mission::config::MissionError),
     /// The run directory could not be created.
     #[error("{}: cannot create: {source}", dir.display())]
     CreateDir {
@@ -110,13 +113,13 @@ pub struct HistoryIdentity {
 
 impl HistoryIdentity {
     /// The identity of a run of `mission` by this program.
-    pub fn of(mission: &Mission) -> Self {
+    pub fn of(mission: &Mission) -> Result<Self, HistoryError> {
         let mut h = Fnv1a64::new();
-        h.bytes(mission.to_toml_string().as_bytes());
-        HistoryIdentity {
+        h.bytes(mission.to_toml_string()?.as_bytes());
+        Ok(HistoryIdentity {
             mission_fnv1a64: h.hex(),
             version: env!("CARGO_PKG_VERSION").to_string(),
-        }
+        })
     }
     /// The prefix of every record's checksummed text.
     fn salt(&self) -> String {
@@ -271,11 +274,15 @@ fn parse_history(
         if v["type"] != "eval" {
             continue;
         }
+        // Every element of x must parse (a dropped element would make a shorter, wrong key) and
+        // `ok` must be present: anything else is a malformed record.
         let x: Option<Vec<f64>> = v["x"]
             .as_array()
-            .map(|a| a.iter().filter_map(unhex).collect());
-        let (Some(x), Some(p), Some(q), Some(nm), Some(a)) = (
+            .and_then(|a| a.iter().map(unhex).collect::<Option<Vec<f64>>>())
+            .filter(|x| x.len() == crate::design::param::N);
+        let (Some(x), Some(ok), Some(p), Some(q), Some(nm), Some(a)) = (
             x,
+            v["ok"].as_bool(),
             unhex(&v["payload_kg"]),
             unhex(&v["q_max_pa"]),
             unhex(&v["n_max"]),
@@ -289,7 +296,7 @@ fn parse_history(
         memo.insert(
             key(&x),
             Record {
-                ok: v["ok"].as_bool().unwrap_or(false),
+                ok,
                 payload_kg: p,
                 q_max_pa: q,
                 n_max: nm,

@@ -224,7 +224,7 @@ pub fn optimize(
     let initial_design = mission.design_parameters();
     let x0 = scale(&initial_design);
     let (history, records) = match &options.dir {
-        Some(dir) => History::open(dir, options.resume, &HistoryIdentity::of(mission))?,
+        Some(dir) => History::open(dir, options.resume, &HistoryIdentity::of(mission)?)?,
         None => (History::none(), Default::default()),
     };
     let mut opt = Optimizer {

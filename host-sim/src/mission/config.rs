@@ -26,8 +26,14 @@ pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference
 
 /// Why a mission could not be loaded (named `MissionError` so it does not clash with the
 /// kernel's [`guidance_core::ConfigError`]).
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum MissionError {
+    /// The mission could not be written back as TOML.
+    #[error("the mission cannot be written as TOML: {message}")]
+    Serialize {
+        /// The serializer's message.
+        message: String,
+    },
     /// The file could not be read.
     #[error("{file}: cannot read: {message}")]
     Io {
@@ -539,9 +545,13 @@ impl Mission {
         self.mission.initial_gamma_deg * core::f64::consts::PI / 180.0
     }
 
-    /// The mission as TOML text (for `--out`).
-    pub fn to_toml_string(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
+    /// The mission as TOML text (for `--out`, `result.json` and the history identity); an error
+    /// (never seen for a loaded mission: the round-trip test covers the layout) is a value, not an
+    /// empty text.
+    pub fn to_toml_string(&self) -> Result<String, MissionError> {
+        toml::to_string(self).map_err(|e| MissionError::Serialize {
+            message: e.to_string(),
+        })
     }
 }
 
@@ -624,7 +634,7 @@ mod tests {
     #[test]
     fn reference_loads_and_round_trips_through_its_toml() {
         let m = Mission::reference().unwrap();
-        let again = Mission::from_toml_str(&m.to_toml_string(), "again", &[]).unwrap();
+        let again = Mission::from_toml_str(&m.to_toml_string().unwrap(), "again", &[]).unwrap();
         assert_eq!(again, m);
     }
 

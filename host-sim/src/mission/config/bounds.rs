@@ -8,6 +8,10 @@ use super::{Mission, MissionError};
 /// far from overflow and the `--out` trajectory bounded).
 pub const MAX_GUIDANCE_TICKS: f64 = 1e7;
 
+/// Least height of the target orbit above the coast exit altitude, m (the apogee must be reached
+/// on a Kepler arc that starts at the exit).
+pub const COAST_EXIT_MARGIN_M: f64 = 20_000.0;
+
 /// A number for a message: the shortest round-trip decimal for ordinary magnitudes, scientific
 /// notation (`1e300`, `4e-320`) for huge and tiny ones, so no message holds 300 digits.
 pub fn concise(x: f64) -> String {
@@ -72,8 +76,16 @@ impl Mission {
         let r = &self.rocket;
         let p = &self.propellant;
         let lim = &self.limits;
-        let bounds: [(&str, f64, f64, f64); 35] = [
+        let bounds: [(&str, f64, f64, f64); 37] = [
             ("mission.guidance_period_s", m.guidance_period_s, 0.01, 5.0),
+            ("mission.togw_kg", m.togw_kg, 1_000.0, 1e7),
+            // The coast predictor's US76 profiles end at 120 km; below 80 km is not a coast.
+            (
+                "mission.coast_exit_altitude_m",
+                m.coast_exit_altitude_m,
+                80_000.0,
+                120_000.0,
+            ),
             ("mission.max_flight_time_s", m.max_flight_time_s, 1.0, 1e5),
             (
                 "mission.target_orbit_altitude_m",
@@ -208,6 +220,19 @@ impl Mission {
                     "at most {} guidance periods ({} s each)",
                     concise(MAX_GUIDANCE_TICKS),
                     concise(m.guidance_period_s)
+                ),
+            ));
+        }
+        // The target apogee must lie above the coast exit: a lower one can never be predicted
+        // (the predictor stops at the exit) and the plant coast would never leave the air.
+        if m.target_orbit_altitude_m < m.coast_exit_altitude_m + COAST_EXIT_MARGIN_M {
+            return Err(bad(
+                "mission.target_orbit_altitude_m",
+                m.target_orbit_altitude_m,
+                format!(
+                    "at least {} m above mission.coast_exit_altitude_m = {}",
+                    concise(COAST_EXIT_MARGIN_M),
+                    concise(m.coast_exit_altitude_m)
                 ),
             ));
         }
