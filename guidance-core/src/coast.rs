@@ -10,9 +10,10 @@
 //!
 //! Unpowered point-mass equations ([`crate::model::rates`] with zero thrust, the onboard aero
 //! table at the coast α, its cd0 raised by the coast configuration's increment
-//! [`crate::VehicleModel::coast_cd0_increment`] — the closed inlets' residual drag, which the
-//! plant flies too), mass constant, RK4 with the fixed step [`COAST_STEP_S`] for at most
-//! [`COAST_MAX_STEPS`] steps, from the navigation state. The atmosphere is the standard's
+//! [`crate::VehicleModel::coast_cd0_increment`] — the host's coast drag beyond the aero table,
+//! zero with today's plant, which flies the aero table alone), mass constant, RK4 with the
+//! fixed step [`COAST_STEP_S`] for at most [`COAST_MAX_STEPS`] steps, from the navigation
+//! state. The atmosphere is the standard's
 //! density profile anchored on the navigation air data at the start (ρ0 measured):
 //! [`STD_LN_DENSITY`], the US76 `ln ρ` every 1 km from 20 to 120 km, piecewise linear, clamped
 //! outside; the speed of sound likewise ([`STD_SPEED_OF_SOUND_M_S`]) for the Mach number of
@@ -30,26 +31,32 @@
 //! interpolation of H between 5-km nodes does not reproduce the local H at the burnout
 //! altitude (the 51-km lapse-rate break of the stratopause), and the ratio then scaled the whole
 //! profile by 4 %. The density ratio itself, at 1-km nodes, has an interpolation error below
-//! 0.1 % of ρ. The coast drag increment of the closed inlets was the other 1.5 m/s the plant
-//! flew and the predictor did not know.)
+//! 0.1 % of ρ. The other 1.5 m/s was the closed-inlet drag of the issue-9 work-in-progress
+//! plant, which is not in the plant on this branch: the host passes a zero increment.)
 //!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back
-//! (its Kepler apogee is below `h_exit`: it can no longer leave the atmosphere), or after the last
-//! step; the last two report `exit_reached = false` and, as their "apogee", the last predicted
-//! altitude (below the exit, so the cut-off never fires on them). A descending start (γ < 0) is integrated on
-//! through perigee.
+//! (its Kepler apogee is below `h_exit`: it can no longer leave the atmosphere, and a state that
+//! has turned NaN stops here too), or after the last step; the last two report
+//! `exit_reached = false` and, as their "apogee", the last predicted altitude when it is a
+//! number (below the exit), else `−∞`. The cut-off never fires on them: [`cutoff`] takes a
+//! prediction that did not reach the exit as `−∞`, whatever the target. A descending start
+//! (γ < 0) is integrated on through perigee.
 //!
 //! # Cut-off predicate ([`cutoff`])
 //!
 //! Armed from rocket ignition (pull-up with the rocket lit, or orbit insertion). The vacuum apogee
 //! of the state (the Kepler apogee, no drag) is computed every step; only when it is at or above
-//! the target is the predictor run (so the nominal step cost stays one closed form), and the
-//! cut-off fires when the predicted post-drag apogee is at or above the target:
+//! `h_target − ` [`CUTOFF_CONFIRM_BAND_M`] is the predictor run (so the nominal step cost stays
+//! one closed form; below that neither predicate can hold, the drag only lowers the apogee), and
+//! the cut-off fires when the predicted post-drag apogee is at or above the target:
 //!
 //! ```text
 //! reached = r_a,vac − R_E ≥ h_target  ∧  h_a,pred ≥ h_target
 //! ```
+//!
+//! (`h_a,pred` is the vacuum apogee when the predictor is not run, and `−∞` when its coast does
+//! not reach the exit.)
 //!
 //! The host (`host_sim::mission::flight`) locates the cut-off inside the guidance step with this
 //! very function ([`Cutoff::reached`]). The kernel's own phase transition confirms it with
@@ -58,8 +65,8 @@
 //! only to within the predictor's model noise (a few metres), and the dead band makes that tick
 //! confirm it. A tick-level cut-off the band fires early costs at most that band of apogee.
 //!
-//! Totality: any input (NaN, inf) gives a finite or NaN prediction and a `false` predicate for
-//! NaN; no allocation, no panic, fixed iteration bound.
+//! Totality: any input (NaN, inf) gives a finite, NaN or `−∞` prediction and a `false`
+//! predicate for NaN and `−∞`; no allocation, no panic, fixed iteration bound.
 
 use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
@@ -156,7 +163,8 @@ pub fn coast_alpha_rad(law: &LawParameters) -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CoastPrediction {
     /// Predicted apogee altitude after the atmospheric coast (Kepler apogee of the state at the
-    /// exit), m; when the exit is not reached, the last predicted altitude (below the exit).
+    /// exit), m; when the exit is not reached, the last predicted altitude (below the exit), or
+    /// `−∞` if the predicted state is not a number (module docs).
     pub apogee_altitude_m: f64,
     /// Predicted velocity lost to drag, ∫D/m dt, m/s.
     pub drag_loss_m_s: f64,
@@ -270,13 +278,14 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         planet.mu_m3_s2,
     );
     // A coast that does not leave the atmosphere within the bound reports the last altitude
-    // (below the exit, so below any target above it): never a cut-off.
+    // (below the exit), or −∞ when the state has turned NaN (`y.h ≥ exit` would have reached
+    // the exit, so this is the only other case): never an apogee at or above any target.
     let apogee = if exit_reached {
         ra - planet.radius_m
     } else if y.h < exit {
         y.h
     } else {
-        exit
+        f64::NEG_INFINITY
     };
     CoastPrediction {
         apogee_altitude_m: apogee,
@@ -291,8 +300,9 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
 pub struct Cutoff {
     /// Vacuum (Kepler) apogee altitude of the state, m.
     pub vacuum_apogee_altitude_m: f64,
-    /// Predicted post-drag apogee altitude, m: the [`predict`] result when the vacuum apogee is at
-    /// or above the target, else the vacuum apogee (the predictor is not run).
+    /// Predicted post-drag apogee altitude, m: the [`predict`] result when the vacuum apogee is
+    /// within [`CUTOFF_CONFIRM_BAND_M`] of the target or above it (`−∞` if that coast does not
+    /// reach the exit), else the vacuum apogee (the predictor is not run).
     pub predicted_apogee_altitude_m: f64,
     /// Target orbit altitude, m.
     pub target_altitude_m: f64,
@@ -325,7 +335,14 @@ pub fn cutoff(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff 
         planet.mu_m3_s2,
     ) - planet.radius_m;
     let predicted = if vac >= target - CUTOFF_CONFIRM_BAND_M {
-        predict(nav, cfg, aero).apogee_altitude_m
+        // A coast that does not leave the atmosphere is never a cut-off, even for a target
+        // below the exit altitude (where its last altitude could be above the target).
+        let p = predict(nav, cfg, aero);
+        if p.exit_reached {
+            p.apogee_altitude_m
+        } else {
+            f64::NEG_INFINITY
+        }
     } else {
         vac
     };

@@ -80,13 +80,11 @@ pub struct VehicleModel {
     pub turboramjet_ct_factor: f64,
     /// Calibration factor on the ram/scramjet C_T table [-].
     pub ramscramjet_ct_factor: f64,
-    /// Zero-lift drag coefficient increment of the coast configuration on S [-]: the residual
-    /// drag of the closed (faired) air-breathing inlets, `Σ_i c_d,closed,i·A_i/S`, added to the
+    /// Zero-lift drag coefficient increment of the coast configuration on S [-]: the host's
+    /// coast drag beyond the aero table (e.g. the residual drag of closed inlets), added to the
     /// aero table's cd0 by the coast predictor ([`crate::coast::predict`]) so that it flies the
-    /// same drag as the plant. The host computes it from its inlet model at hypersonic Mach
-    /// (`host_sim::physics::inlet::closed_inlet_coast_coefficient`, Mach-independent above
-    /// M ≈ 5.9, and a coast that reaches the cut-off starts near orbital speed, M > 20); 0 for
-    /// a vehicle without inlet drag.
+    /// same drag as the plant. Zero with today's plant, which flies the aero table alone (the
+    /// host passes 0).
     pub coast_cd0_increment: f64,
 }
 

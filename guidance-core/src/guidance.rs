@@ -9,7 +9,8 @@
 //!    [`crate::io::MIN_SPEED_M_S`], or a tick not after the last accepted one or more than
 //!    [`validate::MAX_TICK_JUMP`] ahead rejects the input: the previous command is held with
 //!    [`Faults::INPUT_REJECTED`] plus the reasons ([`crate::io`] lists the flags). A rejected
-//!    input changes nothing but the tick re-anchoring run ([`validate::TickGate`]);
+//!    input changes nothing but the tick re-anchoring run ([`validate::TickGate`]: a tick-only
+//!    rejection extends it, any other rejection breaks it);
 //! 2. **schedule** the engines ([`crate::schedule`]: Mach-3 switch, THR rocket ignition) and build
 //!    the onboard model at the input ([`crate::model`]): full air-breathing thrust
 //!    `T_ab = C_T(M)·k_T·q·A_inlet`, rocket estimate `T_rk = max(F_vac − p·A_exit, 0)` (A_exit
@@ -24,12 +25,15 @@
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
 //!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
 //!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
-//! 4. **transition** ([`crate::phase::transition`]), after the command; except that a confirmed
-//!    cut-off already gives this step's command the coast configuration (phase `Coast`, every
-//!    engine off, the coast attitude [`crate::coast::coast_alpha_rad`]): the rocket is cut in the
-//!    step that confirms it, not one tick late. Every trigger and engine latch also needs the
-//!    previous accepted input near it (the persistence rule of [`crate::phase`]), so one outlying
-//!    input cannot change the phase or latch an engine.
+//! 4. **transition** ([`crate::phase::transition`]): the next phase. The command keeps the
+//!    step's phase, except on burnout: the burnout transition, decided once (a confirmed
+//!    cut-off *and* the persistence rule), already gives this step's command the coast
+//!    configuration (phase `Coast`, every engine off, the coast attitude
+//!    [`crate::coast::coast_alpha_rad`]): the rocket is cut in the step that takes the
+//!    transition, not one tick late, and never in a step that does not (a coast command is
+//!    final for the host, which latches its engines off on it). Every trigger and engine latch
+//!    needs the previous accepted input near it (the persistence rule of [`crate::phase`]), so
+//!    one outlying input cannot change the phase, latch an engine, or cut the rocket.
 //!
 //! Every telemetry field is finite (a non-finite value is reported as 0, the apogee as 1e12 m).
 //!
@@ -204,6 +208,8 @@ impl Guidance {
         let bad = validate::sample_faults(nav);
         let tick_bad = self.state.ticks.check(nav.tick);
         if !bad.is_empty() {
+            // Not a tick-only rejection: it ends any re-anchoring run (validate, check 4).
+            self.state.ticks.break_run();
             return self.reject(nav.tick, bad | tick_bad);
         }
         // A sound input with a bad tick: rejected, unless it completes a re-anchoring run.
@@ -278,10 +284,28 @@ impl Guidance {
             (ra - planet.radius_m, false)
         };
         let pitch = alpha + nav.gamma_rad;
-        // A confirmed cut-off takes effect in this step's own command: the coast command
-        // (phase Coast, every engine off, the coast attitude), not one tick late (the coast
-        // predictor flies the coast attitude from the cut-off on).
-        let cut_now = armed && cutoff;
+        // Stage 4: the transition (phase module docs). It reads nothing of the command but the
+        // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
+        // *and* the persistence rule) is the very decision that gives this step's own command
+        // the coast configuration (phase Coast, every engine off, the coast attitude), not one
+        // tick late. A cut-off the persistence rule refuses (one outlying input) gives neither:
+        // the host latches its engines off on the first coast command, so the command must
+        // never coast while the kernel does not.
+        let t = phase::transition(
+            phase,
+            &TransitionInput {
+                solve_status: out.status,
+                q_pa: nav.q_pa,
+                mach: nav.mach,
+                rocket_on: s.rocket_on,
+                cutoff,
+                pitch_rad: pitch,
+                previous,
+            },
+            &design,
+            &law_p,
+        );
+        let cut_now = phase != Phase::Coast && t.next == Phase::Coast;
         let (cmd_phase, alpha, phi) = if cut_now {
             (Phase::Coast, coast::coast_alpha_rad(&law_p), 0.0)
         } else {
@@ -321,21 +345,6 @@ impl Guidance {
             faults: flags,
             telemetry,
         };
-        // Stage 4: transitions (phase module docs), after the command.
-        let t = phase::transition(
-            phase,
-            &TransitionInput {
-                solve_status: out.status,
-                q_pa: nav.q_pa,
-                mach: nav.mach,
-                rocket_on: s.rocket_on,
-                cutoff,
-                pitch_rad: pitch,
-                previous,
-            },
-            &design,
-            &law_p,
-        );
         if let Some(p) = t.pitch_hold_rad {
             st.pitch_hold_rad = p;
         }

@@ -21,8 +21,10 @@
 //!
 //! The cut-off is armed from rocket ignition: it fires in the pull-up too, and takes precedence
 //! over the pull-up's air-breathing limit (point E) on the same step. Transitions only move
-//! forward; each is evaluated once per guidance step, after the step's command, so the command of
-//! the step that fires a trigger still belongs to the old phase. The apogee is
+//! forward; each is evaluated once per guidance step, and the command of the step that fires a
+//! trigger still belongs to the old phase, except burnout: the kernel gives the command of the
+//! step whose transition goes to `Coast` the coast configuration (rocket off), from this very
+//! decision, persistence included ([`crate::guidance`], stage 4). The apogee is
 //! [`crate::orbit::apogee_radius_m`] (the robust element form), the post-drag prediction
 //! [`crate::coast::predict`]. The engine switches inside a phase (Mach-3 switch, THR rocket
 //! ignition) are in [`crate::schedule`].

@@ -28,14 +28,17 @@
 //!    a genuine discontinuity (a link outage longer than the jump bound, a restarted tick
 //!    counter), [`TICK_RESYNC_SAMPLES`] consecutive inputs whose only fault is the tick and whose
 //!    ticks follow one another (each after the previous, within the jump bound) re-anchor the
-//!    reference: the last of them is accepted. A lone bad tick never re-anchors.
+//!    reference: the last of them is accepted. A lone bad tick never re-anchors, and an input
+//!    rejected by checks 1–3 (whatever its tick) breaks the run ([`TickGate::break_run`]): the
+//!    count starts again after it.
 //!
 //! Checks 1–3 are pure functions of the input; check 4 reads the [`TickGate`] state, which only
-//! accepted inputs (and the re-anchoring run) change.
+//! accepted inputs and the re-anchoring run (counted on tick-only rejections, broken by any
+//! other rejection) change.
 
 use crate::io::{Faults, NavInput, MIN_SPEED_M_S};
 
-/// Largest forward tick jump accepted from the last accepted tick [ticks].
+/// Largest forward tick jump accepted from the last accepted tick, in ticks.
 pub const MAX_TICK_JUMP: u64 = 1000;
 /// Consecutive tick-only-rejected inputs with successive ticks that re-anchor the tick reference.
 pub const TICK_RESYNC_SAMPLES: u8 = 3;
@@ -230,6 +233,13 @@ impl TickGate {
         n >= TICK_RESYNC_SAMPLES
     }
 
+    /// End any re-anchoring run without moving the reference: an input rejected for a fault of
+    /// its sample (checks 1–3), whatever its tick, is not a tick-only rejection, so the run of
+    /// consecutive tick-only rejections starts again after it.
+    pub fn break_run(&mut self) {
+        self.run = None;
+    }
+
     /// Make `tick` the reference (an accepted input) and end any re-anchoring run.
     pub fn accept(&mut self, tick: u64) {
         self.last = Some(tick);
@@ -291,5 +301,13 @@ mod tests {
         g.accept(50_002);
         assert_eq!(g.last(), Some(50_002));
         assert_eq!(g.check(50_003), Faults::empty());
+        // A broken run starts again: two, broken, two more do not re-anchor; a third does.
+        assert!(!g.tick_rejected(90_000));
+        assert!(!g.tick_rejected(90_001));
+        g.break_run();
+        assert!(!g.tick_rejected(90_002));
+        assert!(!g.tick_rejected(90_003));
+        assert_eq!(g.last(), Some(50_002));
+        assert!(g.tick_rejected(90_004));
     }
 }

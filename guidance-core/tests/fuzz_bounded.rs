@@ -17,6 +17,7 @@
 //! twin (phase, Mach-3 switch, rocket) for more than 2 steps, and back in its twin's phase at the
 //! end. Deterministic (xorshift seed), bounded: about 1000 sequences, 1.3·10⁵ kernel steps, under 10 s in debug.
 
+use guidance_core::phase::PERSIST_APOGEE_FRAC;
 use guidance_core::reference::{config, tables};
 use guidance_core::schedule::AirBreather;
 use guidance_core::{Command, Faults, Guidance, NavInput, Phase};
@@ -161,17 +162,36 @@ fn a_tick_of_u64_max_first_is_rejected_and_does_not_wedge_the_kernel() {
 
 // ---- Defect 2: transitions trust single samples -----------------------------------------------
 
-/// The kernel flown clean to the start of `phase` + 5, then `bad` at the next tick, then clean.
-fn one_outlier(phase: Phase, bad: impl Fn(&mut NavInput)) -> (Guidance, Guidance, u64) {
+/// The command and the kernel agree on the phase: a command in `Coast` (rocket off) only from a
+/// kernel that has taken the burnout transition, the command of any other phase only from a
+/// kernel not in `Coast` (the host latches its engines off on the first coast command).
+fn assert_command_matches_kernel(c: &Command, g: &Guidance) {
+    assert_eq!(
+        c.phase == Phase::Coast,
+        g.phase() == Phase::Coast,
+        "command phase {:?}, kernel phase {:?}: {c:?}",
+        c.phase,
+        g.phase()
+    );
+}
+
+/// The kernel flown clean to the start of `phase` + 5, then `bad` at the next tick (its command
+/// returned too), then clean.
+fn one_outlier(phase: Phase, bad: impl Fn(&mut NavInput)) -> (Guidance, Command) {
     let t0 = phase_start(phase) + 5;
     let (mut g, _) = flown_to(t0);
-    let twin = g.clone();
     let mut n = profile(t0);
     bad(&mut n);
     let c = g.step(&n);
     assert_command_sane(&c);
     assert_eq!(g.phase(), phase, "one outlier changed the phase: {n:?}");
-    (g, twin, t0)
+    // The returned command stays in the phase too (not only the kernel's next phase).
+    assert_eq!(
+        c.phase, phase,
+        "one outlier changed the command's phase: {c:?}"
+    );
+    assert_command_matches_kernel(&c, &g);
+    (g, c)
 }
 
 #[test]
@@ -181,7 +201,7 @@ fn q_of_90_kpa_in_one_sample_does_not_end_the_initial_ascent() {
 
 #[test]
 fn mach_50_in_one_sample_neither_ends_the_cruise_nor_latches_the_scramjet() {
-    let (g, _, _) = one_outlier(Phase::InitialAscent, |n| n.mach = 50.0);
+    let (g, _) = one_outlier(Phase::InitialAscent, |n| n.mach = 50.0);
     assert_eq!(g.state().schedule().air_breather, AirBreather::Turboramjet);
     one_outlier(Phase::Cruise, |n| n.mach = 50.0);
 }
@@ -193,8 +213,46 @@ fn q_of_0_in_one_sample_does_not_reach_point_e() {
 
 #[test]
 fn v_of_8000_in_one_sample_does_not_cut_off() {
-    let (g, _, _) = one_outlier(Phase::OrbitInsertion, |n| n.speed_m_s = 8000.0);
+    let (mut g, c) = one_outlier(Phase::OrbitInsertion, |n| n.speed_m_s = 8000.0);
     assert!(g.state().schedule().rocket_lit);
+    // The outlier's own command keeps the rocket lit: the host latches burnout on the first
+    // coast command, so a coast command the kernel does not follow would end the ascent.
+    assert!(c.phase != Phase::Coast && c.rocket_on, "{c:?}");
+    let t = c.tick + 1;
+    let c = g.step(&profile(t));
+    assert!(c.phase != Phase::Coast && c.rocket_on, "{c:?}");
+}
+
+#[test]
+fn v_of_8000_in_one_sample_late_in_the_insertion_does_not_cut_off() {
+    // Close to the clean burnout, with the vacuum apogee already rising fast towards the target,
+    // while the previous input's apogee is still below the persistence margin: no cut-off, in
+    // the kernel or in the command. Once the previous apogee is within the margin the outlier
+    // may confirm the cut-off (the persistence rule reads the previous input only), but then the
+    // kernel takes the burnout transition with the command: they never disagree.
+    let target = config().law.target_orbit_altitude_m;
+    let margin = PERSIST_APOGEE_FRAC * target;
+    let burnout = phase_start(Phase::Coast) - 1;
+    let mut below = 0;
+    for t0 in (burnout - 60..burnout).step_by(3) {
+        let (mut g, _) = flown_to(t0);
+        let prev_apogee = g.last_command().telemetry.apogee_altitude_m;
+        let mut n = profile(t0);
+        n.speed_m_s = 8000.0;
+        let c = g.step(&n);
+        assert_command_sane(&c);
+        assert_command_matches_kernel(&c, &g);
+        if prev_apogee < margin {
+            below += 1;
+            assert!(
+                c.phase == Phase::OrbitInsertion && c.rocket_on,
+                "t{t0} (previous apogee {prev_apogee} m): {c:?}"
+            );
+            let c = g.step(&profile(t0 + 1));
+            assert!(c.phase != Phase::Coast && c.rocket_on, "t{t0}: {c:?}");
+        }
+    }
+    assert!(below >= 10, "{below}");
 }
 
 #[test]
@@ -209,7 +267,9 @@ fn the_four_outliers_in_a_row_do_not_take_a_launched_kernel_to_coast() {
     for (i, f) in bad.iter().enumerate() {
         let mut n = profile(10 + i as u64);
         f(&mut n);
-        assert_command_sane(&g.step(&n));
+        let c = g.step(&n);
+        assert_command_sane(&c);
+        assert_command_matches_kernel(&c, &g);
     }
     assert_eq!(g.phase(), Phase::InitialAscent);
     assert_eq!(g.state().schedule().air_breather, AirBreather::Turboramjet);
@@ -356,12 +416,16 @@ proptest! {
         let before = (g.phase(), *g.state().schedule());
         let mut n = profile(t0);
         set_field(&mut n, field, value);
-        assert_command_sane(&g.step(&n));
-        twin.step(&profile(t0));
+        let c = g.step(&n);
+        assert_command_sane(&c);
+        assert_command_matches_kernel(&c, &g);
+        let tc = twin.step(&profile(t0));
         let after = (g.phase(), *g.state().schedule());
         // Only if the clean sample itself fires the transition may the state move.
         if twin.phase() == before.0 && *twin.state().schedule() == before.1 {
             prop_assert_eq!(after, before, "{:?}", n);
+            // ... and the command (its phase and rocket) stay those of the clean sample.
+            prop_assert_eq!((c.phase, c.rocket_on), (tc.phase, tc.rocket_on), "{:?}", n);
         }
     }
 }
@@ -449,6 +513,10 @@ fn bounded_fuzz_single_outliers_never_wedge_or_advance_the_kernel() {
                 let fc = f.step(&n);
                 steps += 2;
                 assert_command_sane(&fc);
+                assert_command_matches_kernel(&cc, &c);
+                if fc.phase == Phase::Coast && f.phase() != Phase::Coast {
+                    failures.push(format!("t{t}: coast command, kernel in {:?}", f.phase()));
+                }
                 if inject {
                     bad_inputs += 1;
                     cool = 3;

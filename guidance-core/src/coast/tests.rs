@@ -93,3 +93,32 @@ fn coast_drag_increment_raises_the_predicted_loss() {
     );
     assert_eq!(other_h, clean);
 }
+
+#[test]
+fn a_prediction_that_turns_nan_mid_coast_never_cuts_off() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    // Finite, but an absurd density (q = 1e300 Pa): the first RK4 stage is finite, the drag of
+    // the next overflows and the state turns NaN within the first step, before the exit.
+    let n = NavInput {
+        q_pa: 1e300,
+        ..nav(7_300.0, 0.05, 55_000.0, 6.0e-4, 8_400.0)
+    };
+    let p = predict(&n, &cfg, &tables.aero);
+    assert!(!p.exit_reached, "{p:?}");
+    assert_eq!(p.apogee_altitude_m, f64::NEG_INFINITY, "{p:?}");
+    // Never a cut-off, even for a target below the exit altitude (the old branch reported
+    // the exit altitude itself as the apogee).
+    let mut low = cfg;
+    low.law.target_orbit_altitude_m = 100_000.0;
+    let c = cutoff(&n, &low, &tables.aero);
+    assert!(c.vacuum_apogee_altitude_m >= 100_000.0, "{c:?}");
+    assert!(!c.reached() && !c.confirmed(), "{c:?}");
+    // A finite coast that falls back below the exit is not a cut-off either, whatever the
+    // target: its last altitude is reported by `predict`, never taken as an apogee.
+    let slow = nav(6_000.0, 0.05, 55_000.0, 6.0e-4, 8_400.0);
+    let p = predict(&slow, &low, &tables.aero);
+    let c = cutoff(&slow, &low, &tables.aero);
+    assert!(!p.exit_reached && p.apogee_altitude_m.is_finite(), "{p:?}");
+    assert!(!c.reached() && !c.confirmed(), "{p:?} {c:?}");
+}

@@ -200,8 +200,11 @@ fn insertion_holds_pitch_and_cuts_off_at_target_apogee() {
     // inertial speed for a 400 km apogee from 80 km perigee region: well above
     let c = g.step(&nav(2, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
     assert!(c.telemetry.apogee_altitude_m >= 400_000.0);
-    // the previous input's apogee was far below the target: one such input does not cut off
+    // the previous input's apogee was far below the target: one such input does not cut off,
+    // neither in the next phase nor in its own command (the host latches a coast command)
     assert_eq!(g.phase(), Phase::OrbitInsertion);
+    assert_eq!(c.phase, Phase::OrbitInsertion);
+    assert!(c.rocket_on);
     let c = g.step(&nav(3, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
     assert_eq!(g.phase(), Phase::Coast);
     // The confirming step's own command is already the coast command (no tick of lag).
@@ -227,6 +230,38 @@ fn invalid_input_holds_last_command_and_flags() {
     assert!(g.step(&n).faults.contains(Faults::INVALID_MASS));
     let stale = nav(1, 200.0, 0.02, 1000.0, 416_000.0, 22_000.0);
     assert!(g.step(&stale).faults.contains(Faults::TICK_NOT_MONOTONIC));
+}
+
+#[test]
+fn a_sample_fault_breaks_the_tick_re_anchoring_run() {
+    let mut g = kernel();
+    let at = |t: u64| nav(t, 200.0, 0.02, 1000.0, 416_000.0, 22_000.0);
+    assert!(!g.step(&at(1)).faults.contains(Faults::INPUT_REJECTED));
+    let far = 1 + 10 * validate::MAX_TICK_JUMP;
+    let mut garbage = at(far + 1);
+    garbage.mass_kg = -1.0;
+    // tick-bad, garbage, tick-bad, tick-bad: the garbage input broke the run, no re-anchoring
+    let c = g.step(&at(far));
+    assert!(c
+        .faults
+        .contains(Faults::TICK_JUMP | Faults::INPUT_REJECTED));
+    let c = g.step(&garbage);
+    assert!(c
+        .faults
+        .contains(Faults::INVALID_MASS | Faults::INPUT_REJECTED));
+    for t in [far + 2, far + 3] {
+        let c = g.step(&at(t));
+        assert!(
+            c.faults
+                .contains(Faults::TICK_JUMP | Faults::INPUT_REJECTED),
+            "{c:?}"
+        );
+        assert_eq!(g.state().last_tick(), Some(1));
+    }
+    // a third consecutive tick-only rejection completes the run: re-anchored and accepted
+    let c = g.step(&at(far + 4));
+    assert!(!c.faults.contains(Faults::INPUT_REJECTED), "{c:?}");
+    assert_eq!(g.state().last_tick(), Some(far + 4));
 }
 
 #[test]
