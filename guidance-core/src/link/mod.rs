@@ -205,6 +205,7 @@
 //! per byte): 8 shift/XOR steps per byte, under 1 k steps for a CMD frame.
 
 mod codec;
+mod config;
 mod control;
 mod crc;
 mod sync;
@@ -217,6 +218,7 @@ mod sync_tests;
 mod tests;
 
 use codec::{open, seal, Writer};
+pub use config::{decode_config, encode_config, CONFIG_BLOB_LEN, CONFIG_MAGIC};
 pub use control::{
     decode_bye, decode_hello, decode_stats, decode_welcome, encode_bye, encode_hello, encode_stats,
     encode_welcome, NodeStats, BYE_FRAME_LEN, HELLO_FRAME_LEN, KIND_BYE, KIND_HELLO, KIND_STATS,
