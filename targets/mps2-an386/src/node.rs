@@ -1,0 +1,156 @@
+//! The guidance node's semantics on the target, the same as the host node
+//! (`host_sim::hil::node`, see its module docs) minus the wall-clock timing: session by HELLO /
+//! WELCOME (the first valid HELLO opens it, a repeated HELLO with its nonce is answered again),
+//! one kernel step per NAV sequence number 1 to [`SEQ_WINDOW`] ahead of the last one stepped, the
+//! held command on a corrupt or stale frame, a garbage episode of the stream scanner counted as
+//! corrupt frames (one per started NAV frame length), and a STATS frame on BYE.
+//!
+//! qemu counts instructions, not time, so the STATS timing fields are 0; the step count and the
+//! rejected-frame counters are exact.
+
+use guidance_core::link::{
+    decode_bye, decode_hello, decode_nav, encode_cmd, encode_stats, encode_welcome, LinkError,
+    NodeStats, CMD_FRAME_LEN, KIND_BYE, KIND_HELLO, NAV_FRAME_LEN, STATS_FRAME_LEN,
+};
+use guidance_core::Guidance;
+
+/// Largest forward step of the NAV sequence number accepted, count (as the host node).
+pub const SEQ_WINDOW: u32 = 1 << 16;
+
+/// What the node does with one frame.
+pub enum Action {
+    /// Send this frame (CMD or WELCOME).
+    Reply([u8; CMD_FRAME_LEN]),
+    /// Send nothing.
+    Nothing,
+    /// Send this STATS frame and stop.
+    Exit([u8; STATS_FRAME_LEN]),
+}
+
+/// The node's kernel and link state.
+pub struct Node {
+    kernel: Guidance,
+    session: Option<u64>,
+    last_seq: u32,
+    last_reply: Option<[u8; CMD_FRAME_LEN]>,
+    steps: u64,
+    corrupt: u64,
+    stale: u64,
+    foreign: u64,
+    episode_bytes: Option<u64>,
+    budget_ns: u64,
+}
+
+impl Node {
+    /// A fresh node around `kernel`; `budget_ns` is only echoed in STATS.
+    pub fn new(kernel: Guidance, budget_ns: u64) -> Self {
+        Self {
+            kernel,
+            session: None,
+            last_seq: 0,
+            last_reply: None,
+            steps: 0,
+            corrupt: 0,
+            stale: 0,
+            foreign: 0,
+            episode_bytes: None,
+            budget_ns,
+        }
+    }
+
+    fn held(&self) -> Action {
+        self.last_reply.map_or(Action::Nothing, Action::Reply)
+    }
+
+    /// `n` bytes discarded by the scanner: the held command if this starts a garbage episode.
+    pub fn skipped(&mut self, n: usize) -> Action {
+        let n = n as u64;
+        match self.episode_bytes.as_mut() {
+            Some(b) => {
+                *b += n;
+                Action::Nothing
+            }
+            None => {
+                self.episode_bytes = Some(n);
+                self.corrupt += 1;
+                self.held()
+            }
+        }
+    }
+
+    fn end_episode(&mut self) {
+        if let Some(b) = self.episode_bytes.take() {
+            self.corrupt += b.div_ceil(NAV_FRAME_LEN as u64).saturating_sub(1);
+        }
+    }
+
+    /// Handle one CRC-valid frame from the stream.
+    pub fn handle(&mut self, frame: &[u8]) -> Action {
+        self.end_episode();
+        if frame.get(3) == Some(&KIND_HELLO) {
+            return match decode_hello(frame) {
+                Ok((_, nonce)) if self.session.is_none_or(|s| s == nonce) => {
+                    self.session = Some(nonce);
+                    Action::Reply(encode_welcome(nonce, 0))
+                }
+                _ => {
+                    self.foreign += 1;
+                    Action::Nothing
+                }
+            };
+        }
+        let Some(session) = self.session else {
+            self.foreign += 1;
+            return Action::Nothing;
+        };
+        if frame.get(3) == Some(&KIND_BYE) {
+            return match decode_bye(frame, session) {
+                Ok(_) => Action::Exit(encode_stats(session, 0, &self.stats())),
+                Err(LinkError::Session { .. }) => {
+                    self.foreign += 1;
+                    Action::Nothing
+                }
+                Err(_) => self.corrupt_frame(),
+            };
+        }
+        match decode_nav(frame, session) {
+            Err(LinkError::Session { .. }) => {
+                self.foreign += 1;
+                Action::Nothing
+            }
+            Err(_) => self.corrupt_frame(),
+            Ok((seq, _)) if !(1..=SEQ_WINDOW).contains(&seq.wrapping_sub(self.last_seq)) => {
+                self.stale += 1;
+                self.held()
+            }
+            Ok((seq, nav)) => {
+                let cmd = self.kernel.step(&nav);
+                self.steps += 1;
+                let reply = encode_cmd(session, seq, &cmd);
+                self.last_seq = seq;
+                self.last_reply = Some(reply);
+                Action::Reply(reply)
+            }
+        }
+    }
+
+    fn corrupt_frame(&mut self) -> Action {
+        self.corrupt += 1;
+        self.held()
+    }
+
+    fn stats(&self) -> NodeStats {
+        NodeStats {
+            steps: self.steps,
+            step_min_ns: 0,
+            step_median_ns: 0,
+            step_p99_ns: 0,
+            step_max_ns: 0,
+            overruns: 0,
+            budget_ns: self.budget_ns,
+            corrupt_frames: self.corrupt,
+            stale_frames: self.stale,
+            foreign_frames: self.foreign,
+        }
+    }
+}
