@@ -96,7 +96,7 @@ pub fn run_hil(
     mut options: HilOptions,
     hooks: (Option<u64>, Option<u64>),
 ) -> Result<HilReport, HilError> {
-    use host_sim::mission::evaluate::{calibrated_tables, evaluate, evaluate_flight, flight_setup};
+    use host_sim::mission::evaluate::{calibrated_tables, evaluate, flight_setup};
     let local = evaluate(m, false).summary;
     let raw = guidance_core::reference::tables().map_err(|error| HilError::Tables { error })?;
     let law = flight_setup(m, &calibrated_tables(m, &raw), local.vehicle_scale, false)
@@ -115,7 +115,26 @@ pub fn run_hil(
         hooks,
     );
     let transport = options.transport;
-    let mut remote = RemoteGuidance::start(&exe, &args, options)?;
+    let remote = RemoteGuidance::start(&exe, &args, options)?;
+    fly_remote(m, &local, remote, transport.name(), None)
+}
+
+/// Fly the final flight of `m` (sized as in `local`, the in-process run) against `remote`, compare
+/// the digests and build the reports; `label` names the link in them, `extra` (a JSON object)
+/// is merged into the `hil` object.
+///
+/// # Errors
+///
+/// [`HilError`] when the link is lost (naming the step) or the node does not report its
+/// statistics.
+pub(crate) fn fly_remote(
+    m: &Mission,
+    local: &host_sim::mission::evaluate::Summary,
+    mut remote: RemoteGuidance,
+    label: &str,
+    extra: Option<serde_json::Value>,
+) -> Result<HilReport, HilError> {
+    use host_sim::mission::evaluate::evaluate_flight;
     let ev = evaluate_flight(
         m,
         local.vehicle_scale,
@@ -138,7 +157,7 @@ pub fn run_hil(
         o.insert(
             "hil".into(),
             serde_json::json!({
-                "transport": transport,
+                "transport": label,
                 "in_process_digest": local.trajectory_digest,
                 "digest_matches_in_process": matches,
                 "link": link,
@@ -146,12 +165,17 @@ pub fn run_hil(
                 "round_trip_timing_ns": rtt,
             }),
         );
+        if let (Some(serde_json::Value::Object(add)), Some(serde_json::Value::Object(h))) =
+            (extra, o.get_mut("hil"))
+        {
+            h.extend(add);
+        }
     }
     let json = serde_json::to_string_pretty(&v)?;
     let mut text = String::new();
     text.push_str(&format!(
         "ssto hil over {}: status {}, {} guidance steps\n",
-        transport.name(),
+        label,
         ev.summary.status,
         ev.summary.guidance_steps
     ));

@@ -1,5 +1,5 @@
 //! The `ssto` command-line program's library: simulation output ([`output`], re-exported at the
-//! crate root), the HTML report ([`report`]), and the `hil`, `optimize`, `report`, `sweep`,
+//! crate root), the HTML report ([`report`]), and the `hil`, `pil`, `optimize`, `report`, `sweep`,
 //! `elasticity` and `calibrate` commands.
 #![deny(missing_docs)]
 
@@ -10,6 +10,9 @@ pub use output::*;
 
 pub mod hil;
 pub use hil::*;
+
+pub mod pil;
+pub use pil::*;
 
 pub mod optimize;
 pub use optimize::*;

@@ -101,6 +101,34 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Processor-in-the-loop: fly the mission against the guidance firmware on an emulated
+    /// Cortex-M4F (qemu mps2-an386), in lockstep over its UART.
+    Pil {
+        /// Mission TOML file (default: embedded reference mission).
+        #[arg(long)]
+        mission: Option<PathBuf>,
+        /// Override one parameter: KEY=VALUE. Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Inject link faults: KIND:RATE with KIND drop|corrupt|duplicate|reorder|late. Repeatable.
+        #[arg(long = "inject", value_name = "KIND:RATE")]
+        injections: Vec<String>,
+        /// Seed of the fault injector.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Reply timeout before a retransmission, ms (emulation is slower than a host node).
+        #[arg(long, default_value_t = 250)]
+        timeout_ms: u64,
+        /// The qemu executable.
+        #[arg(long, default_value = "qemu-system-arm")]
+        qemu: PathBuf,
+        /// Firmware ELF to run (default: build targets/mps2-an386 with `cargo build --release`).
+        #[arg(long)]
+        elf: Option<PathBuf>,
+        /// Print the summary JSON (with a `hil` object) on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+    },
     /// Fly the mission against a guidance node in a separate process, in lockstep over the wire protocol.
     Hil {
         /// Mission TOML file (default: embedded reference mission).
@@ -352,6 +380,45 @@ fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 }
                 Err(e) => fail(e, BAD_INPUT),
+            }
+        }
+        Cmd::Pil {
+            mission,
+            sets,
+            injections,
+            seed,
+            timeout_ms,
+            qemu,
+            elf,
+            json,
+        } => {
+            let m = match load(&mission, &sets) {
+                Ok(m) => m,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            let options = match ssto::hil_options("pipe", &injections, seed, timeout_ms, 1000) {
+                Ok(o) => o,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            if let Err(e) = ssto::check_qemu(&qemu) {
+                return fail(e, RUNTIME);
+            }
+            let elf = match elf.map_or_else(ssto::build_firmware, Ok) {
+                Ok(e) => e,
+                Err(e) => return fail(e, RUNTIME),
+            };
+            let t0 = std::time::Instant::now();
+            match ssto::run_pil(&m, &qemu, &elf, options) {
+                Ok(report) => {
+                    if json {
+                        println!("{}", report.json);
+                    } else {
+                        print!("{}", report.text);
+                    }
+                    eprintln!("ssto pil: {:.1} s", t0.elapsed().as_secs_f64());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, RUNTIME),
             }
         }
         Cmd::Hil {

@@ -33,6 +33,7 @@ use guidance_core::link::{
 };
 use guidance_core::{Command, LawParameters, NavInput};
 use std::process::{Child, Stdio};
+use std::io::Write as _;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
@@ -157,10 +158,63 @@ impl RemoteGuidance {
         cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit());
-        let mut child = cmd.spawn().map_err(|source| HilError::Spawn {
+        let child = cmd.spawn().map_err(|source| HilError::Spawn {
             exe: exe.to_path_buf(),
             source,
         })?;
+        Self::attach(child, options, None)
+    }
+
+    /// Start the processor-in-the-loop node: `qemu` (`qemu-system-arm`) emulating the
+    /// MPS2-AN386 with the firmware `elf` (`targets/mps2-an386`), its UART0 on qemu's stdio,
+    /// which the plant drives exactly like the pipe transport; `config_blob`
+    /// ([`guidance_core::link::encode_config`]) is written first, so the firmware builds the
+    /// kernel the in-process run uses. `options.transport` is forced to `pipe` (the framing and
+    /// recovery are the pipe's).
+    ///
+    /// # Errors
+    ///
+    /// As [`RemoteGuidance::start`]; [`HilError::Write`] if the blob cannot be written.
+    pub fn start_qemu(
+        qemu: &std::path::Path,
+        elf: &std::path::Path,
+        config_blob: &[u8],
+        mut options: HilOptions,
+    ) -> Result<Self, HilError> {
+        options.transport = super::Transport::Pipe;
+        let mut cmd = std::process::Command::new(qemu);
+        cmd.args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
+            .args(["-display", "none", "-monitor", "none", "-serial", "stdio"])
+            .args(["-semihosting-config", "enable=on,target=native"])
+            .arg("-kernel")
+            .arg(elf);
+        cmd.stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit());
+        let child = cmd.spawn().map_err(|source| HilError::Spawn {
+            exe: qemu.to_path_buf(),
+            source,
+        })?;
+        Self::attach(child, options, Some(config_blob))
+    }
+
+    /// Connect to a freshly started node `child` (after writing `preamble`, if any, on its
+    /// stdin) and open the session; the node is killed on failure.
+    fn attach(
+        mut child: Child,
+        options: HilOptions,
+        preamble: Option<&[u8]>,
+    ) -> Result<Self, HilError> {
+        if let (Some(p), Some(stdin)) = (preamble, child.stdin.as_mut()) {
+            if let Err(source) = stdin.write_all(p).and_then(|_| stdin.flush()) {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(HilError::Write {
+                    transport: options.transport,
+                    source,
+                });
+            }
+        }
         let session = fresh_nonce();
         let (writer, rx) = match transport::connect(options.transport, &mut child, session) {
             Ok(c) => c,

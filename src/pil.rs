@@ -1,0 +1,183 @@
+//! `ssto pil`: processor-in-the-loop. The guidance kernel runs as firmware
+//! (`targets/mps2-an386`, built for `thumbv7em-none-eabihf`) on an emulated Cortex-M4F
+//! (`qemu-system-arm -machine mps2-an386 -cpu cortex-m4`), behind the `guidance_core::link`
+//! protocol on the board's CMSDK UART0, which qemu connects to its stdio; the plant flies the
+//! mission against it in closed-loop lockstep exactly as `ssto hil --transport pipe` does (same
+//! framing, recovery and fault injection), and the digest is compared with the in-process one.
+//!
+//! Before the session the plant sends the configuration blob
+//! ([`guidance_core::link::encode_config`]: the kernel configuration and calibrated onboard
+//! tables of the sized mission, as `f64` bits), so the firmware needs no mission file.
+//!
+//! What it proves: the kernel compiled for the M4F, where every `f64` operation is a soft-float
+//! `__aeabi_*` call, produces the host's command bits step for step. Limits: qemu is an
+//! instruction-set emulator, not a cycle model; wall-clock timing of the node is not measured
+//! (the STATS timing fields are 0).
+
+use crate::hil::{fly_remote, HilReport};
+use host_sim::hil::{HilError, HilOptions, RemoteGuidance};
+use host_sim::mission::config::Mission;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// Name of the firmware's binary (its Cargo package and ELF).
+pub const FIRMWARE_NAME: &str = "ssto-pil-mps2-an386";
+
+/// Why a PIL run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PilError {
+    /// qemu cannot be run.
+    #[error(
+        "cannot run `{qemu} --version` ({source}): install qemu-system-arm \
+         (Debian/Ubuntu: apt-get install -y qemu-system-arm) or pass --qemu PATH"
+    )]
+    QemuMissing {
+        /// The qemu executable tried.
+        qemu: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The firmware crate is not where it was looked for.
+    #[error("firmware crate not found at {dir} (expected targets/mps2-an386 of the ssto checkout; pass --elf PATH)")]
+    NoFirmwareCrate {
+        /// Directory looked in.
+        dir: PathBuf,
+    },
+    /// `cargo build --release` of the firmware could not be started.
+    #[error("cannot run cargo to build the firmware in {dir}: {source}")]
+    FirmwareCargo {
+        /// The firmware crate's directory.
+        dir: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// `cargo build --release` of the firmware failed.
+    #[error("building the firmware in {dir} failed ({status}); it needs `rustup target add thumbv7em-none-eabihf`")]
+    FirmwareBuild {
+        /// The firmware crate's directory.
+        dir: PathBuf,
+        /// Cargo's exit status.
+        status: std::process::ExitStatus,
+    },
+    /// The ELF given or built does not exist.
+    #[error("firmware ELF {elf} does not exist")]
+    NoElf {
+        /// The path.
+        elf: PathBuf,
+    },
+    /// The run over the emulated UART failed.
+    #[error(transparent)]
+    Hil(#[from] HilError),
+}
+
+/// The firmware crate directory of this checkout.
+pub fn firmware_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("targets/mps2-an386")
+}
+
+/// Check that `qemu` runs (`--version`).
+///
+/// # Errors
+///
+/// [`PilError::QemuMissing`].
+pub fn check_qemu(qemu: &Path) -> Result<(), PilError> {
+    let status = Command::new(qemu)
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        Ok(s) => Err(PilError::QemuMissing {
+            qemu: qemu.to_path_buf(),
+            source: std::io::Error::other(format!("exit status {s}")),
+        }),
+        Err(source) => Err(PilError::QemuMissing {
+            qemu: qemu.to_path_buf(),
+            source,
+        }),
+    }
+}
+
+/// Build the firmware (`cargo build --release` in [`firmware_dir`], output on stderr) and return
+/// its ELF.
+///
+/// # Errors
+///
+/// [`PilError::NoFirmwareCrate`], [`PilError::FirmwareBuild`], [`PilError::NoElf`].
+pub fn build_firmware() -> Result<PathBuf, PilError> {
+    let dir = firmware_dir();
+    if !dir.join("Cargo.toml").is_file() {
+        return Err(PilError::NoFirmwareCrate { dir });
+    }
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .args(["build", "--release", "--quiet"])
+        .current_dir(&dir)
+        // The firmware is its own workspace with its own target dir and .cargo/config.toml.
+        .env_remove("CARGO_TARGET_DIR")
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_BUILD_TARGET")
+        .stdout(Stdio::null())
+        .status();
+    match status {
+        Ok(s) if s.success() => {}
+        Ok(status) => return Err(PilError::FirmwareBuild { dir, status }),
+        Err(source) => return Err(PilError::FirmwareCargo { dir, source }),
+    }
+    let elf = dir
+        .join("target/thumbv7em-none-eabihf/release")
+        .join(FIRMWARE_NAME);
+    if elf.is_file() {
+        Ok(elf)
+    } else {
+        Err(PilError::NoElf { elf })
+    }
+}
+
+/// Size and fly `m` in process, then fly its final flight against the firmware `elf` on `qemu`
+/// and compare the digests (the report of `ssto hil`, link named `qemu-mps2-an386-uart`, plus
+/// `firmware_elf` in the JSON).
+///
+/// # Errors
+///
+/// [`PilError`]: qemu missing, no ELF, or [`HilError`] (kernel not configurable, link lost).
+pub fn run_pil(
+    m: &Mission,
+    qemu: &Path,
+    elf: &Path,
+    mut options: HilOptions,
+) -> Result<HilReport, PilError> {
+    use host_sim::mission::evaluate::{calibrated_tables, evaluate, flight_setup};
+    check_qemu(qemu)?;
+    if !elf.is_file() {
+        return Err(PilError::NoElf {
+            elf: elf.to_path_buf(),
+        });
+    }
+    let local = evaluate(m, false).summary;
+    let raw = guidance_core::reference::tables().map_err(|error| HilError::Tables { error })?;
+    let setup = flight_setup(m, &calibrated_tables(m, &raw), local.vehicle_scale, false);
+    setup
+        .guidance
+        .validate()
+        .map_err(|error| HilError::Kernel { error })?;
+    let law = setup.guidance.law;
+    options.command_limits = host_sim::hil::CommandLimits {
+        alpha_min_rad: law.alpha_min_rad,
+        alpha_max_rad: law.alpha_max_rad,
+    };
+    let blob = guidance_core::link::encode_config(&setup.guidance, &setup.tables);
+    let remote = RemoteGuidance::start_qemu(qemu, elf, &blob, options)?;
+    let extra = serde_json::json!({
+        "firmware_elf": elf.display().to_string(),
+        "target": "thumbv7em-none-eabihf on qemu mps2-an386 (cortex-m4)",
+    });
+    Ok(fly_remote(
+        m,
+        &local,
+        remote,
+        "qemu-mps2-an386-uart",
+        Some(extra),
+    )?)
+}
