@@ -175,9 +175,7 @@ pub(crate) fn fly_remote(
     let mut text = String::new();
     text.push_str(&format!(
         "ssto hil over {}: status {}, {} guidance steps\n",
-        label,
-        ev.summary.status,
-        ev.summary.guidance_steps
+        label, ev.summary.status, ev.summary.guidance_steps
     ));
     text.push_str(&format!(
         "digest {} (in-process {}): {}\n\n",

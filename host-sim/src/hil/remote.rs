@@ -32,8 +32,8 @@ use guidance_core::link::{
     decode_cmd, decode_stats, decode_welcome, encode_bye, encode_hello, encode_nav, NAV_FRAME_LEN,
 };
 use guidance_core::{Command, LawParameters, NavInput};
-use std::process::{Child, Stdio};
 use std::io::Write as _;
+use std::process::{Child, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
