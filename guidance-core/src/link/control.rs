@@ -20,8 +20,8 @@ pub const KIND_BYE: u8 = b'B';
 
 /// Kind byte (offset 3) of a **STATS** control frame (guidance node → plant: the node's
 /// end-of-run report, [`NodeStats`]), ASCII `'S'`. Layout in the [module docs](super) (STATS
-/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 120 bytes, header, ten `u64` LE fields,
-/// 20 reserved zero bytes, CRC-32.
+/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 120 bytes, header, twelve `u64` LE fields,
+/// 4 reserved zero bytes, CRC-32.
 pub const KIND_STATS: u8 = b'S';
 
 /// Kind byte (offset 3) of a **HELLO** control frame (plant → guidance node: open a session with
@@ -53,13 +53,13 @@ pub const STATS_FRAME_LEN: usize = CMD_FRAME_LEN;
 const BYE_RESERVED_LEN: usize = BYE_FRAME_LEN - HEADER_LEN - CRC_LEN;
 
 /// Number of `u64` fields of a STATS frame.
-const STATS_FIELDS: usize = 10;
+const STATS_FIELDS: usize = 12;
 
-/// Reserved (zero) bytes of a STATS frame after its fields (20).
+/// Reserved (zero) bytes of a STATS frame after its fields (4).
 const STATS_RESERVED_LEN: usize = STATS_FRAME_LEN - HEADER_LEN - 8 * STATS_FIELDS - CRC_LEN;
 
 const _: () =
-    assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 20 && WELCOME_RESERVED_LEN == 100);
+    assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 4 && WELCOME_RESERVED_LEN == 100);
 
 /// The guidance node's end-of-run report, the payload of a STATS frame: the timing of its kernel
 /// steps against a budget and the frames it rejected.
@@ -87,6 +87,12 @@ pub struct NodeStats {
     /// Frames or datagrams the node ignored because they came from outside its session (another
     /// address or connection, another session nonce, or before the handshake), count.
     pub foreign_frames: u64,
+    /// Mean kernel step (integer division), ns; on the processor-in-the-loop firmware under
+    /// `qemu -icount shift=0` (1 ns of virtual time per instruction), instructions.
+    pub step_mean_ns: u64,
+    /// Stack high-water mark of the node's step path (painted stack), bytes; 0 when the node
+    /// does not measure it (a host process).
+    pub stack_high_water_bytes: u64,
 }
 
 /// Encode a HELLO frame proposing session nonce `nonce` (non-zero), sequence number `seq`
@@ -187,6 +193,8 @@ pub fn encode_stats(session: u64, seq: u32, stats: &NodeStats) -> [u8; STATS_FRA
     w.u64(stats.corrupt_frames);
     w.u64(stats.stale_frames);
     w.u64(stats.foreign_frames);
+    w.u64(stats.step_mean_ns);
+    w.u64(stats.stack_high_water_bytes);
     w.bytes([0u8; STATS_RESERVED_LEN]);
     seal(&mut frame);
     frame
@@ -214,6 +222,8 @@ pub fn decode_stats(frame: &[u8], session: u64) -> Result<(u32, NodeStats), Link
         corrupt_frames: r.u64()?,
         stale_frames: r.u64()?,
         foreign_frames: r.u64()?,
+        step_mean_ns: r.u64()?,
+        stack_high_water_bytes: r.u64()?,
     };
     if r.bytes::<STATS_RESERVED_LEN>()? != [0u8; STATS_RESERVED_LEN] {
         return Err(LinkError::Field);

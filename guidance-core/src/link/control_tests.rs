@@ -19,6 +19,8 @@ fn stats() -> NodeStats {
         corrupt_frames: 17,
         stale_frames: 0x0123_4567_89AB_CDEF,
         foreign_frames: 5,
+        step_mean_ns: 4_321,
+        stack_high_water_bytes: 2_088,
     }
 }
 
@@ -84,6 +86,8 @@ fn stats_round_trip_and_wire_layout() {
         s.corrupt_frames,
         s.stale_frames,
         s.foreign_frames,
+        s.step_mean_ns,
+        s.stack_high_water_bytes,
     ];
     assert_eq!(
         encode_stats(S, 0, &s).to_vec(),
@@ -211,7 +215,7 @@ fn control_frame_header_and_reserved_errors() {
         let f = resealed(encode_bye(S, 0).to_vec(), |f| f[i] = 1);
         assert_eq!(decode_bye(&f, S), Err(LinkError::Field), "byte {i}");
     }
-    for i in [96, 110, STATS_FRAME_LEN - 5] {
+    for i in [112, 114, STATS_FRAME_LEN - 5] {
         let f = resealed(encode_stats(S, 0, &stats()).to_vec(), |f| f[i] = 0x80);
         assert_eq!(decode_stats(&f, S), Err(LinkError::Field), "byte {i}");
     }

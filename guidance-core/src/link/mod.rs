@@ -159,7 +159,9 @@
 //! | 72 | 8 | [`NodeStats::corrupt_frames`] | count, `u64` LE |
 //! | 80 | 8 | [`NodeStats::stale_frames`] | count, `u64` LE |
 //! | 88 | 8 | [`NodeStats::foreign_frames`] | count, `u64` LE |
-//! | 96 | 20 | reserved | must be 0 |
+//! | 96 | 8 | [`NodeStats::step_mean_ns`] | ns, `u64` LE |
+//! | 104 | 8 | [`NodeStats::stack_high_water_bytes`] | bytes, `u64` LE (0: not measured) |
+//! | 112 | 4 | reserved | must be 0 |
 //! | 116 | 4 | CRC-32 of bytes 0..116 | `u32` LE |
 //!
 //! # CRC

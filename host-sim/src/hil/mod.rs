@@ -157,6 +157,9 @@ pub struct LinkStats {
     pub node_foreign_frames: u64,
     /// CMD frames with a valid CRC whose command failed the range check (never used).
     pub bad_commands: u64,
+    /// Stack high-water mark of the node's step path, bytes, as the node reported it (0: not
+    /// measured; the processor-in-the-loop firmware paints its stack).
+    pub node_stack_high_water_bytes: u64,
 }
 
 /// Options of a HIL run.

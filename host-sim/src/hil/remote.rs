@@ -186,6 +186,8 @@ impl RemoteGuidance {
         cmd.args(["-machine", "mps2-an386", "-cpu", "cortex-m4"])
             .args(["-display", "none", "-monitor", "none", "-serial", "stdio"])
             .args(["-semihosting-config", "enable=on,target=native"])
+            // 1 ns of virtual time per instruction: the firmware's SysTick meter counts instructions.
+            .args(["-icount", "shift=0"])
             .arg("-kernel")
             .arg(elf);
         cmd.stdin(Stdio::piped())
@@ -438,6 +440,7 @@ impl RemoteGuidance {
                             self.stats.node_corrupt_frames = n.corrupt_frames;
                             self.stats.node_stale_frames = n.stale_frames;
                             self.stats.node_foreign_frames = n.foreign_frames;
+                            self.stats.node_stack_high_water_bytes = n.stack_high_water_bytes;
                             break;
                         }
                     }

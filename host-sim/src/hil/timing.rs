@@ -21,6 +21,8 @@ pub struct TimingStats {
     pub p99_ns: u64,
     /// Maximum, ns.
     pub max_ns: u64,
+    /// Mean (integer division), ns.
+    pub mean_ns: u64,
     /// Samples above the budget.
     pub overruns: u64,
     /// The budget, ns.
@@ -42,8 +44,10 @@ impl TimingStats {
             let k = ((p * s.len() as f64).ceil() as usize).clamp(1, s.len());
             s.get(k - 1).copied().unwrap_or(max_ns)
         };
+        let sum: u128 = s.iter().map(|&x| u128::from(x)).sum();
         Self {
             count: s.len() as u64,
+            mean_ns: (sum / s.len() as u128) as u64,
             min_ns,
             median_ns: rank(0.5),
             p99_ns: rank(0.99),
@@ -61,6 +65,7 @@ impl TimingStats {
             median_ns: n.step_median_ns,
             p99_ns: n.step_p99_ns,
             max_ns: n.step_max_ns,
+            mean_ns: n.step_mean_ns,
             overruns: n.overruns,
             budget_ns: n.budget_ns,
         }
@@ -79,6 +84,8 @@ impl TimingStats {
             corrupt_frames,
             stale_frames,
             foreign_frames: 0,
+            step_mean_ns: self.mean_ns,
+            stack_high_water_bytes: 0,
         }
     }
 }

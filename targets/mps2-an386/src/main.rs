@@ -10,6 +10,7 @@
 #![no_std]
 #![no_main]
 
+mod meter;
 mod node;
 mod uart;
 
@@ -21,8 +22,9 @@ use guidance_core::Guidance;
 use node::{Action, Node};
 use uart::Uart;
 
-/// Budget echoed in STATS, ns (the host default, 1000 µs).
-const BUDGET_NS: u64 = 1_000_000;
+/// Overrun threshold of STATS, ns of qemu virtual time (= instructions at `-icount shift=0`):
+/// 64,000, the issue-12 budget of Thumb-2 instructions for the worst step.
+const BUDGET_NS: u64 = 64_000;
 
 /// Read bytes until a configuration blob decodes into a kernel.
 fn receive_kernel(uart: &mut Uart, blob: &mut [u8; CONFIG_BLOB_LEN]) -> Guidance {
@@ -67,6 +69,8 @@ fn main() -> ! {
     let mut blob = [0u8; CONFIG_BLOB_LEN];
     let kernel = receive_kernel(&mut uart, &mut blob);
     let mut node = Node::new(kernel, BUDGET_NS);
+    meter::start_systick();
+    node.paint_stack();
     let mut scanner = FrameScanner::new();
     let mut frame = [0u8; MAX_FRAME_LEN];
     'serve: loop {

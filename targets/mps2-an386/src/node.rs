@@ -5,9 +5,11 @@
 //! held command on a corrupt or stale frame, a garbage episode of the stream scanner counted as
 //! corrupt frames (one per started NAV frame length), and a STATS frame on BYE.
 //!
-//! qemu counts instructions, not time, so the STATS timing fields are 0; the step count and the
-//! rejected-frame counters are exact.
+//! The STATS timing fields are the step's SysTick ticks × 40 ns of qemu virtual time, which under
+//! `-icount shift=0` is its instruction count ([`crate::meter`]); the stack field is the painted
+//! stack's high-water mark of the step path.
 
+use crate::meter::{self, Histogram};
 use guidance_core::link::{
     decode_bye, decode_hello, decode_nav, encode_cmd, encode_stats, encode_welcome, LinkError,
     NodeStats, CMD_FRAME_LEN, KIND_BYE, KIND_HELLO, NAV_FRAME_LEN, STATS_FRAME_LEN,
@@ -39,10 +41,12 @@ pub struct Node {
     foreign: u64,
     episode_bytes: Option<u64>,
     budget_ns: u64,
+    steps_hist: Histogram,
+    stack_ref: usize,
 }
 
 impl Node {
-    /// A fresh node around `kernel`; `budget_ns` is only echoed in STATS.
+    /// A fresh node around `kernel`; `budget_ns` is the overrun threshold of STATS.
     pub fn new(kernel: Guidance, budget_ns: u64) -> Self {
         Self {
             kernel,
@@ -55,7 +59,15 @@ impl Node {
             foreign: 0,
             episode_bytes: None,
             budget_ns,
+            steps_hist: Histogram::new(),
+            stack_ref: 0,
         }
+    }
+
+    /// Paint the free stack now ([`meter::paint_stack`]) and measure the high-water mark from
+    /// here (call it from the serve loop's frame, after the node is built).
+    pub fn paint_stack(&mut self) {
+        self.stack_ref = meter::paint_stack();
     }
 
     fn held(&self) -> Action {
@@ -124,7 +136,10 @@ impl Node {
                 self.held()
             }
             Ok((seq, nav)) => {
+                let t0 = meter::ticks();
                 let cmd = self.kernel.step(&nav);
+                let t1 = meter::ticks();
+                self.steps_hist.add(meter::elapsed(t0, t1));
                 self.steps += 1;
                 let reply = encode_cmd(session, seq, &cmd);
                 self.last_seq = seq;
@@ -140,17 +155,20 @@ impl Node {
     }
 
     fn stats(&self) -> NodeStats {
+        let (min, median, p99, max, mean) = self.steps_hist.summary_ns();
         NodeStats {
             steps: self.steps,
-            step_min_ns: 0,
-            step_median_ns: 0,
-            step_p99_ns: 0,
-            step_max_ns: 0,
-            overruns: 0,
+            step_min_ns: min,
+            step_median_ns: median,
+            step_p99_ns: p99,
+            step_max_ns: max,
+            overruns: self.steps_hist.over(self.budget_ns),
             budget_ns: self.budget_ns,
             corrupt_frames: self.corrupt,
             stale_frames: self.stale,
             foreign_frames: self.foreign,
+            step_mean_ns: mean,
+            stack_high_water_bytes: meter::stack_high_water_bytes(self.stack_ref),
         }
     }
 }
