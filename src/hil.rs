@@ -5,7 +5,9 @@
 //! Errors are typed: [`OptionError`] for bad options (the CLI exits with code 2) and [`HilError`]
 //! for a failed run (exit code 1), with the messages the harness has always printed.
 
-use host_sim::hil::{HilError, HilOptions, Injection, OptionError, RemoteGuidance};
+use host_sim::hil::{
+    HilError, HilOptions, Injection, LinkStats, OptionError, RemoteGuidance, TimingStats,
+};
 use host_sim::mission::config::Mission;
 use std::path::Path;
 
@@ -120,8 +122,9 @@ pub fn run_hil(
 }
 
 /// Fly the final flight of `m` (sized as in `local`, the in-process run) against `remote`, compare
-/// the digests and build the reports; `label` names the link in them, `extra` (a JSON object)
-/// is merged into the `hil` object.
+/// the digests and build the reports; `label` names the link in them; `extra`, given the node's
+/// kernel step statistics and the link counters, returns a JSON object merged into the `hil`
+/// object and text appended to the report.
 ///
 /// # Errors
 ///
@@ -132,7 +135,7 @@ pub(crate) fn fly_remote(
     local: &host_sim::mission::evaluate::Summary,
     mut remote: RemoteGuidance,
     label: &str,
-    extra: Option<serde_json::Value>,
+    extra: Option<Extra<'_>>,
 ) -> Result<HilReport, HilError> {
     use host_sim::mission::evaluate::evaluate_flight;
     let ev = evaluate_flight(
@@ -150,6 +153,10 @@ pub(crate) fn fly_remote(
         return Err(e);
     }
     let (link, kernel, rtt) = remote.finish()?;
+    let (extra_json, extra_text) = extra.map_or((None, String::new()), |f| {
+        let (j, t) = f(&kernel, &link);
+        (Some(j), t)
+    });
     let matches = ev.summary.trajectory_digest == local.trajectory_digest
         && ev.summary.guidance_steps == local.guidance_steps;
     let mut v = serde_json::to_value(&ev.summary)?;
@@ -166,7 +173,7 @@ pub(crate) fn fly_remote(
             }),
         );
         if let (Some(serde_json::Value::Object(add)), Some(serde_json::Value::Object(h))) =
-            (extra, o.get_mut("hil"))
+            (extra_json, o.get_mut("hil"))
         {
             h.extend(add);
         }
@@ -211,8 +218,14 @@ pub(crate) fn fly_remote(
         link.injected_drop, link.injected_corrupt, link.injected_duplicate, link.injected_reorder, link.injected_late,
         link.bad_replies, link.stale_replies, link.late_replies, link.bad_commands, link.node_corrupt_frames, link.node_stale_frames, link.node_foreign_frames
     ));
+    text.push_str(&extra_text);
     Ok(HilReport { text, json })
 }
+
+/// The extension hook of [`fly_remote`]: (node kernel timing, link counters) → (JSON object
+/// merged into `hil`, text appended).
+pub(crate) type Extra<'a> =
+    Box<dyn FnOnce(&TimingStats, &LinkStats) -> (serde_json::Value, String) + 'a>;
 
 #[cfg(test)]
 mod tests {

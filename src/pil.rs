@@ -9,13 +9,20 @@
 //! ([`guidance_core::link::encode_config`]: the kernel configuration and calibrated onboard
 //! tables of the sized mission, as `f64` bits), so the firmware needs no mission file.
 //!
+//! Measurements (the firmware's, over the link, and the ELF's): Thumb-2 instructions per step
+//! (qemu runs with `-icount shift=0`, 1 ns of virtual time per instruction; the firmware reads
+//! SysTick, 40 ns = 40 instructions per tick, so ±40), the painted-stack high-water mark of the
+//! step path, and flash / static RAM from `llvm-size -A` when it is installed. Cycle estimate:
+//! instructions × 1.25–1.5 cycles per instruction (an assumption for a Cortex-M4F running the
+//! soft-float `f64` routines from zero-wait-state memory) at 168 MHz.
+//!
 //! What it proves: the kernel compiled for the M4F, where every `f64` operation is a soft-float
 //! `__aeabi_*` call, produces the host's command bits step for step. Limits: qemu is an
 //! instruction-set emulator, not a cycle model; wall-clock timing of the node is not measured
 //! (the STATS timing fields are 0).
 
-use crate::hil::{fly_remote, HilReport};
-use host_sim::hil::{HilError, HilOptions, RemoteGuidance};
+use crate::hil::{fly_remote, Extra, HilReport};
+use host_sim::hil::{HilError, HilOptions, LinkStats, RemoteGuidance, TimingStats};
 use host_sim::mission::config::Mission;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -169,9 +176,10 @@ pub fn run_pil(
     };
     let blob = guidance_core::link::encode_config(&setup.guidance, &setup.tables);
     let remote = RemoteGuidance::start_qemu(qemu, elf, &blob, options)?;
-    let extra = serde_json::json!({
-        "firmware_elf": elf.display().to_string(),
-        "target": "thumbv7em-none-eabihf on qemu mps2-an386 (cortex-m4)",
+    let footprint = footprint(elf);
+    let elf_name = elf.display().to_string();
+    let extra: Extra<'_> = Box::new(move |kernel: &TimingStats, link: &LinkStats| {
+        measurements(&elf_name, footprint, kernel, link)
     });
     Ok(fly_remote(
         m,
@@ -180,4 +188,111 @@ pub fn run_pil(
         "qemu-mps2-an386-uart",
         Some(extra),
     )?)
+}
+
+/// Clock of the cycle estimate, Hz (a 168 MHz STM32F4-class Cortex-M4F).
+pub const ESTIMATE_CLOCK_HZ: f64 = 168e6;
+/// Cycles per instruction of the estimate, low and high (an assumption, module docs).
+pub const ESTIMATE_CPI: (f64, f64) = (1.25, 1.5);
+
+/// Flash and static RAM of the firmware, bytes (`llvm-size -A` section sizes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Footprint {
+    /// `.vector_table` + `.text` + `.rodata` + `.data` (its load image), bytes.
+    pub flash_bytes: u64,
+    /// `.data` + `.bss` + `.uninit`, bytes (the kernel state lives on the stack, see the stack
+    /// high-water mark).
+    pub static_ram_bytes: u64,
+}
+
+/// The footprint from `llvm-size -A ELF`, or `None` if it cannot be run or read.
+pub fn footprint(elf: &Path) -> Option<Footprint> {
+    let out = Command::new("llvm-size").arg("-A").arg(elf).output().ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let size = |name: &str| -> u64 {
+        text.lines()
+            .filter_map(|l| {
+                let mut w = l.split_whitespace();
+                (w.next() == Some(name))
+                    .then(|| w.next().and_then(|v| v.parse::<u64>().ok()))
+                    .flatten()
+            })
+            .sum()
+    };
+    let data = size(".data");
+    Some(Footprint {
+        flash_bytes: size(".vector_table") + size(".text") + size(".rodata") + data,
+        static_ram_bytes: data + size(".bss") + size(".uninit"),
+    })
+}
+
+/// The PIL measurements: JSON object and text (module docs).
+fn measurements(
+    elf: &str,
+    footprint: Option<Footprint>,
+    kernel: &TimingStats,
+    link: &LinkStats,
+) -> (serde_json::Value, String) {
+    // Virtual ns at -icount shift=0 are instructions.
+    let worst_us = |insns: u64| {
+        let us = |cpi: f64| insns as f64 * cpi / ESTIMATE_CLOCK_HZ * 1e6;
+        (us(ESTIMATE_CPI.0), us(ESTIMATE_CPI.1))
+    };
+    let (max_lo_us, max_hi_us) = worst_us(kernel.max_ns);
+    let json = serde_json::json!({
+        "firmware_elf": elf,
+        "target": "thumbv7em-none-eabihf on qemu mps2-an386 (cortex-m4), -icount shift=0",
+        "thumb2_instructions_per_step": {
+            "count": kernel.count,
+            "min": kernel.min_ns,
+            "median": kernel.median_ns,
+            "p99": kernel.p99_ns,
+            "max": kernel.max_ns,
+            "mean": kernel.mean_ns,
+            "resolution": 40,
+            "over_64000": kernel.overruns,
+        },
+        "stack_high_water_bytes": link.node_stack_high_water_bytes,
+        "footprint": footprint.map(|f| serde_json::json!({
+            "flash_bytes": f.flash_bytes,
+            "static_ram_bytes": f.static_ram_bytes,
+        })),
+        "worst_step_estimate_us": {
+            "clock_hz": ESTIMATE_CLOCK_HZ,
+            "cpi_low": ESTIMATE_CPI.0,
+            "cpi_high": ESTIMATE_CPI.1,
+            "low": max_lo_us,
+            "high": max_hi_us,
+        },
+        "note": "qemu counts instructions, not cycles; the estimate assumes the CPI and clock given",
+    });
+    let mut text = format!(
+        "\nprocessor-in-the-loop ({elf}):\n\
+         Thumb-2 instructions per step (qemu -icount shift=0, +-40): min {} median {} p99 {} max {} mean {} ({} steps over 64,000)\n\
+         worst step at {:.0} MHz and {}-{} cycles/instruction (assumed): {:.2}-{:.2} ms (qemu counts instructions, not cycles)\n\
+         stack high-water of the step path (painted): {} bytes\n",
+        kernel.min_ns,
+        kernel.median_ns,
+        kernel.p99_ns,
+        kernel.max_ns,
+        kernel.mean_ns,
+        kernel.overruns,
+        ESTIMATE_CLOCK_HZ / 1e6,
+        ESTIMATE_CPI.0,
+        ESTIMATE_CPI.1,
+        max_lo_us / 1e3,
+        max_hi_us / 1e3,
+        link.node_stack_high_water_bytes,
+    );
+    match footprint {
+        Some(f) => text.push_str(&format!(
+            "flash {} bytes, static RAM {} bytes (llvm-size)\n",
+            f.flash_bytes, f.static_ram_bytes
+        )),
+        None => text.push_str("flash / RAM: llvm-size not available\n"),
+    }
+    (json, text)
 }
