@@ -63,6 +63,14 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     assert_eq!(v["trajectory_digest"], digest);
     assert_eq!(v["guidance_steps"], steps);
     assert_eq!(h["kernel_step_timing_ns"]["count"], steps);
+    let insns = &h["thumb2_instructions_per_step"];
+    assert_eq!(insns["count"], steps);
+    let (min, max) = (insns["min"].as_u64(), insns["max"].as_u64());
+    assert!(
+        min > Some(0) && max >= min && max < Some(10_000_000),
+        "{insns}"
+    );
+    assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
 }
 
 #[test]
