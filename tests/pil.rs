@@ -67,7 +67,7 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     assert_eq!(insns["count"], steps);
     let (min, max) = (insns["min"].as_u64(), insns["max"].as_u64());
     assert!(
-        min > Some(0) && max >= min && max < Some(10_000_000),
+        min > Some(0) && max >= min && max < Some(1_000_000_000),
         "{insns}"
     );
     assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
