@@ -1,8 +1,8 @@
 //! Tests of the BYE / STATS control frames: wire layout pinned against a hand-built frame,
 //! round trips, cross-kind rejection and error detection.
 
+use super::tests::assert_syndromes_detect_up_to_4_bits;
 use super::*;
-use std::collections::HashSet;
 
 /// Session nonce of the test frames.
 const S: u64 = 0x5E55_1011_C0DE_0001;
@@ -170,31 +170,13 @@ fn every_single_bit_flip_of_a_control_frame_is_detected() {
     }
 }
 
-/// Every error of 1 to 4 flipped bits anywhere in `frame` (CRC field included) is detected:
-/// by linearity a pattern passes the check iff the XOR of its bits' syndromes is 0, so the
-/// syndromes must be non-zero, pairwise distinct, no pair may XOR to a third and no two pairs
-/// may XOR alike.
+/// Every error of 1 to 4 flipped bits anywhere in `frame` (CRC field included) is detected.
 fn assert_errors_up_to_4_bits_detected(frame: &[u8]) {
     let base = crc32(frame);
     let s: Vec<u32> = (0..frame.len() * 8)
         .map(|bit| crc32(&flip(frame, bit)) ^ base)
         .collect();
-    assert!(s.iter().all(|&x| x != 0));
-    let singles: HashSet<u32> = s.iter().copied().collect();
-    assert_eq!(singles.len(), s.len(), "undetected 2-bit error");
-    let mut pairs = Vec::with_capacity(s.len() * (s.len() - 1) / 2);
-    for i in 0..s.len() {
-        for j in i + 1..s.len() {
-            let x = s[i] ^ s[j];
-            assert!(!singles.contains(&x), "undetected 3-bit error");
-            pairs.push(x);
-        }
-    }
-    pairs.sort_unstable();
-    assert!(
-        pairs.windows(2).all(|w| w[0] != w[1]),
-        "undetected 4-bit error"
-    );
+    assert_syndromes_detect_up_to_4_bits(&s, &format!("a {}-byte control frame", frame.len()));
 }
 
 #[test]

@@ -483,7 +483,6 @@ fn syndromes(len: usize) -> Vec<u32> {
 /// Exhaustive proof that every error of 1, 2, 3 or 4 flipped bits anywhere in a frame of
 /// `len` bytes (CRC field included) is detected, i.e. Hamming distance ≥ 5.
 fn assert_hamming_distance_at_least_5(len: usize) {
-    use std::collections::HashSet;
     let s = syndromes(len);
     // linearity spot check: a 3-bit error's syndrome is the XOR of the single-bit ones
     let mut frame = vec![0u8; len];
@@ -495,18 +494,32 @@ fn assert_hamming_distance_at_least_5(len: usize) {
     frame[len - 4..].copy_from_slice(&crc.to_le_bytes());
     let e = flip(&flip(&flip(&frame, 3), 200), len * 8 - 1);
     assert_eq!(crc32(&e) ^ crc32(&frame), s[3] ^ s[200] ^ s[len * 8 - 1]);
-    // 1 bit: all syndromes non-zero; 2 bits: all distinct
-    assert!(s.iter().all(|&x| x != 0));
-    let singles: HashSet<u32> = s.iter().copied().collect();
-    assert_eq!(singles.len(), s.len());
-    // 3 bits: no s_i ^ s_j equals some s_k; 4 bits: all s_i ^ s_j distinct
+    assert_syndromes_detect_up_to_4_bits(&s, &format!("a {len}-byte frame"));
+}
+
+/// Given the single-bit error syndromes `s` of a frame (CRC of the flipped frame XOR the CRC of
+/// the frame), asserts that every error of 1 to 4 flipped bits is detected: by linearity a
+/// pattern passes the check iff the XOR of its bits' syndromes is 0, so the syndromes must be
+/// non-zero (1 bit) and pairwise distinct (2 bits), no pair may XOR to a single (3 bits) and no
+/// two pairs may XOR alike (4 bits). Shared by the NAV/CMD and the control-frame tests.
+pub(super) fn assert_syndromes_detect_up_to_4_bits(s: &[u32], what: &str) {
+    assert!(
+        s.iter().all(|&x| x != 0),
+        "undetected 1-bit error in {what}"
+    );
+    let mut singles = s.to_vec();
+    singles.sort_unstable();
+    assert!(
+        singles.windows(2).all(|w| w[0] != w[1]),
+        "undetected 2-bit error in {what}"
+    );
     let mut pairs = Vec::with_capacity(s.len() * (s.len() - 1) / 2);
     for i in 0..s.len() {
         for j in i + 1..s.len() {
             let x = s[i] ^ s[j];
             assert!(
-                !singles.contains(&x),
-                "undetected 3-bit error in a {len}-byte frame"
+                singles.binary_search(&x).is_err(),
+                "undetected 3-bit error in {what}"
             );
             pairs.push(x);
         }
@@ -514,7 +527,7 @@ fn assert_hamming_distance_at_least_5(len: usize) {
     pairs.sort_unstable();
     assert!(
         pairs.windows(2).all(|w| w[0] != w[1]),
-        "undetected 4-bit error in a {len}-byte frame"
+        "undetected 4-bit error in {what}"
     );
 }
 
@@ -786,6 +799,8 @@ fn errors_display() {
     assert!(texts[2].contains('7'));
     assert!(texts[3].contains("0x43"));
     assert!(texts[4].contains("0xCBF43926") && texts[4].contains("0x00000001"));
-    let unique: std::collections::HashSet<&String> = texts.iter().collect();
+    let mut unique: Vec<&String> = texts.iter().collect();
+    unique.sort_unstable();
+    unique.dedup();
     assert_eq!(unique.len(), all.len());
 }
