@@ -100,6 +100,9 @@ enum Cmd {
         /// Print the summary JSON on stdout and nothing else.
         #[arg(long)]
         json: bool,
+        /// Also list the physical figures the calibration implies, each against its credible band.
+        #[arg(long)]
+        credible: bool,
     },
     /// Processor-in-the-loop: fly the mission against the guidance firmware on an emulated
     /// Cortex-M4F (qemu mps2-an386), in lockstep over its UART.
@@ -501,6 +504,7 @@ fn main() -> ExitCode {
             sets,
             out,
             json,
+            credible,
         } => {
             let m = match load(&mission, &sets) {
                 Ok(m) => m,
@@ -519,6 +523,9 @@ fn main() -> ExitCode {
                 }
             } else {
                 print!("{}", ssto::simulate_report(&ev));
+                if credible {
+                    print!("{}", host_sim::physics::credible::report_for(&m, &ev));
+                }
             }
             ExitCode::SUCCESS
         }

@@ -17,7 +17,7 @@ fn fit_file(name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
-const GOOD_FACTOR: &str = "[[factor]]\nkey = \"calibration.drag\"\nlower = 0.3\nupper = 1.0\nfd_step = 0.005\nsource = \"s\"\n";
+const GOOD_FACTOR: &str = "[[factor]]\nkey = \"calibration.drag_cd0\"\nlower = 0.3\nupper = 1.0\nfd_step = 0.005\nsource = \"s\"\n";
 
 fn bad_fit_exits_2(name: &str, text: &str, want: &[&str]) {
     let p = fit_file(name, text);
@@ -46,7 +46,7 @@ fn bad_fit_files_exit_2_naming_file_line_and_key() {
         "nokey",
         &format!(
             "[[row]]\nname = \"payload\"\n{}",
-            GOOD_FACTOR.replace("calibration.drag", "calibration.dragg")
+            GOOD_FACTOR.replace("calibration.drag_cd0", "calibration.dragg")
         ),
         &[":4:", "calibration.dragg"],
     );
@@ -57,7 +57,7 @@ fn bad_fit_files_exit_2_naming_file_line_and_key() {
             "[[row]]\nname = \"payload\"\n{}",
             GOOD_FACTOR.replace("upper = 1.0", "upper = 0.2")
         ),
-        &[":6:", "factor.upper", "calibration.drag"],
+        &[":6:", "factor.upper", "calibration.drag_cd0"],
     );
     // a step wider than the band (line 7)
     bad_fit_exits_2(
@@ -75,7 +75,7 @@ fn bad_fit_files_exit_2_naming_file_line_and_key() {
             "[[row]]\nname = \"payload\"\n{}",
             GOOD_FACTOR.replace("lower = 0.3", "lower = -1.0")
         ),
-        &[":4:", "calibration.drag", "rejected"],
+        &[":4:", "calibration.drag_cd0", "rejected"],
     );
     // TOML syntax error (line 2)
     bad_fit_exits_2("syntax", "[[row]]\nname = \n", &[":2:"]);
@@ -117,7 +117,10 @@ fn embedded_fit_file_parses_against_the_reference_mission() {
         &spec,
         &spec.factors.iter().map(|f| f.lower).collect::<Vec<_>>(),
     );
-    assert!(block.contains("[calibration]\ndrag = 0.46\n"), "{block}");
+    assert!(
+        block.contains("[calibration]\ndrag_cd0 = 0.45\ndrag_induced = 0.6\n"),
+        "{block}"
+    );
 }
 
 #[test]

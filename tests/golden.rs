@@ -18,19 +18,18 @@ use std::process::Command;
 
 /// (name, `--set` overrides of the reference mission, steps, digest)
 const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
-    // The paper's Table 1 design (reaches orbit: apogee 399.997 km after the atmospheric coast).
-    // Moved by issue 9 (was 21384, fbea7437c2c5c18e): burnout armed from rocket ignition, the
-    // coast flown through the air to 120 km with the onboard drag-aware cut-off, one (robust)
-    // apogee function in the kernel.
-    ("reference", &[], 23534, "76fff6eb26a29dc1"),
-    // A lower cruise q and pull-up Mach: burnout at about 20 kPa, the coast predictor within 10 m
-    // (reaches orbit, different sized vehicle). Moved by issue 9 (was 20076, 1971a36490d6d384),
-    // same causes.
+    // The paper's Table 1 design (reaches orbit).
+    // moved (issue 9 integration): (a) credible physics, (b) effective-Isp cruise law, (c) burnout
+    // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
+    // calibration of tables/reference_mission.toml.
+    ("reference", &[], 19774, "1780fcd1b7d9e755"),
+    // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        22679,
-        "ca18b93fb24dbea7",
+        // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration.
+        22120,
+        "b89ce6248236d3e3",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust
@@ -38,8 +37,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     (
         "crash",
         &["turboramjet_inlet_area_m2=1.0"],
-        840,
-        "11e0e1a017e00839",
+        // moved: (a) local-speed C_T and inlet spillage drag, and the paper-fit turboramjet C_T
+        // 1.55 -> 1.096: the crash comes sooner (44.6 s).
+        223,
+        "df660f9d69603b85",
     ),
 ];
 
@@ -111,5 +112,5 @@ fn golden_failed_mission_reports_reason_and_time() {
     assert_eq!(s.status, MissionStatus::Failed);
     let f = s.failure.unwrap();
     assert_eq!(f.phase, "cruise");
-    assert!(f.time_s > 100.0 && f.time_s < 300.0, "{}", f.time_s);
+    assert!(f.time_s > 10.0 && f.time_s < 300.0, "{}", f.time_s);
 }

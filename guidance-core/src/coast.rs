@@ -31,8 +31,8 @@
 //! interpolation of H between 5-km nodes does not reproduce the local H at the burnout
 //! altitude (the 51-km lapse-rate break of the stratopause), and the ratio then scaled the whole
 //! profile by 4 %. The density ratio itself, at 1-km nodes, has an interpolation error below
-//! 0.1 % of ρ. The other 1.5 m/s was the closed-inlet drag of the issue-9 work-in-progress
-//! plant, which is not in the plant on this branch: the host passes a zero increment.)
+//! 0.3 % of ρ. The coast drag increment of the closed inlets was the other 1.5 m/s the plant
+//! flew and the predictor did not know.)
 //!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back

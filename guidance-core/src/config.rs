@@ -10,7 +10,7 @@
 //! * strictly positive: q_cruise, γ̇_ascent + 1, M_pull, THR, ε, throat and inlet areas, S,
 //!   F_vac, both C_T factors, τ_q, q̇_max, τ_γ, γ_q,max, M_switch, M_ab,max, target orbit
 //!   altitude, R_E, μ, g0;
-//! * non-negative: γ̇_pull + 1, rocket exit area, a_cruise, q_ab,min, φ_min, ω;
+//! * non-negative: γ̇_pull + 1, rocket exit area, q_ab,min, φ_min, ω;
 //! * `alpha_min_rad < alpha_max_rad` and `phi_min < 1`.
 //!
 //! The design parameters are those of the seed paper's Table 1; the law parameters are
@@ -97,8 +97,6 @@ pub struct LawParameters {
     pub tau_q_s: f64,
     /// Largest commanded |q̇|, Pa/s.
     pub q_dot_max_pa_s: f64,
-    /// Commanded acceleration in cruise while the throttle is free, m/s².
-    pub cruise_accel_m_s2: f64,
     /// Time constant of the flight-path-angle steering in cruise, s.
     pub tau_gamma_s: f64,
     /// Largest |γ_q| the q-hold may ask for, rad.
@@ -126,14 +124,13 @@ impl LawParameters {
     /// A fixed set of law constants for the kernel's tests, parity pins and benchmark (through
     /// [`crate::reference::config`]); **not** the reference mission's `[law]` section. The
     /// mission (`tables/reference_mission.toml`, read by the host) flies τ_q = 100 s,
-    /// q̇_max = 300 Pa/s, a_cruise = 1.1 m/s², γ_q,max = 20° and q_ab,min = 60 kPa, where this
-    /// fixture has τ_q = 60 s, q̇_max = 1000 Pa/s, a_cruise = 1.0 m/s², γ_q,max = 0.35 rad and
+    /// q̇_max = 300 Pa/s, γ_q,max = 20° and q_ab,min = 60 kPa, where this
+    /// fixture has τ_q = 60 s, q̇_max = 1000 Pa/s, γ_q,max = 0.35 rad and
     /// q_ab,min = 10 kPa (τ_γ, M_switch, M_ab,max, the α limits −5°/15°, φ_min and the 400 km
     /// target agree). The pinned kernel tests depend on these values; do not change them.
     pub const REFERENCE: LawParameters = LawParameters {
         tau_q_s: 60.0,
         q_dot_max_pa_s: 1_000.0,
-        cruise_accel_m_s2: 1.0,
         tau_gamma_s: 20.0,
         gamma_q_max_rad: 0.35,
         mach_switch: 3.0,
@@ -245,10 +242,9 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 7] = [
+        let nonneg: [(&'static str, f64); 6] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
-            ("cruise_accel_m_s2", l.cruise_accel_m_s2),
             ("coast_cd0_increment", v.coast_cd0_increment),
             ("q_ab_min_pa", l.q_ab_min_pa),
             ("phi_min", l.phi_min),

@@ -76,12 +76,11 @@ pub struct NavInput {
 pub struct Telemetry {
     /// Commanded γ̇, rad/s.
     pub gamma_dot_cmd_rad_s: f64,
-    /// V̇ of the phase law, m/s². The 2×2 (α, φ) solves report their commanded V̇ even on a tick
-    /// where the solve saturates φ: `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)` in the initial ascent,
-    /// a_cruise in the cruise while the ram/scramjet throttle is free. The 1-D α solves at
-    /// fixed φ report the model's V̇ at the returned α: the cruise at φ = 1 (turboramjet, the
-    /// ram/scramjet once latched saturated, no air-breather) and the pull-up. 0 in the orbit
-    /// insertion and coast, and when the value is not finite.
+    /// V̇ of the phase law, m/s². The 2×2 (α, φ) solve of the initial ascent reports its
+    /// commanded `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, even on a tick where it saturates φ. The 1-D
+    /// α solves at fixed φ report the model's V̇ at the returned α: the cruise (at φ = 1 for the
+    /// turboramjet, at the effective-Isp throttle for the ram/scramjet) and the pull-up. 0 in the
+    /// orbit insertion and coast, and when the value is not finite.
     pub v_dot_cmd_m_s2: f64,
     /// Commanded q̇, Pa/s.
     pub q_dot_cmd_pa_s: f64,

@@ -16,11 +16,35 @@
 //!   `q̇_c = (q_cruise − q)/τ_q`, the commanded q̇ clamped to ±q̇_max.
 //! * **Initial ascent**: `γ̇_c = γ̇_ascent` (design parameter) and, from (1),
 //!   `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`. Both rates given → 2×2 solve for (α, φ).
-//! * **Cruise, throttle free**: `V̇_c = a_cruise` (law parameter); the flight-path angle that makes
-//!   (1) give q̇_c at that acceleration is `sinγ_q = H·(2·V̇_c/V − q̇_c/q)/V` (clamped to ±γ_q,max), and
-//!   the flight-path angle is steered to it, `γ̇_c = (γ_q − γ)/τ_γ`. 2×2 solve for (α, φ).
-//! * **Cruise, throttle saturated** (φ = 1): as above but V̇ is the vehicle's own at the candidate
-//!   α, so `γ̇_c(α) = (γ_q(V̇(α, 1)) − γ)/τ_γ`; 1-D solve for α.
+//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull): the throttle is the law's own
+//!   objective, not a commanded acceleration: φ maximizes the effective specific impulse
+//!   ([`cruise_throttle`], below); then q is held with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
+//!   with V̇ the vehicle's own at the candidate α and `sinγ_q = H·(2·V̇/V − q̇_c/q)/V` (the
+//!   flight-path angle that makes (1) give q̇_c at that acceleration, clamped to ±γ_q,max):
+//!   1-D solve for α. Once φ reaches 1 it stays there (the paper: "as soon as it saturates at
+//!   its maximum the control law is enforced through variations of the angle of attack only").
+//! * **Cruise, turboramjet** (below M_switch): φ = 1 (the paper's turboramjet is at its maximum
+//!   from t ≈ 150 s), the same q-hold 1-D solve for α.
+//!
+//! # The cruise throttle (effective specific impulse)
+//!
+//! Energy gained per unit of fuel is the effective specific impulse (Heiser & Pratt,
+//! *Hypersonic Airbreathing Propulsion*, AIAA 1994, §2.4.3 / §5.2: I_eff = (T − D)/(g0·ṁ_f)
+//! = Isp·(1 − D/T)). With T = φ·T_full and Isp(φ) = Isp(1)·r_I(φ, x₁) ([`crate::model`],
+//! "Isp at part throttle": r_I = (2 + w)/(2 + φ·w), w = √(1+x₁) − 1), and d = D/T_full with the
+//! drag at the current α,
+//!
+//! ```text
+//! I_eff(φ)/Isp(1) = (2 + w)·(1 − d/φ)/(2 + φ·w)
+//! dI_eff/dφ = 0  ⇔  w·φ² − 2·d·w·φ − 2·d = 0  ⇔  φ* = d + √(d² + 2·d/w)
+//! ```
+//!
+//! — a closed form, so the "bounded 1-D maximization" needs no iteration: I_eff rises for
+//! φ < φ* and falls beyond (the numerator of dI_eff/dφ is −w·φ² + 2dwφ + 2d, positive below the
+//! root and negative above), and φ = clamp(φ*, φ_min, 1). The throttle saturates (φ* ≥ 1) when
+//! `d ≥ w/(2·(1 + w))`: 0.29 at M 3 (x₁ ≈ 4.8), 0.19 at M 6, 0.09 at M 12 — i.e. lean cruise pays
+//! only while the full-throttle thrust exceeds ≈ 3.4–11 times the drag. Totality: d not finite or
+//! T_full ≤ 0 → φ = 1; d ≤ 0 → φ_min; w ≤ 1e-12 (no heat-release data) → 1.
 //! * **Pull-up**: `γ̇_c = γ̇_pull` (design parameter), φ = 1; 1-D solve for α.
 //! * **Orbit insertion**: constant pitch θ = α + γ held at its value at entry: `α = θ_hold − γ`.
 //!
@@ -381,129 +405,48 @@ pub fn solve_alpha_phi(
     s
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::AeroCoefficients;
+/// Effective specific impulse ratio I_eff(φ)/Isp(M, 1) = r_I(φ, x₁)·(1 − d/φ) [-] at throttle
+/// `phi`, drag-to-full-thrust ratio `drag_to_full_thrust` d = D/T_full [-] and heat-release
+/// parameter `x1` [-] (module docs). −∞ at φ ≤ 0 (no thrust against positive drag).
+pub fn effective_isp_ratio(phi: f64, drag_to_full_thrust: f64, x1: f64) -> f64 {
+    if !(phi > 0.0) {
+        return f64::NEG_INFINITY;
+    }
+    crate::model::isp_throttle_ratio(phi, x1) * (1.0 - drag_to_full_thrust / phi)
+}
 
-    fn fc() -> FlightCondition {
-        FlightCondition {
-            speed_m_s: 1500.0,
-            gamma_rad: 0.05,
-            radius_m: 6_378_137.0 + 25_000.0,
-            mass_kg: 350_000.0,
-            q_pa: 90_000.0,
-            mu_m3_s2: 3.986004418e14,
-            omega_rad_s: 7.292115e-5,
-        }
+/// The cruise throttle: φ in [`Limits::phi_min`, 1] maximizing the effective specific impulse,
+/// `φ* = d + √(d² + 2d/w)` with d = `drag_n`/`full_thrust_n` (N/N) and w = √(1+x₁) − 1 from the
+/// heat-release parameter `x1` [-] (module docs, "The cruise throttle"). Total: 1 for a
+/// non-finite d, T_full ≤ 0 or x₁ ≤ 1e-12; φ_min for d ≤ 0.
+pub fn cruise_throttle(drag_n: f64, full_thrust_n: f64, x1: f64, phi_min: f64) -> f64 {
+    let lo = if phi_min > 0.0 && phi_min < 1.0 {
+        phi_min
+    } else {
+        0.0
+    };
+    if !(full_thrust_n > 0.0) {
+        return 1.0;
     }
-    fn fm() -> ForceModel {
-        ForceModel {
-            aero: AeroCoefficients::from_row([0.05, 0.01, 0.8, 0.0166, -0.0283]),
-            reference_area_m2: 450.0,
-            ab_full_thrust_n: 4.0e6,
-            rocket_thrust_n: 0.0,
-        }
+    let d = drag_n / full_thrust_n;
+    if !d.is_finite() {
+        return 1.0;
     }
-    fn limits() -> Limits {
-        Limits {
-            alpha_min_rad: -0.1,
-            alpha_max_rad: 0.3,
-            phi_min: 0.0,
-        }
+    if d <= 0.0 {
+        return lo;
     }
-
-    #[test]
-    fn two_by_two_command_reproduces_commanded_rates() {
-        let s = solve_alpha_phi(
-            &fc(),
-            &fm(),
-            GammaRateCommand::Fixed(1e-3),
-            1.0,
-            (0.0, 0.5),
-            &limits(),
-        );
-        assert_eq!(s.status, SolveStatus::Converged);
-        let r = rates(&fc(), &fm(), s.alpha_rad, s.phi);
-        assert!((r.gamma_dot_rad_s - 1e-3).abs() < 1e-10);
-        assert!((r.v_dot_m_s2 - 1.0).abs() < 1e-8);
-        assert!(s.phi > 0.0 && s.phi < 1.0);
+    let x = if x1.is_finite() { x1 } else { 0.0 };
+    let w = crate::model::heat_release_root(clamp(x, 0.0, crate::model::HEAT_RELEASE_MAX));
+    if !(w > 1e-12) {
+        return 1.0;
     }
-
-    #[test]
-    fn saturation_clamps_phi_and_keeps_gamma_rate() {
-        let s = solve_alpha_phi(
-            &fc(),
-            &fm(),
-            GammaRateCommand::Fixed(1e-3),
-            30.0,
-            (0.0, 0.5),
-            &limits(),
-        );
-        assert_eq!(s.status, SolveStatus::PhiSaturated);
-        assert_eq!(s.phi, 1.0);
-        let r = rates(&fc(), &fm(), s.alpha_rad, 1.0);
-        assert!((r.gamma_dot_rad_s - 1e-3).abs() < 1e-10);
-    }
-
-    #[test]
-    fn q_hold_reproduces_its_own_command() {
-        let qh = QHold {
-            q_dot_cmd_pa_s: 100.0,
-            q_pa: 85_000.0,
-            scale_height_m: 6500.0,
-            speed_m_s: 1500.0,
-            gamma_rad: 0.05,
-            tau_gamma_s: 20.0,
-            gamma_max_rad: 0.3,
-        };
-        let s = solve_alpha(
-            &fc(),
-            &fm(),
-            GammaRateCommand::QHold(qh),
-            1.0,
-            0.0,
-            &limits(),
-        );
-        assert_eq!(s.status, SolveStatus::Converged);
-        let r = rates(&fc(), &fm(), s.alpha_rad, 1.0);
-        let (gc, _) = qh.command(r.v_dot_m_s2);
-        assert!((r.gamma_dot_rad_s - gc).abs() < 1e-10);
-    }
-
-    #[test]
-    fn status_codes_round_trip() {
-        for s in [
-            SolveStatus::Converged,
-            SolveStatus::PhiSaturated,
-            SolveStatus::PhiAtMinimum,
-            SolveStatus::AlphaLimited,
-            SolveStatus::Fallback,
-        ] {
-            assert_eq!(SolveStatus::from_code(s.code()), Some(s));
-            let t = crate::Telemetry {
-                solve_status: s.code(),
-                ..Default::default()
-            };
-            assert_eq!(t.solve_status(), Some(s));
-        }
-        for c in [0u8, 6, 255] {
-            assert_eq!(SolveStatus::from_code(c), None);
-        }
-        assert_eq!(crate::Telemetry::default().solve_status(), None);
-    }
-
-    #[test]
-    fn unreachable_rate_is_alpha_limited() {
-        let s = solve_alpha(
-            &fc(),
-            &fm(),
-            GammaRateCommand::Fixed(0.5),
-            1.0,
-            0.0,
-            &limits(),
-        );
-        assert_eq!(s.status, SolveStatus::AlphaLimited);
-        assert_eq!(s.alpha_rad, 0.3);
+    let phi = d + math::sqrt(d * d + 2.0 * d / w);
+    if phi.is_finite() {
+        clamp(phi, lo, 1.0)
+    } else {
+        1.0
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -12,8 +12,43 @@
 //!
 //! ```text
 //! T_ab = φ·k_T·C_T(M)·q·A_inlet                 φ ∈ [0, 1] throttle, k_T calibration factor
-//! ṁ_LH2 = T_ab / (g0·k_I·Isp(M))                (used by the host truth model)
+//! ṁ_LH2 = T_ab / (g0·k_I·Isp(M)·r_I(φ, x₁))     (used by the host truth model)
 //! ```
+//!
+//! # Air-breather Isp at part throttle ([`isp_throttle_ratio`])
+//!
+//! The tables give Isp(M) at stoichiometric fuelling (equivalence ratio φ_eq = 1), where the
+//! thrust is the table's C_T. The ideal Brayton/ramjet cycle with heat addition at the free-stream
+//! stagnation temperature T_t0 (Heiser & Pratt, *Hypersonic Airbreathing Propulsion*, AIAA 1994,
+//! ch. 2 and 5, "ideal ramjet"; Hill & Peterson, *Mechanics and Thermodynamics of Propulsion*,
+//! 2nd ed., §5.3) gives a specific thrust
+//!
+//! ```text
+//! F/ṁ_air ∝ √(1 + φ_eq·x₁) − 1        x₁ = f_st·h_PR/(c_p·T_t0)
+//! T_t0 = T0·(1 + (γ−1)/2·M²)          γ = 1.4 (free stream)
+//! ```
+//!
+//! (ideal cycle, the exit velocity scales as √(T_t4/T_t0) with T_t4/T_t0 = 1 + φ_eq·x₁, the
+//! fuel mass small against the air). The throttle φ of this crate is a *thrust* fraction
+//! (the paper's "thrust modulation coefficient", T = φ·T_full at fixed C_T·q·A), so the
+//! equivalence ratio that produces it follows from `√(1+φ_eq·x₁) = 1 + φ·w`, w = √(1+x₁) − 1,
+//! and the fuel flow is ṁ_f = φ_eq·ṁ_f,full. Hence
+//!
+//! ```text
+//! r_I(φ, x₁) = Isp(φ)/Isp(1) = φ/φ_eq = (1 + √(1+x₁)) / (2 + φ·(√(1+x₁) − 1))
+//! ```
+//!
+//! which is 1 at φ = 1, decreases monotonically in φ (lean burning is more fuel-efficient), and
+//! is finite at φ → 0: (1 + √(1+x₁))/2 = (x₁/2)/(√(1+x₁) − 1), the same limit as the
+//! equivalence-ratio form [(√(1+φx₁) − 1)/φ]/(√(1+x₁) − 1) (which treats φ_eq = φ, i.e. ignores
+//! that the thrust is not linear in φ_eq; it lies at most a few per cent below r_I in between).
+//! Constants (hydrogen–air): f_st = 0.0292, h_PR = 120 MJ/kg (lower heating value), mean burner
+//! c_p = 1200 J/(kg·K) (Heiser & Pratt's hot-gas value). At M 3 (T_t0 ≈ 610 K) x₁ ≈ 4.8; at
+//! M 12 (≈ 6400 K) x₁ ≈ 0.46; at sea level M 0.7 (≈ 315 K) x₁ ≈ 9.3. The onboard and the truth
+//! model use the same function; onboard T0 comes from the air data
+//! ([`static_temperature_from_air_data_k`]), the truth T0 from the atmosphere model. For the
+//! turboramjet in turbo mode the burner inlet is hotter than T_t0 (compressor), so r_I is an
+//! upper bound of its lean-burning gain there (it matters only in the initial ascent, where φ < 1).
 //!
 //! # Rocket (onboard estimate)
 //!
@@ -41,6 +76,70 @@
 
 use crate::math;
 use crate::table::{Cursor, Range, Table1};
+
+/// Stoichiometric fuel/air mass ratio of hydrogen–air f_st [-].
+pub const H2_STOICHIOMETRIC_FUEL_AIR_RATIO: f64 = 0.0292;
+/// Lower heating value of hydrogen h_PR, J/kg.
+pub const H2_HEATING_VALUE_J_KG: f64 = 120.0e6;
+/// Mean specific heat at constant pressure of the burner gas c_p, J/(kg·K).
+pub const BURNER_CP_J_KG_K: f64 = 1200.0;
+/// Specific gas constant of air R, J/(kg·K) (US76: R*/M0 = 8314.32/28.9644).
+pub const AIR_GAS_CONSTANT_J_KG_K: f64 = 287.053;
+/// Ratio of specific heats of the free stream γ [-].
+pub const AIR_GAMMA: f64 = 1.4;
+/// Largest heat-release parameter x₁ the Isp model accepts (T_t0 ≈ 29 K) [-].
+pub const HEAT_RELEASE_MAX: f64 = 100.0;
+
+/// Free-stream stagnation temperature T_t0 = T0·(1 + (γ−1)/2·M²), K, from the static temperature
+/// `static_temperature_k` (K) and the Mach number.
+pub fn stagnation_temperature_k(static_temperature_k: f64, mach: f64) -> f64 {
+    static_temperature_k * (1.0 + 0.5 * (AIR_GAMMA - 1.0) * mach * mach)
+}
+
+/// Static temperature T0 = p/(ρ·R), K, with ρ = 2q/V², from the static pressure (Pa), the
+/// dynamic pressure (Pa) and the speed (m/s) of the air data: T0 = p·V²/(2·q·R). Not finite
+/// (or 0) when q or V is 0; [`heat_release_parameter`] maps that to x₁ = 0.
+pub fn static_temperature_from_air_data_k(
+    static_pressure_pa: f64,
+    q_pa: f64,
+    speed_m_s: f64,
+) -> f64 {
+    static_pressure_pa * speed_m_s * speed_m_s / (2.0 * q_pa * AIR_GAS_CONSTANT_J_KG_K)
+}
+
+/// Heat-release parameter x₁ = f_st·h_PR/(c_p·T_t0) [-] at the stagnation temperature
+/// `stagnation_temperature_k` (K), within [0, [`HEAT_RELEASE_MAX`]]. Total: a non-finite or
+/// non-positive temperature gives 0 (no lean-burning gain: r_I = 1, the conservative side).
+pub fn heat_release_parameter(stagnation_temperature_k: f64) -> f64 {
+    let x = H2_STOICHIOMETRIC_FUEL_AIR_RATIO * H2_HEATING_VALUE_J_KG
+        / (BURNER_CP_J_KG_K * stagnation_temperature_k);
+    if !(stagnation_temperature_k > 0.0) || x.is_nan() {
+        0.0
+    } else if x > HEAT_RELEASE_MAX {
+        HEAT_RELEASE_MAX
+    } else {
+        x
+    }
+}
+
+/// w = √(1 + x₁) − 1 [-], written x₁/(√(1+x₁) + 1) (no cancellation at small x₁); `x1` as
+/// returned by [`heat_release_parameter`].
+pub fn heat_release_root(x1: f64) -> f64 {
+    x1 / (math::sqrt(1.0 + x1) + 1.0)
+}
+
+/// Isp ratio r_I = Isp(φ)/Isp(1) = (1 + √(1+x₁))/(2 + φ·(√(1+x₁) − 1)) [-] of an air-breather at
+/// throttle (thrust fraction) `phi`, clamped to [0, 1], and heat-release parameter `x1`, clamped
+/// to [0, [`HEAT_RELEASE_MAX`]] (module docs). 1 for NaN inputs.
+pub fn isp_throttle_ratio(phi: f64, x1: f64) -> f64 {
+    if phi.is_nan() || x1.is_nan() {
+        return 1.0;
+    }
+    let p = phi.clamp(0.0, 1.0);
+    let x = x1.clamp(0.0, HEAT_RELEASE_MAX);
+    let w = heat_release_root(x);
+    (2.0 + w) / (2.0 + p * w)
+}
 
 /// Capacity (rows) of every reference table type.
 pub const TABLE_CAPACITY: usize = 16;
@@ -191,6 +290,24 @@ pub struct OnboardTables {
     sj_cursor: Cursor,
 }
 
+/// Speed of sound the engine tables' C_T column was derived with, a_ref (m/s): US76 at 20 km.
+///
+/// The tables carry `C_T,tab(M) = 2·f_st·g0·Isp(M)·CA(M)/(M·a_ref)`; the physical thrust
+/// coefficient of an airflow-limited engine is `2·f_st·g0·Isp·CA/V` with the local speed
+/// `V = M·a(h)` (T = φ·ṁ_air·f_st·g0·Isp, ṁ_air = ρ·V·CA·A_inlet).
+pub const CT_REFERENCE_SOUND_SPEED_M_S: f64 = 295.07;
+
+/// Factor that refers a tabulated C_T to the local speed: `M·a_ref/V` (= a_ref/a(h)), or 1 when
+/// the speed or Mach number is not positive and finite (total: never NaN for any input).
+pub fn local_speed_factor(mach: f64, speed_m_s: f64) -> f64 {
+    let k = mach * CT_REFERENCE_SOUND_SPEED_M_S / speed_m_s;
+    if mach > 0.0 && speed_m_s >= 1.0 && k.is_finite() && k > 0.0 && k < 10.0 {
+        k
+    } else {
+        1.0
+    }
+}
+
 /// One Mach lookup of every onboard table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TableSample {
@@ -217,7 +334,17 @@ impl OnboardTables {
         }
     }
 
-    /// Look every table up at `mach`.
+    /// Look every table up at `mach` and refer the engine C_T to the local speed `speed_m_s`:
+    /// `C_T = C_T,tab(M)·local_speed_factor(M, V)` (see [`local_speed_factor`]).
+    pub fn sample_at(&mut self, mach: f64, speed_m_s: f64) -> TableSample {
+        let k = local_speed_factor(mach, speed_m_s);
+        let mut s = self.sample(mach);
+        s.trj_ct *= k;
+        s.sj_ct *= k;
+        s
+    }
+
+    /// Look every table up at `mach` (engine C_T as tabulated, i.e. at V = M·a_ref).
     pub fn sample(&mut self, mach: f64) -> TableSample {
         let a = self.aero.lookup(&mut self.aero_cursor, mach);
         let t = self.turboramjet.lookup(&mut self.trj_cursor, mach);
@@ -273,6 +400,85 @@ mod tests {
         let dg = (pa.gamma_dot_rad_s - pb.gamma_dot_rad_s) / (2.0 * h);
         assert!((dv - r.dv_dphi).abs() < 1e-6);
         assert!((dg - r.dg_dphi).abs() < 1e-9);
+    }
+
+    #[test]
+    fn isp_ratio_is_one_at_full_throttle_decreasing_and_finite_at_zero() {
+        for x1 in [0.0, 1e-9, 0.3, 1.0, 4.8, 9.3, HEAT_RELEASE_MAX] {
+            assert_eq!(isp_throttle_ratio(1.0, x1), 1.0, "x1 {x1}");
+            // φ → 0: (1 + √(1+x₁))/2 = (x₁/2)/(√(1+x₁) − 1)
+            let lim = 0.5 * (1.0 + (1.0 + x1).sqrt());
+            assert!((isp_throttle_ratio(0.0, x1) - lim).abs() < 1e-14 * lim);
+            if x1 > 0.0 {
+                let alt = 0.5 * x1 / ((1.0 + x1).sqrt() - 1.0);
+                assert!((lim - alt).abs() < 1e-6 * lim, "x1 {x1}: {lim} vs {alt}");
+            }
+            let mut prev = f64::INFINITY;
+            for k in 0..=100 {
+                let r = isp_throttle_ratio(f64::from(k) / 100.0, x1);
+                assert!(r.is_finite() && r >= 1.0);
+                if x1 > 0.0 {
+                    assert!(r < prev, "strictly decreasing in φ");
+                }
+                prev = r;
+            }
+        }
+        // Above the equivalence-ratio form [(√(1+φx)−1)/φ]/(√(1+x)−1) in between, equal at the ends.
+        let x1 = 4.8;
+        for k in 1..100 {
+            let phi = f64::from(k) / 100.0;
+            let eq = (((1.0 + phi * x1).sqrt() - 1.0) / phi) / ((1.0 + x1).sqrt() - 1.0);
+            let r = isp_throttle_ratio(phi, x1);
+            assert!(r >= eq && r <= 1.06 * eq, "φ {phi}: {r} vs {eq}");
+        }
+        // Totality.
+        assert_eq!(isp_throttle_ratio(f64::NAN, 1.0), 1.0);
+        assert_eq!(isp_throttle_ratio(0.5, f64::NAN), 1.0);
+        assert!(isp_throttle_ratio(-1.0, f64::INFINITY).is_finite());
+        assert_eq!(isp_throttle_ratio(2.0, 1.0), 1.0);
+    }
+
+    #[test]
+    fn isp_ratio_follows_the_thrust_fraction_of_the_ideal_cycle() {
+        // φ = thrust fraction: √(1+φ_eq·x) − 1 = φ·(√(1+x) − 1); r_I = φ/φ_eq.
+        let x1: f64 = 2.0;
+        let w = (1.0 + x1).sqrt() - 1.0;
+        for phi in [0.1, 0.4, 0.7] {
+            let s = 1.0 + phi * w;
+            let phi_eq = (s * s - 1.0) / x1;
+            assert!((isp_throttle_ratio(phi, x1) - phi / phi_eq).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn heat_release_parameter_from_air_data() {
+        // 20 km, US76: T = 216.65 K, p = 5474.89 Pa, ρ = 0.088035 kg/m³; M 3 → V = 885.1 m/s.
+        let (t, p, rho) = (216.65, 5474.89, 0.088_035);
+        let v = 3.0 * (1.4 * AIR_GAS_CONSTANT_J_KG_K * t).sqrt();
+        let q = 0.5 * rho * v * v;
+        let t0 = static_temperature_from_air_data_k(p, q, v);
+        assert!((t0 - t).abs() < 0.05, "{t0}");
+        let tt = stagnation_temperature_k(t0, 3.0);
+        assert!((tt - 2.8 * t).abs() < 0.2, "{tt}");
+        let x1 = heat_release_parameter(tt);
+        assert!(
+            (x1 - 0.0292 * 120e6 / (1200.0 * 2.8 * t)).abs() < 1e-3,
+            "{x1}"
+        );
+        assert!(x1 > 4.7 && x1 < 4.9);
+        // total
+        assert_eq!(heat_release_parameter(f64::NAN), 0.0);
+        assert_eq!(heat_release_parameter(0.0), 0.0);
+        assert_eq!(heat_release_parameter(-5.0), 0.0);
+        assert_eq!(heat_release_parameter(f64::INFINITY), 0.0);
+        assert_eq!(heat_release_parameter(1e-3), HEAT_RELEASE_MAX);
+        assert_eq!(
+            heat_release_parameter(stagnation_temperature_k(
+                static_temperature_from_air_data_k(p, 0.0, v),
+                3.0
+            )),
+            0.0
+        );
     }
 
     #[test]

@@ -87,8 +87,12 @@ pub const PERSIST_MACH: f64 = 1.0;
 pub const PERSIST_Q_AB_FRAC: f64 = 1.5;
 /// Burnout: the previous vacuum apogee altitude at least this fraction of the target [-].
 pub const PERSIST_APOGEE_FRAC: f64 = 0.9;
-/// THR ignition: the previous thrust-to-weight estimate at most this multiple of THR [-].
-pub const PERSIST_THR_FRAC: f64 = 1.5;
+/// THR ignition: the previous thrust-to-weight estimate at most this multiple of THR [-]. It is
+/// 1: two consecutive accepted samples at or below THR (one tick later than a single one). The
+/// thrust estimate carries the local-speed factor M·a_ref/V, so one outlying speed can pull it
+/// far below THR; a wider margin let such an outlier light the rocket early (the bounded fuzz
+/// test, `guidance-core/tests/fuzz_bounded.rs`).
+pub const PERSIST_THR_FRAC: f64 = 1.0;
 
 /// What the previous accepted step saw (SI units), for the persistence rule (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -159,12 +159,16 @@ mod tests {
             !s.thr_trigger(Phase::PullUp, 0.0, None, 27.277),
             "first input"
         );
-        assert!(s.thr_trigger(Phase::PullUp, 27.277, p, 27.277));
+        assert!(
+            !s.thr_trigger(Phase::PullUp, 27.277, p, 27.277),
+            "the previous sample is above THR: not yet"
+        );
+        assert!(s.thr_trigger(Phase::PullUp, 27.2, Some(27.277), 27.277));
         assert!(s.thr_trigger(Phase::PullUp, 80.0, p, 27.277), "latched");
         assert!(!s.thr_trigger(Phase::Coast, 0.0, p, 27.277));
         let mut n = Schedule::new();
         assert!(
-            n.thr_trigger(Phase::PullUp, f64::NAN, p, 27.277),
+            n.thr_trigger(Phase::PullUp, f64::NAN, Some(27.0), 27.277),
             "NaN estimate lights the rocket"
         );
     }

@@ -11,7 +11,7 @@ use crate::config::{DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
-use crate::model::{FlightCondition, ForceModel, OnboardTables};
+use crate::model::{self, FlightCondition, ForceModel, OnboardTables};
 use crate::phase::{Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
 
@@ -44,6 +44,9 @@ pub(super) struct Scheduled {
     pub(super) q_dot_cmd_pa_s: f64,
     /// The cruise's q-hold steering law.
     pub(super) qhold: QHold,
+    /// Heat-release parameter x₁ = f_st·h_PR/(c_p·T_t0) of the onboard Isp model, from the air
+    /// data ([`crate::model`], "Isp at part throttle") [-].
+    pub(super) heat_release_x1: f64,
 }
 
 /// What a phase law returns: controls before the actuator clamp, and the commanded rates.
@@ -102,7 +105,7 @@ pub(super) fn schedule(
     let law = cfg.law;
     let design = cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
-    let sample = tables.sample(nav.mach);
+    let sample = tables.sample_at(nav.mach, nav.speed_m_s);
     let engine = sched.select(phase, nav.mach, previous.map(|p| p.mach), law.mach_switch);
     let ab_full = match engine {
         AirBreather::Turboramjet => {
@@ -135,6 +138,10 @@ pub(super) fn schedule(
         0.0
     };
     let q_safe = if nav.q_pa > 1.0 { nav.q_pa } else { 1.0 };
+    // Onboard free-stream stagnation temperature: T0 = p/(ρR), ρ = 2q/V², T_t0 = T0·(1 + 0.2·M²).
+    let t_static =
+        model::static_temperature_from_air_data_k(nav.static_pressure_pa, nav.q_pa, nav.speed_m_s);
+    let x1 = model::heat_release_parameter(model::stagnation_temperature_k(t_static, nav.mach));
     let q_dot_cmd = clamp(
         (design.q_cruise_pa - nav.q_pa) / law.tau_q_s,
         -law.q_dot_max_pa_s,
@@ -179,6 +186,7 @@ pub(super) fn schedule(
             tau_gamma_s: law.tau_gamma_s,
             gamma_max_rad: law.gamma_q_max_rad,
         },
+        heat_release_x1: x1,
     }
 }
 
@@ -206,44 +214,53 @@ pub(super) fn initial_ascent(
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
 
-/// Phase 2: q-hold. At φ = 1 (turboramjet, or the ram/scramjet once saturated) a 1-D solve for α
-/// with the model's own V̇; otherwise a 2×2 solve at `V̇_c = a_cruise`, which latches
-/// `sj_saturated` when it saturates φ.
+/// Phase 2: q-hold with α alone, a 1-D solve for α with the model's own V̇ at the throttle φ.
+/// Turboramjet (and no air-breather): φ = 1. Ram/scramjet: φ maximizes the effective specific
+/// impulse, [`law::cruise_throttle`] with the drag at the current α (`guess.0`, the previous
+/// command's), until it reaches 1, which latches `sj_saturated` (φ = 1 from then on). Status:
+/// the 1-D solve's, reported as `PhiSaturated` / `PhiAtMinimum` when it converged with φ at 1 /
+/// at φ_min chosen by the objective on this tick. (`_law_p` is unused since the law lost its
+/// fixed cruise acceleration; kept so the call site does not change.)
 pub(super) fn cruise(
     s: &Scheduled,
-    law_p: &LawParameters,
+    _law_p: &LawParameters,
     guess: (f64, f64),
     sj_saturated: &mut bool,
 ) -> LawOutput {
-    let saturated = match s.engine {
-        AirBreather::Turboramjet => true,
-        AirBreather::RamScramjet => *sj_saturated,
-        AirBreather::Off => true,
-    };
-    if saturated {
-        let sol = law::solve_alpha(
-            &s.fc,
-            &s.fm,
-            GammaRateCommand::QHold(s.qhold),
-            1.0,
-            guess.0,
-            &s.limits,
-        );
-        LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2)
-    } else {
-        let sol = law::solve_alpha_phi(
-            &s.fc,
-            &s.fm,
-            GammaRateCommand::QHold(s.qhold),
-            law_p.cruise_accel_m_s2,
-            guess,
-            &s.limits,
-        );
-        if sol.status == SolveStatus::PhiSaturated {
-            *sj_saturated = true;
+    let phi = match s.engine {
+        AirBreather::RamScramjet if !*sj_saturated => {
+            let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
+            let cl = s.fm.aero.cl(a);
+            let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
+            law::cruise_throttle(
+                drag,
+                s.fm.ab_full_thrust_n,
+                s.heat_release_x1,
+                s.limits.phi_min,
+            )
         }
-        LawOutput::from_solution(&sol, sol.phi, law_p.cruise_accel_m_s2)
+        _ => 1.0,
+    };
+    let sol = law::solve_alpha(
+        &s.fc,
+        &s.fm,
+        GammaRateCommand::QHold(s.qhold),
+        phi,
+        guess.0,
+        &s.limits,
+    );
+    let mut out = LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2);
+    if s.engine == AirBreather::RamScramjet && !*sj_saturated {
+        if phi >= 1.0 {
+            *sj_saturated = true;
+            if sol.status == SolveStatus::Converged {
+                out.status = SolveStatus::PhiSaturated;
+            }
+        } else if phi <= s.limits.phi_min && sol.status == SolveStatus::Converged {
+            out.status = SolveStatus::PhiAtMinimum;
+        }
     }
+    out
 }
 
 /// Phase 3: γ̇_c = γ̇_pull at full throttle (φ = 0 once the air-breather is off), 1-D solve for α.

@@ -43,7 +43,7 @@ fn seed_previous(g: &mut Guidance, n: &NavInput) {
 /// Rebuild the force model the kernel used, from its own tables, to check a command.
 fn replay(g: &mut Guidance, n: &NavInput, c: &Command) -> model::Rates {
     let cfg = *g.config();
-    let s = g.tables.sample(n.mach);
+    let s = g.tables.sample_at(n.mach, n.speed_m_s);
     let ab = if c.turboramjet_throttle > 0.0
         || (c.phase <= Phase::Cruise && n.mach < cfg.law.mach_switch)
     {
@@ -110,25 +110,70 @@ fn initial_ascent_ends_when_phi_saturates() {
     assert_eq!(g.phase(), Phase::Cruise);
 }
 
+/// The cruise throttle the law should pick at `n` from α_prev (drag at the current α).
+fn expected_cruise_throttle(g: &mut Guidance, n: &NavInput, alpha_prev: f64) -> f64 {
+    let cfg = *g.config();
+    let s = g.tables.sample(n.mach);
+    let t_full = s.sj_ct * n.q_pa * cfg.design.ramscramjet_inlet_area_m2;
+    let drag = n.q_pa * cfg.vehicle.reference_area_m2 * s.aero.cd(s.aero.cl(alpha_prev));
+    let t0 = model::static_temperature_from_air_data_k(n.static_pressure_pa, n.q_pa, n.speed_m_s);
+    let x1 = model::heat_release_parameter(model::stagnation_temperature_k(t0, n.mach));
+    crate::law::cruise_throttle(drag, t_full, x1, cfg.law.phi_min)
+}
+
 #[test]
-fn cruise_scramjet_throttle_free_gives_commanded_rates_then_saturates() {
-    let mut g = kernel();
+fn cruise_scramjet_throttle_maximizes_effective_isp_and_alpha_holds_q() {
+    // A small reference area: drag ≪ full thrust, so lean burning pays (φ < 1).
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 60.0;
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
     g.state.phase = Phase::Cruise;
-    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
     seed_previous(&mut g, &n);
+    let alpha_prev = g.state.last.alpha_rad;
+    let want = expected_cruise_throttle(&mut g, &n, alpha_prev);
     let c = g.step(&n);
     assert_eq!(c.turboramjet_throttle, 0.0, "switched at Mach 3");
-    assert!(c.ramscramjet_throttle > 0.0 && c.ramscramjet_throttle < 1.0);
+    assert!(want > 0.0 && want < 1.0, "{want}");
+    assert_eq!(c.ramscramjet_throttle, want);
+    assert_eq!(c.telemetry.solve_status, 1);
+    assert!(!g.state.sj_saturated);
     let r = replay(&mut g, &n, &c);
-    assert!((r.v_dot_m_s2 - LawParameters::REFERENCE.cruise_accel_m_s2).abs() < 1e-7);
     assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
-    // heavier vehicle: the throttle saturates and α alone holds q
-    let n2 = nav(2, 4.0 * 295.07, 0.0, 25_000.0, 900_000.0, 90_000.0);
-    let c2 = g.step(&n2);
+    assert!((r.v_dot_m_s2 - c.telemetry.v_dot_cmd_m_s2).abs() < 1e-9);
+}
+
+#[test]
+fn cruise_scramjet_saturates_when_drag_is_large_against_full_thrust_then_stays() {
+    let mut g = kernel();
+    g.state.phase = Phase::Cruise;
+    // S = 450 m² against 24 m² of inlet at M 4: D/T_full ≈ 0.8, far above w/(2(1+w)) ≈ 0.27.
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    let alpha_prev = g.state.last.alpha_rad;
+    assert_eq!(expected_cruise_throttle(&mut g, &n, alpha_prev), 1.0);
+    let c = g.step(&n);
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert_eq!(c.telemetry.solve_status, 2);
+    assert!(g.state.sj_saturated, "latched");
+    let r = replay(&mut g, &n, &c);
+    assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    // latched: full throttle even where the objective alone would throttle back (α alone holds q)
+    let mut g2 = {
+        let mut cfg = config();
+        cfg.vehicle.reference_area_m2 = 60.0;
+        Guidance::with_reference_tables(cfg).unwrap()
+    };
+    g2.state.phase = Phase::Cruise;
+    g2.state.sj_saturated = true;
+    let n2 = nav(2, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
+    seed_previous(&mut g2, &n2);
+    let c2 = g2.step(&n2);
     assert_eq!(c2.ramscramjet_throttle, 1.0);
-    assert_eq!(c2.telemetry.solve_status, 2);
-    let r2 = replay(&mut g, &n2, &c2);
-    assert!((r2.gamma_dot_rad_s - c2.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    assert_ne!(
+        c2.telemetry.solve_status, 2,
+        "saturation is reported once, on its tick"
+    );
 }
 
 #[test]
@@ -401,8 +446,8 @@ fn parity_kernel_step_per_phase() {
         (
             Phase::Coast,
             nav(1, 7800.0, 0.02, 90_000.0, 150_000.0, 0.1),
-            // moved by issue 9 (was 0x00ad_a2fe_d426_c2ff): the apogee telemetry now uses the robust
-            // orbit form (`orbit::apogee_radius_m` on `orbit::osculating`).
+            // moved (issue 9 merge, (c)): the coast step's telemetry apogee is the robust
+            // element-form orbit::apogee_radius_m (already moved at 93063fd, before the fit).
             0x2850_9ae1_a12e_5637,
         ),
     ];

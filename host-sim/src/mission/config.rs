@@ -24,6 +24,10 @@ pub use bounds::{concise, MAX_GUIDANCE_TICKS};
 /// The embedded reference mission (the paper's Table 1 design).
 pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference_mission.toml");
 
+/// The credible mission: the Table 1 design with the in-band calibration (every credible figure
+/// in its band except the written exceptions, `host_sim::physics::credible`; docs/model.md).
+pub const CREDIBLE_MISSION_TOML: &str = include_str!("../../../tables/credible_mission.toml");
+
 /// Why a mission could not be loaded (named `MissionError` so it does not clash with the
 /// kernel's [`guidance_core::ConfigError`]).
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
@@ -113,8 +117,6 @@ pub struct LawSection {
     pub tau_q_s: f64,
     /// Largest commanded |q̇|, Pa/s.
     pub q_dot_max_pa_s: f64,
-    /// Cruise acceleration while the throttle is free, m/s².
-    pub cruise_accel_m_s2: f64,
     /// Flight-path steering time constant, s.
     pub tau_gamma_s: f64,
     /// Largest q-hold flight-path angle, deg.
@@ -205,22 +207,28 @@ pub struct CalibrationSection {
     pub turboramjet_isp: f64,
     /// Factor on the ram/scramjet Isp table [-].
     pub ramscramjet_isp: f64,
-    /// Factor on the drag coefficient [-].
-    pub drag: f64,
+    /// Factor k_0 on the zero-lift drag coefficient cd0 [-].
+    pub drag_cd0: f64,
+    /// Factor k_i on the induced-drag factor ckk [-].
+    pub drag_induced: f64,
     /// Body structure WER factor [-].
     pub body_structure: f64,
-    /// TPS WER factor [-].
-    pub tps: f64,
+    /// TPS areal mass at zero heat load, kg/m² of protected area.
+    pub tps_base_kg_m2: f64,
+    /// Growth of the TPS areal mass with the stagnation heat-load proxy, (kg/m²) per (GJ/m²).
+    pub tps_kg_m2_per_gj_m2: f64,
     /// LH2 tank WER factor [-].
     pub lh2_tank: f64,
     /// LOX tank WER factor [-].
     pub lox_tank: f64,
     /// Turboramjet WER factor [-].
     pub turboramjets: f64,
-    /// Scramjet WER factor [-].
-    pub scramjets: f64,
-    /// Rocket WER factor [-].
-    pub rocket: f64,
+    /// Ram/scramjet areal mass, kg per m² of inlet (cowl) area.
+    pub scramjet_kg_per_inlet_m2: f64,
+    /// Rocket engine thrust-to-weight without its nozzle extension/plug, F_vac/(m·g0) [-].
+    pub rocket_core_thrust_to_weight: f64,
+    /// Nozzle extension/plug areal mass, kg per m² of exit area ε·A_t.
+    pub nozzle_kg_per_exit_m2: f64,
     /// Thrust structure WER factor [-].
     pub thrust_structure: f64,
     /// Landing gear WER factor [-].
@@ -292,13 +300,49 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// Keys that were once part of the mission file, with why they went: `(section, key, reason)`.
+/// They are unknown keys like any other (`deny_unknown_fields`), and the error says why.
+pub const REMOVED_KEYS: [(&str, &str, &str); 1] = [(
+    "law",
+    "cruise_accel_m_s2",
+    "the fixed cruise acceleration was removed (issue 9): the ram/scramjet cruise throttle now \
+     maximizes the effective specific impulse (docs/model.md, \"Cruise throttle\"); delete the key",
+)];
+
+/// "`section.key` was removed: reason" when `name` is a removed key.
+fn removed_reason(name: &str) -> Option<String> {
+    REMOVED_KEYS
+        .iter()
+        .find(|(_, key, _)| *key == name)
+        .map(|(section, key, reason)| format!("`{section}.{key}` was removed: {reason}"))
+}
+
+/// An unknown-key message with the reason appended when `name` is a removed key.
+fn unknown_key(message: String, name: &str) -> String {
+    match removed_reason(name) {
+        Some(why) => format!("{message}\n{why}"),
+        None => message,
+    }
+}
+
+/// The TOML reader's message, with the reason appended when it names a removed key.
+fn explain_removed(message: &str) -> String {
+    let m = message.trim();
+    for (_, key, _) in REMOVED_KEYS {
+        if m.contains(&format!("unknown field `{key}`")) {
+            return unknown_key(m.to_string(), key);
+        }
+    }
+    m.to_string()
+}
+
 fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> MissionError {
     let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
     MissionError::Parse {
         file: file.to_string(),
         line,
         column,
-        message: e.message().trim().to_string(),
+        message: explain_removed(e.message()),
     }
 }
 
@@ -321,6 +365,11 @@ impl Mission {
     /// it loads, so the error arm is for builds that skipped the tests).
     pub fn reference() -> Result<Self, MissionError> {
         Self::from_toml_str(REFERENCE_MISSION_TOML, "<embedded reference mission>", &[])
+    }
+
+    /// The embedded credible mission (`tables/credible_mission.toml`, [`CREDIBLE_MISSION_TOML`]).
+    pub fn credible() -> Result<Self, MissionError> {
+        Self::from_toml_str(CREDIBLE_MISSION_TOML, "<embedded credible mission>", &[])
     }
 
     /// Read a mission file, apply `--set KEY=VALUE` overrides, validate.
@@ -350,7 +399,7 @@ impl Mission {
                 .try_into()
                 .map_err(|e: toml::de::Error| MissionError::Set {
                     arg: sets.join(" "),
-                    message: e.message().trim().to_string(),
+                    message: explain_removed(e.message()),
                 })?
         };
         mission.validate(file)?;
@@ -430,14 +479,12 @@ impl Mission {
             ("calibration.ramscramjet_ct", c.ramscramjet_ct),
             ("calibration.turboramjet_isp", c.turboramjet_isp),
             ("calibration.ramscramjet_isp", c.ramscramjet_isp),
-            ("calibration.drag", c.drag),
+            ("calibration.drag_cd0", c.drag_cd0),
+            ("calibration.drag_induced", c.drag_induced),
             ("calibration.body_structure", c.body_structure),
-            ("calibration.tps", c.tps),
             ("calibration.lh2_tank", c.lh2_tank),
             ("calibration.lox_tank", c.lox_tank),
             ("calibration.turboramjets", c.turboramjets),
-            ("calibration.scramjets", c.scramjets),
-            ("calibration.rocket", c.rocket),
             ("calibration.thrust_structure", c.thrust_structure),
             ("calibration.landing_gear", c.landing_gear),
             ("calibration.subsystems", c.subsystems),
@@ -447,7 +494,31 @@ impl Mission {
                 return Err(bad(k, x, "a calibration factor in (0, 10]"));
             }
         }
-        let ranges: [(&str, f64, f64, f64); 15] = [
+        let unit_masses = [
+            ("calibration.tps_base_kg_m2", c.tps_base_kg_m2),
+            (
+                "calibration.scramjet_kg_per_inlet_m2",
+                c.scramjet_kg_per_inlet_m2,
+            ),
+            (
+                "calibration.rocket_core_thrust_to_weight",
+                c.rocket_core_thrust_to_weight,
+            ),
+            ("calibration.nozzle_kg_per_exit_m2", c.nozzle_kg_per_exit_m2),
+        ];
+        for (k, x) in unit_masses {
+            if !(x.is_finite() && x > 0.0) {
+                return Err(bad(k, x, "a finite number > 0"));
+            }
+        }
+        if !(c.tps_kg_m2_per_gj_m2.is_finite() && c.tps_kg_m2_per_gj_m2 >= 0.0) {
+            return Err(bad(
+                "calibration.tps_kg_m2_per_gj_m2",
+                c.tps_kg_m2_per_gj_m2,
+                "a finite number >= 0",
+            ));
+        }
+        let ranges: [(&str, f64, f64, f64); 14] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -473,7 +544,6 @@ impl Mission {
                 0.0,
                 30_000.0,
             ),
-            ("law.cruise_accel_m_s2", l.cruise_accel_m_s2, 0.0, 20.0),
             ("law.q_ab_min_pa", l.q_ab_min_pa, 0.0, 200_000.0),
             ("law.alpha_min_deg", l.alpha_min_deg, -30.0, 0.0),
             ("law.alpha_max_deg", l.alpha_max_deg, 0.0, 45.0),
@@ -521,7 +591,6 @@ impl Mission {
         LawParameters {
             tau_q_s: l.tau_q_s,
             q_dot_max_pa_s: l.q_dot_max_pa_s,
-            cruise_accel_m_s2: l.cruise_accel_m_s2,
             tau_gamma_s: l.tau_gamma_s,
             gamma_q_max_rad: l.gamma_q_max_deg * rad,
             mach_switch: l.mach_switch,
@@ -594,7 +663,7 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
                     break;
                 }
             }
-            let s = found.ok_or_else(|| err(format!("unknown key `{key}`")))?;
+            let s = found.ok_or_else(|| err(unknown_key(format!("unknown key `{key}`"), key)))?;
             (s, key.to_string())
         }
     };
@@ -602,9 +671,12 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
         .get_mut(&section)
         .and_then(|t| t.as_table_mut())
         .ok_or_else(|| err(format!("unknown section `{section}`")))?;
-    let old = sec
-        .get(&name)
-        .ok_or_else(|| err(format!("unknown key `{section}.{name}`")))?;
+    let old = sec.get(&name).ok_or_else(|| {
+        err(unknown_key(
+            format!("unknown key `{section}.{name}`"),
+            &name,
+        ))
+    })?;
     // Keep the type of the original (an integer given for a float key is widened).
     let value = match (old, value) {
         (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
@@ -621,77 +693,4 @@ fn apply_set(table: &mut toml::Table, arg: &str) -> Result<(), MissionError> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn embedded_reference_mission_is_valid_and_has_table_1_design() {
-        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &[]).unwrap();
-        assert_eq!(m.design_parameters(), DesignParameters::TABLE_1);
-        assert_eq!(m.mission.togw_kg, 416_000.0);
-    }
-
-    #[test]
-    fn reference_loads_and_round_trips_through_its_toml() {
-        let m = Mission::reference().unwrap();
-        let again = Mission::from_toml_str(&m.to_toml_string().unwrap(), "again", &[]).unwrap();
-        assert_eq!(again, m);
-    }
-
-    #[test]
-    fn unknown_key_is_named_with_line() {
-        let text = REFERENCE_MISSION_TOML.replace("q_cruise_pa = 90000.0", "q_cruise_kpa = 90.0");
-        let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
-        let s = e.to_string();
-        assert!(s.starts_with("m.toml:"), "{s}");
-        assert!(s.contains("q_cruise_kpa"), "{s}");
-    }
-
-    #[test]
-    fn negative_area_and_bad_togw_and_q_range_are_named() {
-        for (from, to, key) in [
-            (
-                "turboramjet_inlet_area_m2 = 6.578",
-                "turboramjet_inlet_area_m2 = -1.0",
-                "design.turboramjet_inlet_area_m2",
-            ),
-            ("togw_kg = 416000.0", "togw_kg = 0.0", "mission.togw_kg"),
-            (
-                "q_cruise_pa = 90000.0",
-                "q_cruise_pa = 900000.0",
-                "design.q_cruise_pa",
-            ),
-        ] {
-            let text = REFERENCE_MISSION_TOML.replace(from, to);
-            let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
-            assert!(e.to_string().contains(key), "{e}");
-        }
-    }
-
-    #[test]
-    fn set_overrides_and_rejects() {
-        let m =
-            Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa=80000".into()])
-                .unwrap();
-        assert_eq!(m.design.q_cruise_pa, 80_000.0);
-        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["law.tau_q_s=30.5".into()])
-            .unwrap();
-        assert_eq!(m.law.tau_q_s, 30.5);
-        assert!(Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["nope=1".into()]).is_err());
-        assert!(
-            Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa".into()]).is_err()
-        );
-        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa=-5".into()])
-            .unwrap_err();
-        assert!(e.to_string().contains("design.q_cruise_pa"), "{e}");
-        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=\"x\"".into()])
-            .unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "--set thr=\"x\": invalid type: string \"x\", expected f64"
-        );
-        // An integer for a float key is widened.
-        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=27".into()]).unwrap();
-        assert_eq!(m.design.thr, 27.0);
-    }
-}
+mod tests;

@@ -40,6 +40,7 @@ use crate::mission::flight::{
 };
 use crate::mission::sizing::evaluate_with;
 use crate::mission::tables::scale_column;
+use crate::physics::inlet::closed_inlet_coast_coefficient;
 use crate::physics::insertion::{burn_coast_burn, Insertion};
 use crate::physics::plant::TruthVehicle;
 use crate::physics::rocket::{RocketEngine, RocketPerformance};
@@ -169,6 +170,14 @@ pub struct Summary {
     pub dry_mass_breakdown_kg: DryBreakdown,
     /// Peak dynamic pressure, Pa.
     pub max_dynamic_pressure_pa: f64,
+    /// Peak turboramjet thrust (all units), N.
+    pub max_turboramjet_thrust_n: f64,
+    /// Stagnation heat-load proxy up to burnout (Sutton–Graves, R_n = 1 m), J/m².
+    pub heat_load_j_m2: f64,
+    /// LH2 tank volume (burned + reserve + ullage), m³.
+    pub lh2_tank_volume_m3: f64,
+    /// LOX tank volume (burned + reserve + ullage), m³.
+    pub lox_tank_volume_m3: f64,
     /// Peak load factor.
     pub max_load_factor: f64,
     /// Peak angle of attack, deg.
@@ -221,7 +230,13 @@ fn opt(x: f64) -> Option<f64> {
 /// Calibrated truth tables from the raw ones (C_T, Isp and drag factors applied).
 pub fn calibrated_tables(mission: &Mission, raw: &OnboardTables) -> OnboardTables {
     let c = &mission.calibration;
-    let aero = scale_column(&raw.aero, &[0, 2], c.drag);
+    // Separate factors on cd0 (column 0) and on the induced-drag factor ckk (column 2), so the
+    // polar keeps its shape: the optimal CL moves by sqrt(k_0/k_i) (docs/model.md).
+    let aero = scale_column(
+        &scale_column(&raw.aero, &[0], c.drag_cd0),
+        &[2],
+        c.drag_induced,
+    );
     let trj = scale_column(
         &scale_column(&raw.turboramjet, &[0], c.turboramjet_ct),
         &[1],
@@ -260,9 +275,14 @@ pub fn flight_setup(
 ) -> FlightSetup {
     let rocket = RocketPerformance::new(rocket_engine(mission));
     let aero_area = mission.vehicle.reference_aero_area_m2 * s * s;
-    // The coast predictor flies the plant's coast drag: the truth plant has no drag term beyond
-    // the aero table (no inlet drag in this model yet), so the increment is zero.
-    let coast_cd0_increment = 0.0;
+    // The coast predictor flies the plant's coast drag: both inlets closed (physics::inlet).
+    let inlet_area =
+        mission.design.turboramjet_inlet_area_m2 + mission.design.ramscramjet_inlet_area_m2;
+    let coast_cd0_increment = if aero_area > 0.0 {
+        closed_inlet_coast_coefficient() * inlet_area / aero_area
+    } else {
+        0.0
+    };
     FlightSetup {
         guidance: GuidanceConfig {
             design: mission.design_parameters(),
@@ -396,6 +416,20 @@ pub fn evaluate_flight(
     summarize(mission, s, sizing.0, sizing.1, flown)
 }
 
+/// Tank volume (m³) for `burned_kg` of a propellant of density `rho_kg_m3`: the burned mass plus
+/// the reserve fraction, plus ullage, `V = m·(1 + r)·(1 + u)/ρ` (the sizing loop's requirement).
+pub fn tank_volume_m3(mission: &Mission, burned_kg: f64, rho_kg_m3: f64) -> f64 {
+    let p = &mission.propellant;
+    burned_kg * (1.0 + p.reserve_fraction) * (1.0 + p.ullage_fraction) / rho_kg_m3
+}
+
+/// TPS areal mass (kg/m²) from the flight's stagnation heat-load proxy `heat_load_j_m2`
+/// (Sutton–Graves, J/m²): `σ_TPS = σ_0 + k_Q·Q`, Q in GJ/m² (docs/model.md, Calibration).
+pub fn tps_unit_mass_kg_m2(mission: &Mission, heat_load_j_m2: f64) -> f64 {
+    let c = &mission.calibration;
+    c.tps_base_kg_m2 + c.tps_kg_m2_per_gj_m2 * heat_load_j_m2.max(0.0) * 1e-9
+}
+
 /// Weigh the vehicle at scale `s` and summarize one flown mission (`iterations`, `converged`:
 /// the sizing loop that chose `s`).
 pub(crate) fn summarize(
@@ -428,31 +462,30 @@ pub(crate) fn summarize(
         tps_area_m2: v.tps_area_fraction * wetted,
         q_max_pa: traj.max_q_pa.max(1.0),
         ultimate_load_factor: v.ultimate_load_factor,
-        lh2_volume_m3: v.lh2_volume_fraction * volume,
-        lox_volume_m3: v.lox_volume_fraction * volume,
+        // Tanks sized to what the mission burns plus reserve and ullage (the body may hold more
+        // volume than one of them needs: the sizing loop scales on the larger requirement).
+        lh2_volume_m3: tank_volume_m3(mission, lh2, mission.propellant.lh2_density_kg_m3),
+        lox_volume_m3: tank_volume_m3(mission, lox, mission.propellant.lox_density_kg_m3),
         turboramjet_count: v.turboramjet_count,
         turboramjet_airflow_kg_s: 1.225 * 0.8 * a0 * d.turboramjet_inlet_area_m2
             / f64::from(v.turboramjet_count),
         turboramjet_thrust_n: traj.max_trj_thrust_n,
         scramjet_count: v.scramjet_count,
-        scramjet_height_m: math::sqrt(
-            d.ramscramjet_inlet_area_m2
-                / f64::from(v.scramjet_count)
-                / v.scramjet_module_aspect_ratio,
-        ),
+        scramjet_inlet_area_m2: d.ramscramjet_inlet_area_m2,
         scramjet_thrust_n: traj.max_sj_thrust_n,
         rocket_count: 1,
         rocket_vacuum_thrust_n: rocket.vacuum_thrust_n,
-        rocket_expansion_ratio: d.rocket_expansion_ratio,
+        rocket_exit_area_m2: rocket.exit_area_m2,
     };
     let factors = WeightFactors {
         body_structure_factor: c.body_structure,
-        tps_factor: c.tps,
+        tps_unit_mass_kg_m2: tps_unit_mass_kg_m2(mission, traj.heat_load_j_m2),
         lh2_tank_factor: c.lh2_tank,
         lox_tank_factor: c.lox_tank,
         turboramjets_factor: c.turboramjets,
-        scramjets_factor: c.scramjets,
-        rocket_factor: c.rocket,
+        scramjet_kg_per_inlet_m2: c.scramjet_kg_per_inlet_m2,
+        rocket_core_thrust_to_weight: c.rocket_core_thrust_to_weight,
+        nozzle_kg_per_exit_m2: c.nozzle_kg_per_exit_m2,
         thrust_structure_factor: c.thrust_structure,
         landing_gear_factor: c.landing_gear,
         hydraulics_factor: c.subsystems,
@@ -538,6 +571,10 @@ pub(crate) fn summarize(
             subsystems: dry.subsystems_kg(),
         },
         max_dynamic_pressure_pa: traj.max_q_pa,
+        max_turboramjet_thrust_n: traj.max_trj_thrust_n,
+        heat_load_j_m2: traj.heat_load_j_m2,
+        lh2_tank_volume_m3: inputs.lh2_volume_m3,
+        lox_tank_volume_m3: inputs.lox_volume_m3,
         max_load_factor: traj.max_load_factor,
         max_alpha_deg: traj.max_alpha_rad.to_degrees(),
         rocket_ignition_time_s: opt(traj.rocket_ignition_s),

@@ -211,6 +211,8 @@ pub struct Trajectory {
     pub max_alpha_rad: f64,
     /// Peak turboramjet thrust, N.
     pub max_trj_thrust_n: f64,
+    /// Stagnation heat-load proxy ∫q̇ dt (Sutton–Graves, 1 m nose radius) up to burnout, J/m².
+    pub heat_load_j_m2: f64,
     /// Peak ram/scramjet thrust, N.
     pub max_sj_thrust_n: f64,
     /// Rocket ignition time, s (NaN if never).
@@ -309,6 +311,7 @@ fn empty_trajectory() -> Trajectory {
         max_load_factor: 0.0,
         max_alpha_rad: 0.0,
         max_trj_thrust_n: 0.0,
+        heat_load_j_m2: 0.0,
         max_sj_thrust_n: 0.0,
         rocket_ignition_s: f64::NAN,
         ab_shutdown_s: f64::NAN,
@@ -474,6 +477,8 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         traj.max_load_factor = traj.max_load_factor.max(ev.load_factor);
         traj.max_alpha_rad = traj.max_alpha_rad.max(cmd.alpha_rad.abs());
         traj.max_trj_thrust_n = traj.max_trj_thrust_n.max(ev.turboramjet_thrust_n);
+        traj.heat_load_j_m2 +=
+            crate::physics::weights::stagnation_heat_flux_w_m2(ev.q_pa, y.speed_m_s) * dt;
         traj.max_sj_thrust_n = traj.max_sj_thrust_n.max(ev.ramscramjet_thrust_n);
         if setup.record {
             traj.samples.push(Sample {

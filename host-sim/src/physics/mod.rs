@@ -5,6 +5,8 @@
 //!   pressure) and its design-point performance.
 //! - [`insertion`]: the analytic burn-coast-burn insertion from burnout to the circular orbit.
 //! - [`weights`]: the HASA weight-estimating relationships (dry mass by item).
+//! - [`inlet`]: additive/spillage drag of the air-breathing inlets.
+//! - [`credible`]: the physical figures a calibration implies, each with its credible band.
 //! - [`plant`]: the truth vehicle, the typed plant state and the point-mass equations of motion
 //!   (those of [`guidance_core::model::rates`], with truth forces) integrated by classical RK4.
 //!
@@ -12,6 +14,8 @@
 //! layer ([`crate::mission`]) fills these models from a mission file.
 
 pub mod atmosphere;
+pub mod credible;
+pub mod inlet;
 pub mod insertion;
 pub mod plant;
 pub mod rocket;

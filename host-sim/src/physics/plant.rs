@@ -18,7 +18,11 @@
 //! ```text
 //! air:     US76 (crate::physics::atmosphere) at h → ρ, p, a;  q = ½ρV², M = V/a
 //! aero:    CL = cla0 + cla·α_deg;  CD = k_D·(cd0 + ckk·(CL − cl0)²);  L = qS·CL, D = qS·CD
-//! air-breathers: T_i = φ_i·C_T,i(M)·q·A_i;  ṁ_i = T_i/(g0·Isp_i(M))     (LH2)
+//! air-breathers: T_i = φ_i·C_T,i(M)·(M·a_ref/V)·q·A_i;  ṁ_i = T_i/(g0·Isp_i(M)·r_I(φ_i, x₁))  (LH2)
+//!          (C_T referred to the local speed, guidance_core::model::local_speed_factor;
+//!          r_I = guidance_core::model::isp_throttle_ratio, the lean-burning Isp gain of the ideal
+//!          ramjet cycle, x₁ = f_st·h_PR/(c_p·T_t0), T_t0 = T(h)·(1 + 0.2·M²) from US76)
+//! inlets:  CD += Σ_i c_d,inlet,i(M)·A_i/S       (additive/spillage drag, crate::physics::inlet)
 //! rocket:  F(p) and ṁ from the nozzle relations (crate::physics::rocket);
 //!          ṁ_LH2 = ṁ/(1+OF), ṁ_LOX = ṁ·OF/(1+OF)
 //! forces:  ForceModel { S, T_ab = T_trj + T_sj, T_rk }, rates(·, α, φ = 1) → V̇, γ̇, L, D, T
@@ -39,8 +43,12 @@
 
 use crate::math;
 use crate::physics::atmosphere::us76;
+use crate::physics::inlet::inlet_drag_coefficient;
 use crate::physics::rocket::RocketPerformance;
-use guidance_core::model::{rates, AeroCoefficients, FlightCondition, ForceModel, OnboardTables};
+use guidance_core::model::{
+    heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates,
+    stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, OnboardTables,
+};
 use guidance_core::table::Cursor;
 use guidance_core::{Command, Planet};
 
@@ -202,15 +210,27 @@ impl<'a> Plant<'a> {
         let q = 0.5 * air.density_kg_m3 * v * v;
         let mach = v / air.speed_of_sound_m_s;
         let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
-        let aero = AeroCoefficients::from_row(a_row);
+        let mut aero = AeroCoefficients::from_row(a_row);
+        // Inlet additive/spillage drag as a zero-lift drag increment on the reference area.
+        let trj_on = c.turboramjet_throttle > 0.0;
+        let sj_on = c.ramscramjet_throttle > 0.0;
+        // (A vehicle with no reference area carries no aerodynamic force at all.)
+        if veh.reference_area_m2 > 0.0 {
+            aero.cd0 += (inlet_drag_coefficient(mach, trj_on) * veh.turboramjet_inlet_area_m2
+                + inlet_drag_coefficient(mach, sj_on) * veh.ramscramjet_inlet_area_m2)
+                / veh.reference_area_m2;
+        }
+        let k_v = local_speed_factor(mach, v);
+        let x1 = heat_release_parameter(stagnation_temperature_k(air.temperature_k, mach));
         let (t_trj, mdot_trj) = if c.turboramjet_throttle > 0.0 {
             let r = self
                 .tables
                 .turboramjet
                 .lookup(&mut self.trj_cursor, mach)
                 .values;
-            let t = c.turboramjet_throttle * r[0] * q * veh.turboramjet_inlet_area_m2;
-            (t, t / (p.g0_m_s2 * r[1]))
+            let t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
+            let isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };
@@ -220,8 +240,9 @@ impl<'a> Plant<'a> {
                 .ramscramjet
                 .lookup(&mut self.sj_cursor, mach)
                 .values;
-            let t = c.ramscramjet_throttle * r[0] * q * veh.ramscramjet_inlet_area_m2;
-            (t, t / (p.g0_m_s2 * r[1]))
+            let t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
+            let isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };

@@ -21,6 +21,19 @@
 //!   it is the caller's [`WeightInputs::tps_area_m2`] (the area actually protected) times the
 //!   unit mass [`WeightFactors::tps_unit_mass_kg_m2`] (default 2.0 lb/ft², within HASA's
 //!   1.5–3.0 lb/ft² range; 3.0 is the Shuttle average).
+//! * **Scramjet mass per inlet area (issue 9).** HASA's height-only relation makes a wider inlet
+//!   almost free (at a fixed module count the height grows only as √A). The dual-mode modules
+//!   of a lifting-body accelerator are sized in height by the forebody boundary layer and
+//!   compression and added side by side in width, so their mass grows with the inlet (cowl)
+//!   area: `m_sj = σ_sj·A_inlet`. The default σ_sj is HASA's relation evaluated at the
+//!   reference module (H = 1.414 m, width/height 4, 8 m² per module): 228.1 kg/m² (HASA over
+//!   1–2 m modules gives 171–294 kg/m², the credible band of `physics::credible`).
+//! * **Rocket at a realistic T/W (issue 9).** HASA's `0.00766·T + 0.00033·T·√ε + 130·N`
+//!   (T/W ≈ 117 at this size) is replaced by a thrust-to-weight relation plus an areal nozzle:
+//!   `m_rk = F_vac/(g0·(T/W)_core) + σ_noz·ε·A_t`. `(T/W)_core` is the engine without its
+//!   nozzle extension/plug; σ_noz the regeneratively cooled extension (or linear plug) mass per
+//!   m² of exit area (order 100–200 kg/m², engine data). The whole engine's T/W
+//!   (`physics::credible`) must sit in 50–75 (RS-25 ≈ 73 at Pc 20.6 MPa).
 //! * **Scramjet height unit.** `N·(87.5·H_sj − 850)` is evaluated with `H_sj` in **inches**. With
 //!   feet a module of any plausible size comes out negative (1.6 m = 5.25 ft gives
 //!   87.5·5.25 − 850 = −391 lb) and only an engine over 9.7 ft (3 m) high weighs anything at
@@ -110,16 +123,16 @@ pub struct WeightInputs {
     pub turboramjet_thrust_n: f64,
     /// Number of ram/scramjet modules (–).
     pub scramjet_count: u32,
-    /// Engine (inlet) height of one ram/scramjet module (m).
-    pub scramjet_height_m: f64,
+    /// Total ram/scramjet inlet (cowl) area, all modules (m²).
+    pub scramjet_inlet_area_m2: f64,
     /// Total maximum thrust of all ram/scramjet modules (N).
     pub scramjet_thrust_n: f64,
     /// Number of rocket engines (–).
     pub rocket_count: u32,
     /// Total vacuum thrust of the vehicle's rocket engines (N).
     pub rocket_vacuum_thrust_n: f64,
-    /// Rocket nozzle expansion (area) ratio (–).
-    pub rocket_expansion_ratio: f64,
+    /// Rocket nozzle (or plug) exit area ε·A_t, all engines (m²).
+    pub rocket_exit_area_m2: f64,
 }
 
 /// Technology/calibration factors and unit masses.
@@ -162,6 +175,42 @@ pub struct WeightFactors {
     pub lox_tank_kg_per_m3: f64,
     /// HASA technology (mass) factor `mf` of the body-structure relation (–). Default 1.12.
     pub mf: f64,
+    /// Ram/scramjet mass per m² of inlet area (kg/m²). Default HASA at the reference module,
+    /// ≈ 228.1 kg/m² (module docs).
+    pub scramjet_kg_per_inlet_m2: f64,
+    /// Rocket thrust-to-weight without the nozzle extension, F_vac/(m·g0) (–). Default 75.
+    pub rocket_core_thrust_to_weight: f64,
+    /// Nozzle extension/plug mass per m² of exit area (kg/m²). Default 150.
+    pub nozzle_kg_per_exit_m2: f64,
+}
+
+/// Sutton–Graves stagnation-point convective heating constant for Earth air, k in
+/// `q̇ = k·sqrt(ρ/R_n)·V³` (kg^0.5/m; Sutton & Graves, NASA TR R-376, 1971).
+pub const SUTTON_GRAVES_K: f64 = 1.7415e-4;
+/// Reference nose radius of the heat-load proxy (m).
+pub const PROXY_NOSE_RADIUS_M: f64 = 1.0;
+
+/// Stagnation heat flux proxy (W/m²) at dynamic pressure `q_pa` and speed `v_m_s`:
+/// `q̇ = k·sqrt(ρ/R_n)·V³ = k·sqrt(2q/R_n)·V²` (ρ = 2q/V²), R_n = 1 m; 0 for non-positive input.
+pub fn stagnation_heat_flux_w_m2(q_pa: f64, v_m_s: f64) -> f64 {
+    if q_pa > 0.0 && v_m_s > 0.0 {
+        SUTTON_GRAVES_K * math::sqrt(2.0 * q_pa / PROXY_NOSE_RADIUS_M) * v_m_s * v_m_s
+    } else {
+        0.0
+    }
+}
+
+/// Standard gravity used to turn a thrust-to-weight ratio into a mass (m/s²).
+pub const G0_M_S2: f64 = 9.806_65;
+/// Reference ram/scramjet module height for the areal default (m).
+const SJ_REF_HEIGHT_M: f64 = 1.414;
+/// Reference ram/scramjet module width/height ratio for the areal default (–).
+const SJ_REF_ASPECT: f64 = 4.0;
+
+/// HASA's scramjet relation per m² of inlet at a module of height `h_m` and width/height ratio
+/// `aspect` (kg/m²).
+pub fn hasa_scramjet_kg_per_inlet_m2(h_m: f64, aspect: f64) -> f64 {
+    scramjets_lb(1, h_m * IN_PER_M) / LB_PER_KG / (aspect * h_m * h_m)
 }
 
 impl Default for WeightFactors {
@@ -184,6 +233,9 @@ impl Default for WeightFactors {
             lh2_tank_kg_per_m3: LH2_TANK_LB_FT3 / LB_FT3_PER_KG_M3,
             lox_tank_kg_per_m3: LOX_TANK_KG_M3,
             mf: HASA_MF,
+            scramjet_kg_per_inlet_m2: hasa_scramjet_kg_per_inlet_m2(SJ_REF_HEIGHT_M, SJ_REF_ASPECT),
+            rocket_core_thrust_to_weight: 75.0,
+            nozzle_kg_per_exit_m2: 150.0,
         }
     }
 }
@@ -261,7 +313,6 @@ pub fn estimate(inputs: &WeightInputs, factors: &WeightFactors) -> DryMassBreakd
     let v_lh2_ft3 = inputs.lh2_volume_m3 * FT3_PER_M3;
     let v_lox_ft3 = inputs.lox_volume_m3 * FT3_PER_M3;
     let w_a_lb_s = inputs.turboramjet_airflow_kg_s * LB_S_PER_KG_S;
-    let h_sj_in = inputs.scramjet_height_m * IN_PER_M;
     let w_ins_lb_ft2 = factors.tps_unit_mass_kg_m2 * LB_FT2_PER_KG_M2;
     let rho_lh2_tank_lb_ft3 = factors.lh2_tank_kg_per_m3 * LB_FT3_PER_KG_M3;
     let rho_lox_tank_lb_ft3 = factors.lox_tank_kg_per_m3 * LB_FT3_PER_KG_M3;
@@ -300,14 +351,20 @@ pub fn estimate(inputs: &WeightInputs, factors: &WeightFactors) -> DryMassBreakd
             turboramjets_lb(inputs.turboramjet_count, w_a_lb_s),
             factors.turboramjets_factor,
         ),
-        scramjets_kg: kg(
-            scramjets_lb(inputs.scramjet_count, h_sj_in),
-            factors.scramjets_factor,
-        ),
-        rocket_kg: kg(
-            rocket_lb(inputs.rocket_count, t_rk_lbf, inputs.rocket_expansion_ratio),
-            factors.rocket_factor,
-        ),
+        scramjets_kg: factors.scramjets_factor
+            * if inputs.scramjet_count > 0 {
+                factors.scramjet_kg_per_inlet_m2 * inputs.scramjet_inlet_area_m2
+            } else {
+                0.0
+            },
+        rocket_kg: factors.rocket_factor
+            * rocket_kg(
+                inputs.rocket_count,
+                inputs.rocket_vacuum_thrust_n,
+                inputs.rocket_exit_area_m2,
+                factors.rocket_core_thrust_to_weight,
+                factors.nozzle_kg_per_exit_m2,
+            ),
         thrust_structure_kg: kg(
             thrust_structure_lb(t_ab_lbf, t_rk_lbf),
             factors.thrust_structure_factor,
@@ -398,14 +455,13 @@ fn scramjets_lb(n: u32, h_sj_in: f64) -> f64 {
     f64::from(n) * (87.5 * h_sj_in - 850.0).max(0.0)
 }
 
-/// Rocket (lb): `Wrk = 0.00766·T + 0.00033·T·ε^0.5 + 130·N`, `T` the total vacuum thrust in lbf,
-/// `ε` the expansion ratio, `N` the number of engines; zero when `N = 0` (HASA, Harloff &
-/// Berkowitz, NASA CR-182226, 1988).
-fn rocket_lb(n: u32, t_lbf: f64, expansion_ratio: f64) -> f64 {
+/// Rocket (kg): `m_rk = F_vac/(g0·(T/W)_core) + σ_noz·A_e`, `F_vac` the total vacuum thrust in
+/// N, `A_e = ε·A_t` the exit area in m², σ_noz in kg/m²; zero when `N = 0` (module docs).
+fn rocket_kg(n: u32, f_vac_n: f64, exit_area_m2: f64, tw_core: f64, nozzle_kg_m2: f64) -> f64 {
     if n == 0 {
         return 0.0;
     }
-    0.00766 * t_lbf + 0.00033 * t_lbf * math::sqrt(expansion_ratio) + 130.0 * f64::from(n)
+    f_vac_n / (G0_M_S2 * tw_core) + nozzle_kg_m2 * exit_area_m2
 }
 
 /// Hydraulics (lb): `Whydr = 2.64·[(S·Qmax/1000)^0.334 · Lb^0.5]`, `S` in ft² (for this lifting
@@ -452,11 +508,11 @@ mod tests {
             turboramjet_airflow_kg_s: 274.0,
             turboramjet_thrust_n: 2.4e6,
             scramjet_count: 3,
-            scramjet_height_m: 1.6,
+            scramjet_inlet_area_m2: 24.0,
             scramjet_thrust_n: 2.0e6,
             rocket_count: 1,
             rocket_vacuum_thrust_n: 4.0e6,
-            rocket_expansion_ratio: 60.0,
+            rocket_exit_area_m2: 6.0,
         }
     }
 
@@ -582,11 +638,14 @@ mod tests {
 
     #[test]
     fn rocket_relation() {
-        // ε = 64 → sqrt = 8: 0.00766·900000 + 0.00033·900000·8 + 130 = 6894 + 2376 + 130 = 9400.
-        assert!(close(rocket_lb(1, 900_000.0, 64.0), 9400.0, 1e-14));
-        // Two engines add 130 lb.
-        assert!(close(rocket_lb(2, 900_000.0, 64.0), 9530.0, 1e-14));
-        assert_eq!(rocket_lb(0, 900_000.0, 64.0), 0.0);
+        // 4 MN at core T/W 75: 4e6/(9.80665·75) = 5438.5 kg, + 150 kg/m² × 6 m² = 900 kg.
+        let m = rocket_kg(1, 4.0e6, 6.0, 75.0, 150.0);
+        assert!(close(m, 4.0e6 / (9.806_65 * 75.0) + 900.0, 1e-14));
+        assert_eq!(rocket_kg(0, 4.0e6, 6.0, 75.0, 150.0), 0.0);
+        // HASA's scramjet relation per inlet area at the reference module: 228.1 kg/m².
+        let a = hasa_scramjet_kg_per_inlet_m2(1.414, 4.0);
+        assert!(close(a, 228.1, 0.002), "{a}");
+        assert!(hasa_scramjet_kg_per_inlet_m2(1.0, 4.0) > hasa_scramjet_kg_per_inlet_m2(2.0, 4.0));
     }
 
     #[test]
@@ -691,11 +750,15 @@ mod tests {
             (0.00625 * t_ab + 69.0 + 0.0025 * t_rk) * lb,
             1e-7
         ));
-        assert!(close(b.rocket_kg, rocket_lb(1, t_rk, 60.0) * lb, 1e-7));
+        assert!(close(
+            b.rocket_kg,
+            4.0e6 / (9.806_65 * 75.0) + 150.0 * 6.0,
+            1e-12
+        ));
         assert!(close(
             b.scramjets_kg,
-            3.0 * (87.5 * 1.6 / 0.0254 - 850.0) * lb,
-            1e-7
+            24.0 * WeightFactors::default().scramjet_kg_per_inlet_m2,
+            1e-12
         ));
     }
 
@@ -806,19 +869,21 @@ mod tests {
         assert!(b.turboramjets_kg > b0.turboramjets_kg);
         let b = up(&|i| i.turboramjet_thrust_n *= 1.1);
         assert!(b.thrust_structure_kg > b0.thrust_structure_kg);
-        let b = up(&|i| i.scramjet_height_m *= 1.1);
+        let b = up(&|i| i.scramjet_inlet_area_m2 *= 1.1);
         assert!(b.scramjets_kg > b0.scramjets_kg);
+        // Areal relation: the same inlet area split into more modules weighs the same.
         let b = up(&|i| i.scramjet_count += 1);
-        assert!(b.scramjets_kg > b0.scramjets_kg);
+        assert_eq!(b.scramjets_kg, b0.scramjets_kg);
         let b = up(&|i| i.scramjet_thrust_n *= 1.1);
         assert!(b.thrust_structure_kg > b0.thrust_structure_kg);
         let b = up(&|i| i.rocket_vacuum_thrust_n *= 1.1);
         assert!(b.rocket_kg > b0.rocket_kg);
         assert!(b.thrust_structure_kg > b0.thrust_structure_kg);
-        let b = up(&|i| i.rocket_expansion_ratio *= 1.1);
+        let b = up(&|i| i.rocket_exit_area_m2 *= 1.1);
         assert!(b.rocket_kg > b0.rocket_kg);
+        // Mass per thrust: splitting the same thrust over more engines weighs the same.
         let b = up(&|i| i.rocket_count += 1);
-        assert!(b.rocket_kg > b0.rocket_kg);
+        assert_eq!(b.rocket_kg, b0.rocket_kg);
         // A fatter body of the same length and wetted area is relatively stiffer: lighter.
         let b = up(&|i| i.body_volume_m3 *= 1.1);
         assert!(b.body_structure_kg < b0.body_structure_kg);
@@ -879,7 +944,8 @@ mod tests {
         // Items the reference's plausibility estimates anticipate.
         assert!(close(b.lh2_tank_kg, 37_480.0, 0.01));
         assert!(close(b.turboramjets_kg, 39_600.0, 0.02));
-        assert!(close(b.rocket_kg, 4_230.0, 0.02));
+        // Rocket at T/W 75 plus a 6 m² nozzle at 150 kg/m²: 5.44 + 0.90 t.
+        assert!(close(b.rocket_kg, 6_338.5, 0.001));
     }
 
     #[test]

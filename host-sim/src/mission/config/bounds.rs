@@ -44,7 +44,6 @@ fn kernel_field_key(field: &str) -> &'static str {
         "reference_area_m2" => "vehicle.initial_scale",
         "tau_q_s" => "law.tau_q_s",
         "q_dot_max_pa_s" => "law.q_dot_max_pa_s",
-        "cruise_accel_m_s2" => "law.cruise_accel_m_s2",
         "tau_gamma_s" => "law.tau_gamma_s",
         "gamma_q_max_rad" => "law.gamma_q_max_deg",
         "mach_switch" => "law.mach_switch",

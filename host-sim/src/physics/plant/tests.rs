@@ -119,3 +119,37 @@ fn rocket_on_gives_finite_rates_thrust_as_impulse_rate_and_mass_loss() {
     assert_eq!(ev.rates.impulse_n_s, ev.rocket_thrust_n);
     assert!(ev.rates.mass_kg < 0.0);
 }
+
+#[test]
+fn air_breather_fuel_flow_uses_the_part_throttle_isp_ratio() {
+    let vehicle = TruthVehicle {
+        reference_area_m2: 400.0,
+        turboramjet_inlet_area_m2: 6.0,
+        ramscramjet_inlet_area_m2: 24.0,
+        rocket: RocketPerformance::new(RocketEngine::reference(0.1, 60.0)),
+    };
+    let tables = guidance_core::reference::tables().unwrap();
+    let planet = Planet::EARTH;
+    let mut plant = Plant::new(&vehicle, &tables, &planet);
+    let h = 25_000.0;
+    let air = us76(h);
+    let y = PlantState::initial(6.0 * air.speed_of_sound_m_s, 0.0, h, 300_000.0);
+    let isp_1 = tables.ramscramjet.lookup(&mut Cursor::new(), 6.0).values[1];
+    let x1 = heat_release_parameter(stagnation_temperature_k(air.temperature_k, 6.0));
+    assert!(x1 > 1.0 && x1 < 2.0, "{x1}");
+    let mut flow = |phi: f64| {
+        let mut c = off();
+        c.phase = Phase::Cruise;
+        c.ramscramjet_throttle = phi;
+        let e = plant.eval(&y, &c);
+        (e.ramscramjet_thrust_n, e.rates.lh2_used_kg)
+    };
+    let (t1, m1) = flow(1.0);
+    let (th, mh) = flow(0.5);
+    assert!((th - 0.5 * t1).abs() <= 1e-9 * t1, "thrust stays φ·T_full");
+    assert!((m1 - t1 / (planet.g0_m_s2 * isp_1)).abs() <= 1e-12 * m1);
+    let r = isp_throttle_ratio(0.5, x1);
+    assert!(r > 1.05 && r < 1.3, "{r}");
+    assert!((mh - th / (planet.g0_m_s2 * (isp_1 * r))).abs() <= 1e-12 * mh);
+    assert!(mh < 0.5 * m1, "lean burning saves fuel");
+}

@@ -1,0 +1,103 @@
+//! Unit tests of `config`.
+
+use super::*;
+
+#[test]
+fn embedded_reference_mission_is_valid_and_has_table_1_design() {
+    let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &[]).unwrap();
+    assert_eq!(m.design_parameters(), DesignParameters::TABLE_1);
+    assert_eq!(m.mission.togw_kg, 416_000.0);
+}
+
+#[test]
+fn reference_loads_and_round_trips_through_its_toml() {
+    let m = Mission::reference().unwrap();
+    let again = Mission::from_toml_str(&m.to_toml_string().unwrap(), "again", &[]).unwrap();
+    assert_eq!(again, m);
+}
+
+#[test]
+fn unknown_key_is_named_with_line() {
+    let text = REFERENCE_MISSION_TOML.replace("q_cruise_pa = 90000.0", "q_cruise_kpa = 90.0");
+    let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
+    let s = e.to_string();
+    assert!(s.starts_with("m.toml:"), "{s}");
+    assert!(s.contains("q_cruise_kpa"), "{s}");
+}
+
+#[test]
+fn removed_cruise_accel_key_is_named_with_line_and_reason() {
+    let text = REFERENCE_MISSION_TOML.replace(
+        "tau_gamma_s = 20.0",
+        "cruise_accel_m_s2 = 1.1\ntau_gamma_s = 20.0",
+    );
+    let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
+    let MissionError::Parse { line, .. } = &e else {
+        panic!("{e:?}");
+    };
+    let want = text
+        .lines()
+        .position(|l| l.starts_with("cruise_accel_m_s2"))
+        .unwrap()
+        + 1;
+    assert_eq!(*line, want);
+    let s = e.to_string();
+    assert!(s.starts_with("m.toml:"), "{s}");
+    assert!(s.contains("`law.cruise_accel_m_s2` was removed"), "{s}");
+    assert!(s.contains("effective specific impulse"), "{s}");
+    // through --set too
+    let e = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "m.toml",
+        &["law.cruise_accel_m_s2=1.1".to_string()],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("was removed"), "{e}");
+}
+
+#[test]
+fn negative_area_and_bad_togw_and_q_range_are_named() {
+    for (from, to, key) in [
+        (
+            "turboramjet_inlet_area_m2 = 6.578",
+            "turboramjet_inlet_area_m2 = -1.0",
+            "design.turboramjet_inlet_area_m2",
+        ),
+        ("togw_kg = 416000.0", "togw_kg = 0.0", "mission.togw_kg"),
+        (
+            "q_cruise_pa = 90000.0",
+            "q_cruise_pa = 900000.0",
+            "design.q_cruise_pa",
+        ),
+    ] {
+        let text = REFERENCE_MISSION_TOML.replace(from, to);
+        let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
+        assert!(e.to_string().contains(key), "{e}");
+    }
+}
+
+#[test]
+fn set_overrides_and_rejects() {
+    let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa=80000".into()])
+        .unwrap();
+    assert_eq!(m.design.q_cruise_pa, 80_000.0);
+    let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["law.tau_q_s=30.5".into()])
+        .unwrap();
+    assert_eq!(m.law.tau_q_s, 30.5);
+    assert!(Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["nope=1".into()]).is_err());
+    assert!(
+        Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa".into()]).is_err()
+    );
+    let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["q_cruise_pa=-5".into()])
+        .unwrap_err();
+    assert!(e.to_string().contains("design.q_cruise_pa"), "{e}");
+    let e =
+        Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=\"x\"".into()]).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "--set thr=\"x\": invalid type: string \"x\", expected f64"
+    );
+    // An integer for a float key is widened.
+    let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=27".into()]).unwrap();
+    assert_eq!(m.design.thr, 27.0);
+}
