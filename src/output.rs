@@ -335,6 +335,11 @@ pub fn simulate_report(ev: &Evaluation) -> String {
         s.scramjet_rocket_overlap_s
     ));
     out.push_str(&format!(
+        "ram/scramjet at full throttle in cruise: {} (paper: about {:.0} s, Fig. 8's third thrust maximum)\n",
+        t(s.scramjet_saturation_time_s),
+        host_sim::paper::SCRAMJET_SATURATION_TIME_S
+    ));
+    out.push_str(&format!(
         "peaks: q {:.0} Pa, load factor {:.2}, alpha {:.2} deg; circularization dv {:.1} m/s, perigee {:.1} km\n",
         s.max_dynamic_pressure_pa,
         s.max_load_factor,

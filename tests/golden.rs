@@ -19,28 +19,26 @@ use std::process::Command;
 /// (name, `--set` overrides of the reference mission, steps, digest)
 const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // The paper's Table 1 design (reaches orbit).
-    // moved (issue 9 integration): (a) credible physics, (b) effective-Isp cruise law, (c) burnout
-    // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
-    // calibration of tables/reference_mission.toml.
-    ("reference", &[], 19774, "1780fcd1b7d9e755"),
+    // moved (issue 9, second integration): (a) credible physics, (b) the handover cruise law
+    // (the ram/scramjet keeps the turboramjet's acceleration at the switch, φ rising), (c) the
+    // paper-fit calibration refitted for it (tables/reference_mission.toml), (d) the THR
+    // persistence rule also asks for the previous speed and mass near the input's.
+    ("reference", &[], 24737, "5bb531147d3d89d0"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration.
-        22120,
-        "b89ce6248236d3e3",
+        // moved: as `reference` (a)-(d).
+        27014,
+        "1de17c20b8f162ec",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
-    // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust
-    // orbit form (same step count).
     (
         "crash",
         &["turboramjet_inlet_area_m2=1.0"],
-        // moved: (a) local-speed C_T and inlet spillage drag, and the paper-fit turboramjet C_T
-        // 1.55 -> 1.096: the crash comes sooner (44.6 s).
-        223,
-        "df660f9d69603b85",
+        // moved: the refitted turboramjet C_T (1.304): the crash comes at 49.4 s.
+        247,
+        "e05ac3057270360b",
     ),
 ];
 

@@ -144,7 +144,7 @@ fn run(args: &[&str]) -> (Option<i32>, String, String) {
 const QUICK: [&str; 4] = ["--max-iterations", "0", "--set", "sizing.max_iterations=1"];
 
 /// Two finished quick runs, made once per test binary: the reference mission and the same
-/// mission with `drag = 0.36`.
+/// mission with `drag_cd0 = 0.36`.
 fn quick_runs() -> &'static (std::path::PathBuf, std::path::PathBuf) {
     static RUNS: std::sync::OnceLock<(std::path::PathBuf, std::path::PathBuf)> =
         std::sync::OnceLock::new();
@@ -155,7 +155,7 @@ fn quick_runs() -> &'static (std::path::PathBuf, std::path::PathBuf) {
         ssto(&a);
         let mut a = vec!["optimize", "--json", "--out", d.to_str().unwrap()];
         a.extend(QUICK);
-        a.extend(["--set", "drag=0.36"]);
+        a.extend(["--set", "drag_cd0=0.36"]);
         ssto(&a);
         (r, d)
     })
@@ -184,7 +184,7 @@ fn first_eval_line(text: &str) -> &str {
 
 #[test]
 fn regress_history_resumed_against_another_mission_is_refused() {
-    // Was: a drag = 0.36 history resumed without its --set exited 0 with a wrong result.
+    // Was: a drag_cd0 = 0.36 history resumed without its --set exited 0 with a wrong result.
     let (_, drag) = quick_runs();
     let text = std::fs::read_to_string(drag.join("history.jsonl")).unwrap();
     let d = with_history("other_mission", &text);
@@ -194,7 +194,7 @@ fn regress_history_resumed_against_another_mission_is_refused() {
     assert!(err.contains("another mission"), "{err}");
     assert!(!d.join("result.json").exists());
     // With the same --set the resume is accepted and ends where the original run did.
-    let (code, out, err) = resume(&d, &["--set", "drag=0.36"]);
+    let (code, out, err) = resume(&d, &["--set", "drag_cd0=0.36"]);
     assert_eq!(code, Some(0), "{err}");
     let a: serde_json::Value = serde_json::from_str(&out).unwrap();
     let b: serde_json::Value =
@@ -225,7 +225,7 @@ fn regress_history_with_a_flipped_payload_bit_is_refused() {
 
 #[test]
 fn regress_history_line_from_another_run_is_refused() {
-    // Was: one eval line of a drag = 0.36 run (same design point) was replayed (exit 0).
+    // Was: one eval line of a drag_cd0 = 0.36 run (same design point) was replayed (exit 0).
     let (reference, drag) = quick_runs();
     let text = std::fs::read_to_string(reference.join("history.jsonl")).unwrap();
     let other = std::fs::read_to_string(drag.join("history.jsonl")).unwrap();

@@ -15,10 +15,8 @@ use host_sim::physics::credible::{figures, kuchemann_ld, polar_ld_max, Status, E
 /// docs' table with it.
 const REFERENCE_OUT_OF_BAND: &[&str] = &[
     "L/D_max at M 24",
-    "turboramjet specific thrust",
     "scramjet Isp at M 6",
     "scramjet Isp at M 15",
-    "TPS areal mass",
     "landing gear fraction of TOGW",
     "subsystems (hydraulics, avionics, electrical) WER factor",
     "body structure per wetted area",

@@ -88,6 +88,42 @@ pub struct VehicleModel {
     pub coast_cd0_increment: f64,
 }
 
+/// The ram/scramjet throttle law of the cruise (phase 2 after the Mach-3 switch; module docs of
+/// [`crate::guidance`], "cruise").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
+pub enum CruiseThrottle {
+    /// The paper's cruise: the ram/scramjet keeps the acceleration the turboramjet had at the
+    /// switch (a bumpless handover), its throttle rising until it saturates at 1; never above
+    /// the effective-specific-impulse optimum.
+    #[default]
+    Handover,
+    /// The fuel-optimal throttle: φ maximizes the effective specific impulse Isp(φ)·(1 − D/T)
+    /// on every step (Heiser & Pratt §2.4.3).
+    MaxEffectiveIsp,
+}
+
+impl CruiseThrottle {
+    /// The law as a number for the configuration blob: 0 handover, 1 max effective Isp [-].
+    pub fn code(self) -> f64 {
+        match self {
+            CruiseThrottle::Handover => 0.0,
+            CruiseThrottle::MaxEffectiveIsp => 1.0,
+        }
+    }
+    /// The law from [`CruiseThrottle::code`]; `None` for any other value.
+    pub fn from_code(code: f64) -> Option<Self> {
+        if code == 0.0 {
+            Some(CruiseThrottle::Handover)
+        } else if code == 1.0 {
+            Some(CruiseThrottle::MaxEffectiveIsp)
+        } else {
+            None
+        }
+    }
+}
+
 /// Parameters of the guidance laws that are not design parameters (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -113,6 +149,8 @@ pub struct LawParameters {
     pub alpha_max_rad: f64,
     /// Lowest throttle of a running air-breather [-].
     pub phi_min: f64,
+    /// The cruise's ram/scramjet throttle law.
+    pub cruise_throttle: CruiseThrottle,
     /// Target circular orbit altitude, m.
     pub target_orbit_altitude_m: f64,
     /// Top of the sensible atmosphere, m: the onboard coast predictor ([`crate::coast`])
@@ -139,6 +177,7 @@ impl LawParameters {
         alpha_min_rad: -0.087_266_462_599_716_48,
         alpha_max_rad: 0.261_799_387_799_149_4,
         phi_min: 0.0,
+        cruise_throttle: CruiseThrottle::Handover,
         target_orbit_altitude_m: 400_000.0,
         coast_exit_altitude_m: 120_000.0,
     };

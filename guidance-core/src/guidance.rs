@@ -71,6 +71,9 @@ pub struct GuidanceState {
     previous: Option<Previous>,
     /// True once the cruise's ram/scramjet throttle has saturated (then α alone holds q).
     sj_saturated: bool,
+    /// The acceleration of the last turboramjet cruise step, m/s² (the ram/scramjet keeps it
+    /// after the Mach-3 switch: the bumpless handover of [`laws`]'s cruise); 0 before.
+    handover_accel_m_s2: f64,
     /// Pitch θ held through the orbit insertion, rad (latched at point E).
     pitch_hold_rad: f64,
     /// Throttle guess for the next 2×2 solve (last throttle of phases 1–2) [-].
@@ -97,6 +100,7 @@ impl GuidanceState {
             ticks: TickGate::default(),
             previous: None,
             sj_saturated: false,
+            handover_accel_m_s2: 0.0,
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
         }
@@ -247,7 +251,13 @@ impl Guidance {
         let guess = (alpha_prev, st.phi_guess);
         let out = match phase {
             Phase::InitialAscent => initial_ascent(&s, nav, &design, guess),
-            Phase::Cruise => cruise(&s, &law_p, guess, &mut st.sj_saturated),
+            Phase::Cruise => cruise(
+                &s,
+                &law_p,
+                guess,
+                &mut st.sj_saturated,
+                &mut st.handover_accel_m_s2,
+            ),
             Phase::PullUp => pull_up(&s, &design, alpha_prev),
             Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),
             Phase::Coast => coast(&law_p),
@@ -355,6 +365,8 @@ impl Guidance {
             phi,
             ab_thrust_to_weight_pct: s.ab_thrust_to_weight_pct,
             apogee_altitude_m: telemetry.apogee_altitude_m,
+            speed_m_s: nav.speed_m_s,
+            mass_kg: nav.mass_kg,
         });
         cmd
     }

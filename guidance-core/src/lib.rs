@@ -66,7 +66,8 @@ pub mod table_text;
 pub mod validate;
 
 pub use config::{
-    ConfigError, DesignParameters, GuidanceConfig, LawParameters, Planet, VehicleModel,
+    ConfigError, CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters, Planet,
+    VehicleModel,
 };
 pub use guidance::{Guidance, GuidanceState, GUIDANCE_STATE_BYTES};
 pub use io::{Command, Faults, NavInput, Telemetry, MIN_SPEED_M_S};

@@ -87,12 +87,14 @@ pub const PERSIST_MACH: f64 = 1.0;
 pub const PERSIST_Q_AB_FRAC: f64 = 1.5;
 /// Burnout: the previous vacuum apogee altitude at least this fraction of the target [-].
 pub const PERSIST_APOGEE_FRAC: f64 = 0.9;
-/// THR ignition: the previous thrust-to-weight estimate at most this multiple of THR [-]. It is
-/// 1: two consecutive accepted samples at or below THR (one tick later than a single one). The
-/// thrust estimate carries the local-speed factor M·a_ref/V, so one outlying speed can pull it
-/// far below THR; a wider margin let such an outlier light the rocket early (the bounded fuzz
-/// test, `guidance-core/tests/fuzz_bounded.rs`).
-pub const PERSIST_THR_FRAC: f64 = 1.0;
+/// THR ignition: the previous thrust-to-weight estimate at most this multiple of THR [-].
+pub const PERSIST_THR_FRAC: f64 = 1.5;
+/// THR ignition: the previous accepted speed and mass within this relative distance of the
+/// input's [-]. The thrust-to-weight estimate carries the local-speed factor M·a_ref/V and the
+/// mass, so one outlying speed or mass could pull it far below THR on its own (the bounded fuzz
+/// test, `guidance-core/tests/fuzz_bounded.rs`); a nominal flight changes V and m by less than
+/// 0.1 % per guidance step.
+pub const PERSIST_SPEED_MASS_FRAC: f64 = 0.01;
 
 /// What the previous accepted step saw (SI units), for the persistence rule (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,6 +109,19 @@ pub struct Previous {
     pub ab_thrust_to_weight_pct: f64,
     /// Vacuum apogee altitude, m (the step's apogee telemetry).
     pub apogee_altitude_m: f64,
+    /// Speed, m/s.
+    pub speed_m_s: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+}
+
+impl Previous {
+    /// True when `speed_m_s` and `mass_kg` are both within [`PERSIST_SPEED_MASS_FRAC`] of this
+    /// sample's (false on NaN).
+    pub fn speed_and_mass_near(&self, speed_m_s: f64, mass_kg: f64) -> bool {
+        let near = |a: f64, b: f64| (a - b).abs() <= PERSIST_SPEED_MASS_FRAC * b.abs();
+        near(speed_m_s, self.speed_m_s) && near(mass_kg, self.mass_kg)
+    }
 }
 
 /// What one step saw that the transition triggers read (SI units).
@@ -202,8 +217,19 @@ mod tests {
                 phi: 1.0,
                 ab_thrust_to_weight_pct: 20.0,
                 apogee_altitude_m: 400_000.0,
+                speed_m_s: 4400.0,
+                mass_kg: 300_000.0,
             }),
         }
+    }
+
+    #[test]
+    fn speed_and_mass_nearness_rejects_one_outlier_and_nan() {
+        let p = input(false, false, 95_000.0).previous.unwrap();
+        assert!(p.speed_and_mass_near(4400.0 * 1.005, 300_000.0 * 0.995));
+        assert!(!p.speed_and_mass_near(8000.0, 300_000.0), "speed outlier");
+        assert!(!p.speed_and_mass_near(4400.0, 600_000.0), "mass outlier");
+        assert!(!p.speed_and_mass_near(f64::NAN, 300_000.0));
     }
 
     #[test]

@@ -37,12 +37,13 @@ fn a_missed_apogee_is_never_reported_as_orbit() {
         "status {} apogee {} km burnout {:?} m",
         s.status, s.apogee_reached_km, s.burnout_altitude_m
     );
-    // THR 30 lights the rocket early: the cut-off comes at ~50 km and ~27 kPa, too low to coast
-    // out at 400 km; the apogee is missed (about 522 km) and reported as such.
+    // THR 30 lights the rocket early: the cut-off comes at ~50 km and ~31 kPa, too low to coast
+    // out at 400 km; the apogee is missed (about 429 km with the handover cruise and the
+    // paper-fit calibration) and reported as such, outside the ±1 km band.
     assert_eq!(s.status, MissionStatus::ApogeeMissed);
     assert!(s.failure.is_none(), "{:?}", s.failure);
     assert!(
-        (450.0..700.0).contains(&s.apogee_reached_km),
+        (410.0..700.0).contains(&s.apogee_reached_km),
         "{}",
         s.apogee_reached_km
     );

@@ -7,7 +7,7 @@
 //! bits are reproducible.
 
 use super::clamp;
-use crate::config::{DesignParameters, GuidanceConfig, LawParameters};
+use crate::config::{CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
@@ -124,7 +124,11 @@ pub(super) fn schedule(
     };
     let weight = nav.mass_kg * planet.g0_m_s2;
     let tw_pct = 100.0 * ab_full / weight;
-    let prev_pct = previous.map(|p| p.ab_thrust_to_weight_pct);
+    // Persistence: the previous estimate near THR, from a sample of nearly the same speed and
+    // mass (one outlying V or m cannot light the rocket; crate::phase::PERSIST_SPEED_MASS_FRAC).
+    let prev_pct = previous
+        .filter(|p| p.speed_and_mass_near(nav.speed_m_s, nav.mass_kg))
+        .map(|p| p.ab_thrust_to_weight_pct);
     let rocket_on = sched.thr_trigger(phase, tw_pct, prev_pct, design.thr);
     let rocket_thrust = if rocket_on {
         let f = cfg.vehicle.rocket_vacuum_thrust_n
@@ -214,51 +218,89 @@ pub(super) fn initial_ascent(
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
 
-/// Phase 2: q-hold with α alone, a 1-D solve for α with the model's own V̇ at the throttle φ.
-/// Turboramjet (and no air-breather): φ = 1. Ram/scramjet: φ maximizes the effective specific
-/// impulse, [`law::cruise_throttle`] with the drag at the current α (`guess.0`, the previous
-/// command's), until it reaches 1, which latches `sj_saturated` (φ = 1 from then on). Status:
-/// the 1-D solve's, reported as `PhiSaturated` / `PhiAtMinimum` when it converged with φ at 1 /
-/// at φ_min chosen by the objective on this tick. (`_law_p` is unused since the law lost its
-/// fixed cruise acceleration; kept so the call site does not change.)
+/// Phase 2: q-hold, the paper's cruise ("φ keeps increasing along the flight path until it
+/// saturates, then α alone holds q").
+///
+/// * Turboramjet (and no air-breather): φ = 1, a 1-D solve for α with the model's own V̇; that
+///   V̇ is remembered in `handover_accel_m_s2` every such step (the acceleration the vehicle has
+///   when the Mach-3 switch comes).
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
+///   handover**. The new engine keeps the acceleration
+///   the turboramjet had at the switch, `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold; as
+///   C_T(M) falls and the drag grows, φ rises, and when it reaches 1 `sj_saturated` latches (the
+///   paper's third thrust maximum; α alone holds q from then on). The throttle never exceeds the
+///   effective-specific-impulse optimum [`law::cruise_throttle`] (drag at the current α,
+///   `guess.0`): if that is lower, φ = φ* with a 1-D solve for α. Without a usable handover
+///   acceleration (non-finite or ≤ 0: the switch did not happen in the cruise), φ = φ*.
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::MaxEffectiveIsp`]: φ = φ* on every step, a
+///   1-D solve for α (the fuel-optimal cruise at fixed q).
+///
+/// Status: the solve's, reported as `PhiSaturated` when φ reached 1 on this tick and
+/// `PhiAtMinimum` when φ* sits at φ_min.
 pub(super) fn cruise(
     s: &Scheduled,
-    _law_p: &LawParameters,
+    law_p: &LawParameters,
     guess: (f64, f64),
     sj_saturated: &mut bool,
+    handover_accel_m_s2: &mut f64,
 ) -> LawOutput {
-    let phi = match s.engine {
-        AirBreather::RamScramjet if !*sj_saturated => {
-            let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
-            let cl = s.fm.aero.cl(a);
-            let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
-            law::cruise_throttle(
-                drag,
-                s.fm.ab_full_thrust_n,
-                s.heat_release_x1,
-                s.limits.phi_min,
-            )
+    if s.engine != AirBreather::RamScramjet || *sj_saturated {
+        let sol = law::solve_alpha(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            1.0,
+            guess.0,
+            &s.limits,
+        );
+        if s.engine == AirBreather::Turboramjet && sol.rates.v_dot_m_s2.is_finite() {
+            *handover_accel_m_s2 = sol.rates.v_dot_m_s2;
         }
-        _ => 1.0,
-    };
+        return LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2);
+    }
+    let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
+    let cl = s.fm.aero.cl(a);
+    let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
+    let phi_opt = law::cruise_throttle(
+        drag,
+        s.fm.ab_full_thrust_n,
+        s.heat_release_x1,
+        s.limits.phi_min,
+    );
+    let a_h = *handover_accel_m_s2;
+    if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
+        let sol = law::solve_alpha_phi(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            a_h,
+            guess,
+            &s.limits,
+        );
+        if sol.status == SolveStatus::PhiSaturated {
+            *sj_saturated = true;
+            return LawOutput::from_solution(&sol, 1.0, a_h);
+        }
+        if sol.phi <= phi_opt || !matches!(sol.status, SolveStatus::Converged) {
+            return LawOutput::from_solution(&sol, sol.phi, a_h);
+        }
+    }
     let sol = law::solve_alpha(
         &s.fc,
         &s.fm,
         GammaRateCommand::QHold(s.qhold),
-        phi,
+        phi_opt,
         guess.0,
         &s.limits,
     );
-    let mut out = LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2);
-    if s.engine == AirBreather::RamScramjet && !*sj_saturated {
-        if phi >= 1.0 {
-            *sj_saturated = true;
-            if sol.status == SolveStatus::Converged {
-                out.status = SolveStatus::PhiSaturated;
-            }
-        } else if phi <= s.limits.phi_min && sol.status == SolveStatus::Converged {
-            out.status = SolveStatus::PhiAtMinimum;
+    let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
+    if phi_opt >= 1.0 {
+        *sj_saturated = true;
+        if sol.status == SolveStatus::Converged {
+            out.status = SolveStatus::PhiSaturated;
         }
+    } else if phi_opt <= s.limits.phi_min && sol.status == SolveStatus::Converged {
+        out.status = SolveStatus::PhiAtMinimum;
     }
     out
 }

@@ -37,6 +37,8 @@ fn seed_previous(g: &mut Guidance, n: &NavInput) {
         phi: 1.0,
         ab_thrust_to_weight_pct: 30.0,
         apogee_altitude_m: 400_000.0,
+        speed_m_s: n.speed_m_s,
+        mass_kg: n.mass_kg,
     });
 }
 
@@ -468,4 +470,64 @@ fn parity_kernel_step_per_phase() {
         }
     }
     assert!(moved.is_empty(), "kernel step moved in: {moved:?}");
+}
+
+/// The handover cruise: the turboramjet's full-throttle V̇ is remembered; after the switch the
+/// ram/scramjet is throttled to keep it (2×2 solve), never above the effective-Isp optimum.
+#[test]
+fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 150.0; // turboramjet margin small, the 2×2 solve interior
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    // Mach 2.9 on the turboramjet: full throttle, its V̇ remembered.
+    let n0 = nav(1, 2.9 * 295.07, 0.0, 20_000.0, 300_000.0, 90_000.0);
+    seed_previous(&mut g, &n0);
+    let c0 = g.step(&n0);
+    assert_eq!(c0.turboramjet_throttle, 1.0);
+    let a_h = g.state.handover_accel_m_s2;
+    assert!(a_h > 0.0, "{a_h}");
+    assert_eq!(a_h, c0.telemetry.v_dot_cmd_m_s2);
+    // Mach 3.05: switched; the scramjet holds V̇ = a_h below full throttle.
+    let n1 = nav(2, 3.05 * 295.07, 0.0, 20_000.0, 300_000.0, 90_000.0);
+    let c1 = g.step(&n1);
+    assert_eq!(c1.turboramjet_throttle, 0.0, "switched at Mach 3");
+    let phi = c1.ramscramjet_throttle;
+    assert!(phi > 0.0 && phi < 1.0, "{phi}");
+    assert_eq!(c1.telemetry.v_dot_cmd_m_s2, a_h);
+    assert_eq!(c1.telemetry.solve_status, 1, "converged");
+    let r = replay(&mut g, &n1, &c1);
+    assert!(
+        (r.v_dot_m_s2 - a_h).abs() < 1e-7,
+        "{} vs {a_h}",
+        r.v_dot_m_s2
+    );
+    assert!((r.gamma_dot_rad_s - c1.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    assert!(phi <= expected_cruise_throttle(&mut g, &n1, c0.alpha_rad) + 1e-12);
+    assert!(!g.state.sj_saturated);
+    // The fuel-optimal law ignores the handover acceleration: φ = φ*.
+    let mut cfg2 = cfg;
+    cfg2.law.cruise_throttle = crate::config::CruiseThrottle::MaxEffectiveIsp;
+    let mut g2 = Guidance::with_reference_tables(cfg2).unwrap();
+    g2.state.phase = Phase::Cruise;
+    seed_previous(&mut g2, &n0);
+    g2.step(&n0);
+    assert_eq!(g2.state.handover_accel_m_s2, a_h);
+    let alpha_prev = g2.state.last.alpha_rad;
+    let want = expected_cruise_throttle(&mut g2, &n1, alpha_prev);
+    let c2 = g2.step(&n1);
+    assert_eq!(c2.ramscramjet_throttle, want);
+}
+
+/// With a handover acceleration the scramjet cannot give, φ saturates and latches.
+#[test]
+fn cruise_handover_saturates_and_latches_when_the_scramjet_cannot_keep_up() {
+    let mut g = kernel();
+    g.state.phase = Phase::Cruise;
+    g.state.handover_accel_m_s2 = 50.0;
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 300_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    let c = g.step(&n);
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(g.state.sj_saturated);
 }

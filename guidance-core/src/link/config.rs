@@ -3,34 +3,36 @@
 //! node that has no mission file of its own (the processor-in-the-loop firmware,
 //! `targets/mps2-an386`), before the session's HELLO.
 //!
-//! Layout ([`CONFIG_BLOB_LEN`] = 1,795 bytes, little-endian, every `f64` as its bit pattern so the
+//! Layout ([`CONFIG_BLOB_LEN`] = 1,803 bytes, little-endian, every `f64` as its bit pattern so the
 //! node's kernel is configured bit for bit like the host's):
 //!
 //! | offset | size | field |
 //! |---:|---:|---|
 //! | 0 | 4 | magic [`CONFIG_MAGIC`] = `b"SGCF"` |
-//! | 4 | 248 | the 31 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
-//! | 252 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
-//! | 1021 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
-//! | 1406 | 1 + 384 | ram/scramjet table: same |
-//! | 1791 | 4 | CRC-32 of bytes 0..1791 ([`crc32`]) |
+//! | 4 | 256 | the 32 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
+//! | 260 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
+//! | 1029 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
+//! | 1414 | 1 + 384 | ram/scramjet table: same |
+//! | 1799 | 4 | CRC-32 of bytes 0..1799 ([`crc32`]) |
 //!
 //! Decoding is bounded and panic-free; a bad magic, CRC or table is a typed [`LinkError`].
 
 use super::{crc32, LinkError};
-use crate::config::{DesignParameters, GuidanceConfig, LawParameters, Planet, VehicleModel};
+use crate::config::{
+    CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters, Planet, VehicleModel,
+};
 use crate::model::{AeroTable, EngineTable, OnboardTables, TABLE_CAPACITY};
 use crate::table::Table1;
 
 /// First four bytes of a configuration blob.
 pub const CONFIG_MAGIC: [u8; 4] = *b"SGCF";
 /// Number of `f64` fields of [`GuidanceConfig`], count.
-const CONFIG_F64S: usize = 31;
+const CONFIG_F64S: usize = 32;
 /// Length of a configuration blob, bytes.
 pub const CONFIG_BLOB_LEN: usize =
     4 + CONFIG_F64S * 8 + (1 + TABLE_CAPACITY * 6 * 8) + 2 * (1 + TABLE_CAPACITY * 3 * 8) + 4;
 
-const _: () = assert!(CONFIG_BLOB_LEN == 1795);
+const _: () = assert!(CONFIG_BLOB_LEN == 1803);
 
 fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
     let (d, v, l, p) = (&c.design, &c.vehicle, &c.law, &c.planet);
@@ -60,6 +62,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
         l.alpha_min_rad,
         l.alpha_max_rad,
         l.phi_min,
+        l.cruise_throttle.code(),
         l.target_orbit_altitude_m,
         l.coast_exit_altitude_m,
         p.radius_m,
@@ -69,10 +72,10 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
     ]
 }
 
-fn config_from(f: &[f64; CONFIG_F64S]) -> GuidanceConfig {
-    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, target_orbit_altitude_m, coast_exit_altitude_m, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
+fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
+    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
         *f;
-    GuidanceConfig {
+    Some(GuidanceConfig {
         design: DesignParameters {
             q_cruise_pa,
             ascent_gamma_rate_rad_s,
@@ -95,7 +98,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> GuidanceConfig {
         law: LawParameters {
             tau_q_s,
             q_dot_max_pa_s,
-           
+
             tau_gamma_s,
             gamma_q_max_rad,
             mach_switch,
@@ -104,6 +107,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> GuidanceConfig {
             alpha_min_rad,
             alpha_max_rad,
             phi_min,
+            cruise_throttle: CruiseThrottle::from_code(cruise_throttle)?,
             target_orbit_altitude_m,
             coast_exit_altitude_m,
         },
@@ -113,7 +117,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> GuidanceConfig {
             omega_rad_s,
             g0_m_s2,
         },
-    }
+    })
 }
 
 /// A bounded little-endian writer over the blob.
@@ -235,7 +239,8 @@ pub fn decode_config(blob: &[u8]) -> Result<(GuidanceConfig, OnboardTables), Lin
     let aero: AeroTable = r.table()?;
     let trj: EngineTable = r.table()?;
     let sj: EngineTable = r.table()?;
-    Ok((config_from(&f), OnboardTables::new(aero, trj, sj)))
+    let config = config_from(&f).ok_or(LinkError::Field)?;
+    Ok((config, OnboardTables::new(aero, trj, sj)))
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 //! errors naming the file and the dotted key; the kernel still checks its own configuration when
 //! it is built ([`guidance_core::GuidanceConfig::validate`]), as flight software must.
 
-use guidance_core::{DesignParameters, LawParameters};
+use guidance_core::{CruiseThrottle, DesignParameters, LawParameters};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -133,6 +133,10 @@ pub struct LawSection {
     pub alpha_max_deg: f64,
     /// Lowest air-breathing throttle [-].
     pub phi_min: f64,
+    /// The cruise's ram/scramjet throttle law: `"handover"` (the paper's, default) or
+    /// `"max_effective_isp"` (fuel-optimal); docs/model.md, "The cruise throttle".
+    #[serde(default)]
+    pub cruise_throttle: CruiseThrottle,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -599,6 +603,7 @@ impl Mission {
             alpha_min_rad: l.alpha_min_deg * rad,
             alpha_max_rad: l.alpha_max_deg * rad,
             phi_min: l.phi_min,
+            cruise_throttle: l.cruise_throttle,
             target_orbit_altitude_m: self.mission.target_orbit_altitude_m,
             coast_exit_altitude_m: self.mission.coast_exit_altitude_m,
         }

@@ -192,6 +192,9 @@ pub struct Summary {
     pub engine_switch_time_s: Option<f64>,
     /// Mach at the switch.
     pub engine_switch_mach: Option<f64>,
+    /// First cruise step with the ram/scramjet at full throttle, s (the paper's third thrust
+    /// maximum, Fig. 8; `None` if it never saturates in the cruise).
+    pub scramjet_saturation_time_s: Option<f64>,
     /// Mach at the end of cruise.
     pub cruise_end_mach: Option<f64>,
     /// Scramjet + rocket overlap, s.
@@ -582,6 +585,7 @@ pub(crate) fn summarize(
         pull_up_start_time_s: opt(traj.pull_up_start_s),
         engine_switch_time_s: opt(traj.switch_time_s),
         engine_switch_mach: opt(traj.switch_mach),
+        scramjet_saturation_time_s: opt(traj.sj_saturation_s),
         cruise_end_mach: opt(traj.cruise_end_mach),
         scramjet_rocket_overlap_s: traj.overlap_s,
         circularization_dv_m_s: ins.map(|i| i.circularization_dv_m_s).unwrap_or(0.0),

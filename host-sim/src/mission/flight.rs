@@ -225,6 +225,9 @@ pub struct Trajectory {
     pub switch_time_s: f64,
     /// Mach at the switch.
     pub switch_mach: f64,
+    /// First cruise step with the ram/scramjet at full throttle, s (NaN if never): the paper's
+    /// third thrust maximum (Fig. 8).
+    pub sj_saturation_s: f64,
     /// Mach at the end of cruise.
     pub cruise_end_mach: f64,
     /// Scramjet + rocket overlap duration, s.
@@ -316,6 +319,7 @@ fn empty_trajectory() -> Trajectory {
         rocket_ignition_s: f64::NAN,
         ab_shutdown_s: f64::NAN,
         pull_up_start_s: f64::NAN,
+        sj_saturation_s: f64::NAN,
         switch_time_s: f64::NAN,
         switch_mach: f64::NAN,
         cruise_end_mach: f64::NAN,
@@ -466,6 +470,12 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         if traj.switch_time_s.is_nan() && cmd.ramscramjet_throttle > 0.0 {
             traj.switch_time_s = t;
             traj.switch_mach = nav.mach;
+        }
+        if traj.sj_saturation_s.is_nan()
+            && cmd.phase == Phase::Cruise
+            && cmd.ramscramjet_throttle >= 1.0
+        {
+            traj.sj_saturation_s = t;
         }
         if cmd.rocket_on && traj.rocket_ignition_s.is_nan() {
             traj.rocket_ignition_s = t;
