@@ -22,15 +22,16 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved (issue 9, second integration): (a) credible physics, (b) the handover cruise law
     // (the ram/scramjet keeps the turboramjet's acceleration at the switch, φ rising), (c) the
     // paper-fit calibration refitted for it (tables/reference_mission.toml), (d) the THR
-    // persistence rule also asks for the previous speed and mass near the input's.
-    ("reference", &[], 24737, "5bb531147d3d89d0"),
+    // persistence rule also asks for the previous speed and mass near the input's, (e) the
+    // handover acceleration extrapolated to the switch Mach.
+    ("reference", &[], 24741, "ed3e389e9eeec3a5"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        // moved: as `reference` (a)-(d).
-        27014,
-        "1de17c20b8f162ec",
+        // moved: as `reference` (a)-(e).
+        27018,
+        "e9851441ef33787a",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -28,10 +28,10 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit).
-        assert_eq!(v["trajectory_digest"], "5bb531147d3d89d0", "{t}");
+        assert_eq!(v["trajectory_digest"], "ed3e389e9eeec3a5", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24737);
+        assert_eq!(k["count"], 24741);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

@@ -71,9 +71,10 @@ pub struct GuidanceState {
     previous: Option<Previous>,
     /// True once the cruise's ram/scramjet throttle has saturated (then α alone holds q).
     sj_saturated: bool,
-    /// The acceleration of the last turboramjet cruise step, m/s² (the ram/scramjet keeps it
-    /// after the Mach-3 switch: the bumpless handover of [`laws`]'s cruise); 0 before.
-    handover_accel_m_s2: f64,
+    /// The last two turboramjet cruise steps, (Mach [-], model V̇ m/s²), newest last (the
+    /// ram/scramjet keeps the acceleration extrapolated from them to the switch Mach: the
+    /// bumpless handover of [`laws`]'s cruise); zeros before.
+    handover: laws::Handover,
     /// Pitch θ held through the orbit insertion, rad (latched at point E).
     pitch_hold_rad: f64,
     /// Throttle guess for the next 2×2 solve (last throttle of phases 1–2) [-].
@@ -100,7 +101,7 @@ impl GuidanceState {
             ticks: TickGate::default(),
             previous: None,
             sj_saturated: false,
-            handover_accel_m_s2: 0.0,
+            handover: laws::Handover::default(),
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
         }
@@ -253,10 +254,11 @@ impl Guidance {
             Phase::InitialAscent => initial_ascent(&s, nav, &design, guess),
             Phase::Cruise => cruise(
                 &s,
+                nav.mach,
                 &law_p,
                 guess,
                 &mut st.sj_saturated,
-                &mut st.handover_accel_m_s2,
+                &mut st.handover,
             ),
             Phase::PullUp => pull_up(&s, &design, alpha_prev),
             Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),

@@ -222,8 +222,8 @@ pub(super) fn initial_ascent(
 /// saturates, then α alone holds q").
 ///
 /// * Turboramjet (and no air-breather): φ = 1, a 1-D solve for α with the model's own V̇; that
-///   V̇ is remembered in `handover_accel_m_s2` every such step (the acceleration the vehicle has
-///   when the Mach-3 switch comes).
+///   V̇ is recorded in `handover` every such step ([`Handover`]: the acceleration the vehicle
+///   has when the Mach-3 switch comes, extrapolated to the switch Mach).
 /// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
 ///   handover**. The new engine keeps the acceleration
 ///   the turboramjet had at the switch, `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold; as
@@ -237,12 +237,53 @@ pub(super) fn initial_ascent(
 ///
 /// Status: the solve's, reported as `PhiSaturated` when φ reached 1 on this tick and
 /// `PhiAtMinimum` when φ* sits at φ_min.
+/// The turboramjet's last two cruise samples, for the handover acceleration (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Handover {
+    /// (Mach [-], V̇ m/s²) of the step before the last turboramjet cruise step.
+    pub previous: (f64, f64),
+    /// (Mach [-], V̇ m/s²) of the last turboramjet cruise step.
+    pub last: (f64, f64),
+}
+
+impl Handover {
+    /// Record a turboramjet cruise step at `mach` with the model's `v_dot_m_s2` (non-finite
+    /// values are not recorded).
+    pub fn record(&mut self, mach: f64, v_dot_m_s2: f64) {
+        if mach.is_finite() && v_dot_m_s2.is_finite() {
+            self.previous = self.last;
+            self.last = (mach, v_dot_m_s2);
+        }
+    }
+
+    /// The acceleration at the switch Mach `mach_switch`, m/s²: the last two samples
+    /// extrapolated linearly in Mach, `a = a₁ + (a₁ − a₀)·r`, `r = (M_sw − M₁)/(M₁ − M₀)`
+    /// clamped to [0, 2] (the last sample, when the two do not bracket a usable slope). This
+    /// makes the handover independent of where the last guidance tick falls before the switch
+    /// (a tick-sampled value moved the payload in steps: docs/model.md, "The cruise throttle").
+    pub fn accel_at_switch_m_s2(&self, mach_switch: f64) -> f64 {
+        let ((m0, a0), (m1, a1)) = (self.previous, self.last);
+        let dm = m1 - m0;
+        if !(dm > 0.0) || !(m0 > 0.0) {
+            return a1;
+        }
+        let r = clamp((mach_switch - m1) / dm, 0.0, 2.0);
+        let a = a1 + (a1 - a0) * r;
+        if a.is_finite() {
+            a
+        } else {
+            a1
+        }
+    }
+}
+
 pub(super) fn cruise(
     s: &Scheduled,
+    mach: f64,
     law_p: &LawParameters,
     guess: (f64, f64),
     sj_saturated: &mut bool,
-    handover_accel_m_s2: &mut f64,
+    handover: &mut Handover,
 ) -> LawOutput {
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
         let sol = law::solve_alpha(
@@ -253,8 +294,8 @@ pub(super) fn cruise(
             guess.0,
             &s.limits,
         );
-        if s.engine == AirBreather::Turboramjet && sol.rates.v_dot_m_s2.is_finite() {
-            *handover_accel_m_s2 = sol.rates.v_dot_m_s2;
+        if s.engine == AirBreather::Turboramjet {
+            handover.record(mach, sol.rates.v_dot_m_s2);
         }
         return LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2);
     }
@@ -267,7 +308,7 @@ pub(super) fn cruise(
         s.heat_release_x1,
         s.limits.phi_min,
     );
-    let a_h = *handover_accel_m_s2;
+    let a_h = handover.accel_at_switch_m_s2(law_p.mach_switch);
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
         let sol = law::solve_alpha_phi(
             &s.fc,

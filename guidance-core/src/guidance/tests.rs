@@ -485,7 +485,12 @@ fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
     seed_previous(&mut g, &n0);
     let c0 = g.step(&n0);
     assert_eq!(c0.turboramjet_throttle, 1.0);
-    let a_h = g.state.handover_accel_m_s2;
+    assert_eq!(
+        g.state.handover.last,
+        (n0.mach, c0.telemetry.v_dot_cmd_m_s2)
+    );
+    // one sample only: the handover acceleration is that sample's
+    let a_h = g.state.handover.accel_at_switch_m_s2(3.0);
     assert!(a_h > 0.0, "{a_h}");
     assert_eq!(a_h, c0.telemetry.v_dot_cmd_m_s2);
     // Mach 3.05: switched; the scramjet holds V̇ = a_h below full throttle.
@@ -512,7 +517,7 @@ fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
     g2.state.phase = Phase::Cruise;
     seed_previous(&mut g2, &n0);
     g2.step(&n0);
-    assert_eq!(g2.state.handover_accel_m_s2, a_h);
+    assert_eq!(g2.state.handover.accel_at_switch_m_s2(3.0), a_h);
     let alpha_prev = g2.state.last.alpha_rad;
     let want = expected_cruise_throttle(&mut g2, &n1, alpha_prev);
     let c2 = g2.step(&n1);
@@ -524,10 +529,36 @@ fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
 fn cruise_handover_saturates_and_latches_when_the_scramjet_cannot_keep_up() {
     let mut g = kernel();
     g.state.phase = Phase::Cruise;
-    g.state.handover_accel_m_s2 = 50.0;
+    g.state.handover.record(2.99, 50.0);
     let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 300_000.0, 90_000.0);
     seed_previous(&mut g, &n);
     let c = g.step(&n);
     assert_eq!(c.ramscramjet_throttle, 1.0);
     assert!(g.state.sj_saturated);
+}
+
+/// The handover acceleration is the last two turboramjet samples extrapolated to the switch
+/// Mach, so it does not depend on where the last tick falls (smooth payload).
+#[test]
+fn handover_acceleration_is_extrapolated_to_the_switch_mach() {
+    let mut h = laws::Handover::default();
+    assert_eq!(h.accel_at_switch_m_s2(3.0), 0.0);
+    h.record(2.990, 1.10);
+    assert_eq!(h.accel_at_switch_m_s2(3.0), 1.10, "one sample");
+    h.record(2.995, 1.09);
+    // slope −2 per Mach: at Mach 3.0 the value is 1.08
+    assert!((h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12);
+    // the same line sampled at other ticks gives the same handover value
+    let mut g = laws::Handover::default();
+    g.record(2.9925, 1.085);
+    g.record(2.9975, 1.075 + 0.01 * 0.0);
+    let a = g.accel_at_switch_m_s2(3.0);
+    assert!((a - (1.075 + (1.075 - 1.085) * 0.5)).abs() < 1e-12, "{a}");
+    h.record(f64::NAN, 3.0);
+    assert!(
+        (h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12,
+        "NaN not recorded"
+    );
+    // a far extrapolation is clamped (r ≤ 2)
+    assert!((h.accel_at_switch_m_s2(10.0) - (1.09 - 0.01 * 2.0)).abs() < 1e-12);
 }
