@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 23534 steps, `76fff6eb26a29dc1`) runs
+//! link fault kinds; the full reference mission (golden 24741 steps, `ed3e389e9eeec3a5`) runs
 //! under `--release` only.
 
 use std::path::Path;
@@ -95,7 +95,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
         "--inject",
         "late:0.01",
     ]);
-    check(&v, 501, "1f34477069304ce6");
+    // moved (issue 9 refit: turboramjet C_T 1.304, the initial ascent of the short mission)
+    check(&v, 501, "ed26a8e3590045b2");
     let link = &v["hil"]["link"];
     for k in ["drop", "corrupt", "duplicate", "reorder", "late"] {
         assert!(
@@ -116,5 +117,6 @@ fn pil_reference_mission_matches_the_golden() {
         return;
     }
     let v = pil(&[]);
-    check(&v, 23534, "76fff6eb26a29dc1");
+    // the golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit)
+    check(&v, 24741, "ed3e389e9eeec3a5");
 }
