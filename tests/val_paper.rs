@@ -63,10 +63,10 @@ fn val_reference_mission_reproduces_table_1_and_figure_facts() {
 }
 
 /// The command is held over the guidance period (zero-order hold), a first-order effect in Δt
-/// that RK4 does not remove: measured payload 19,003 / 18,966 / 18,952 kg at Δt 0.2 / 0.1 /
+/// that RK4 does not remove: measured payload 18,989 / 18,958 / 18,946 kg at Δt 0.2 / 0.1 /
 /// 0.05 s (docs/model.md, "Integration and convergence"). The handover cruise makes the
-/// payload sensitive to the acceleration sampled at the engine switch (elasticity ≈ 3), so
-/// the bound is 0.3 % of the payload (≈ 0.014 % of TOGW), measured 0.20 %.
+/// payload sensitive to the trajectory up to the engine switch (elasticity to a_h ≈ 3), so the
+/// bound is 0.3 % of the payload (≈ 0.014 % of TOGW), measured 0.16 %.
 #[test]
 fn val_halving_the_step_changes_payload_by_less_than_0_3_percent() {
     let m = Mission::reference().unwrap();

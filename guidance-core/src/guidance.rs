@@ -71,6 +71,9 @@ pub struct GuidanceState {
     previous: Option<Previous>,
     /// True once the cruise's ram/scramjet throttle has saturated (then α alone holds q).
     sj_saturated: bool,
+    /// The previous accepted cruise step asked for full ram/scramjet throttle (the saturation
+    /// latch needs two in a row).
+    sat_pending: bool,
     /// The last two turboramjet cruise steps, (Mach [-], model V̇ m/s²), newest last (the
     /// ram/scramjet keeps the acceleration extrapolated from them to the switch Mach: the
     /// bumpless handover of [`laws`]'s cruise); zeros before.
@@ -101,6 +104,7 @@ impl GuidanceState {
             ticks: TickGate::default(),
             previous: None,
             sj_saturated: false,
+            sat_pending: false,
             handover: laws::Handover::default(),
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
@@ -258,6 +262,7 @@ impl Guidance {
                 &law_p,
                 guess,
                 &mut st.sj_saturated,
+                &mut st.sat_pending,
                 &mut st.handover,
             ),
             Phase::PullUp => pull_up(&s, &design, alpha_prev),

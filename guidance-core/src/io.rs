@@ -77,9 +77,10 @@ pub struct Telemetry {
     /// Commanded γ̇, rad/s.
     pub gamma_dot_cmd_rad_s: f64,
     /// V̇ of the phase law, m/s². The 2×2 (α, φ) solve of the initial ascent reports its
-    /// commanded `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, even on a tick where it saturates φ. The 1-D
-    /// α solves at fixed φ report the model's V̇ at the returned α: the cruise (at φ = 1 for the
-    /// turboramjet, at the effective-Isp throttle for the ram/scramjet) and the pull-up. 0 in the
+    /// commanded `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, even on a tick where it saturates φ; the
+    /// cruise's handover 2×2 solve reports its commanded a_h likewise. The 1-D α solves at fixed
+    /// φ report the model's V̇ at the returned α: the cruise (at φ = 1 for the turboramjet and the
+    /// saturated ram/scramjet, at the effective-Isp throttle otherwise) and the pull-up. 0 in the
     /// orbit insertion and coast, and when the value is not finite.
     pub v_dot_cmd_m_s2: f64,
     /// Commanded q̇, Pa/s.

@@ -16,9 +16,11 @@
 //!   `q̇_c = (q_cruise − q)/τ_q`, the commanded q̇ clamped to ±q̇_max.
 //! * **Initial ascent**: `γ̇_c = γ̇_ascent` (design parameter) and, from (1),
 //!   `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`. Both rates given → 2×2 solve for (α, φ).
-//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull): the throttle is the law's own
-//!   objective, not a commanded acceleration: φ maximizes the effective specific impulse
-//!   ([`cruise_throttle`], below); then q is held with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
+//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull), two laws
+//!   ([`crate::config::CruiseThrottle`]): the handover (default) commands the acceleration the
+//!   turboramjet had at the switch and solves 2×2 for (α, φ), never above the effective-Isp
+//!   optimum; the fuel-optimal law takes φ maximizing the effective specific impulse
+//!   ([`cruise_throttle`], below) and holds q with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
 //!   with V̇ the vehicle's own at the candidate α and `sinγ_q = H·(2·V̇/V − q̇_c/q)/V` (the
 //!   flight-path angle that makes (1) give q̇_c at that acceleration, clamped to ±γ_q,max):
 //!   1-D solve for α. Once φ reaches 1 it stays there (the paper: "as soon as it saturates at

@@ -218,25 +218,6 @@ pub(super) fn initial_ascent(
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
 
-/// Phase 2: q-hold, the paper's cruise ("φ keeps increasing along the flight path until it
-/// saturates, then α alone holds q").
-///
-/// * Turboramjet (and no air-breather): φ = 1, a 1-D solve for α with the model's own V̇; that
-///   V̇ is recorded in `handover` every such step ([`Handover`]: the acceleration the vehicle
-///   has when the Mach-3 switch comes, extrapolated to the switch Mach).
-/// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
-///   handover**. The new engine keeps the acceleration
-///   the turboramjet had at the switch, `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold; as
-///   C_T(M) falls and the drag grows, φ rises, and when it reaches 1 `sj_saturated` latches (the
-///   paper's third thrust maximum; α alone holds q from then on). The throttle never exceeds the
-///   effective-specific-impulse optimum [`law::cruise_throttle`] (drag at the current α,
-///   `guess.0`): if that is lower, φ = φ* with a 1-D solve for α. Without a usable handover
-///   acceleration (non-finite or ≤ 0: the switch did not happen in the cruise), φ = φ*.
-/// * Ram/scramjet, not saturated, [`CruiseThrottle::MaxEffectiveIsp`]: φ = φ* on every step, a
-///   1-D solve for α (the fuel-optimal cruise at fixed q).
-///
-/// Status: the solve's, reported as `PhiSaturated` when φ reached 1 on this tick and
-/// `PhiAtMinimum` when φ* sits at φ_min.
 /// The turboramjet's last two cruise samples, for the handover acceleration (SI units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Handover {
@@ -277,12 +258,37 @@ impl Handover {
     }
 }
 
+/// Phase 2: q-hold, the paper's cruise ("φ keeps increasing along the flight path until it
+/// saturates, then α alone holds q").
+///
+/// * Turboramjet (and no air-breather): φ = 1, a 1-D solve for α with the model's own V̇; that
+///   V̇ is recorded in `handover` every such step ([`Handover`]: the acceleration the vehicle
+///   has when the Mach-3 switch comes, extrapolated to the switch Mach).
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
+///   handover**. The new engine keeps the acceleration the turboramjet had at the switch,
+///   `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold. φ follows the thrust the vehicle needs
+///   for a_h (it rises as C_T(M) falls, dips where the drag falls faster); when it reaches 1 the
+///   law is saturated (the paper's third thrust maximum; α alone holds q from then on). The
+///   throttle never exceeds the effective-specific-impulse optimum φ* ([`law::cruise_throttle`],
+///   drag at the current α, `guess.0`) on any exit of the 2×2 solve: if φ* is lower, or the 2×2
+///   solve saturates while φ* < 1, φ = φ* with a 1-D solve for α. Without a usable handover
+///   acceleration (non-finite or ≤ 0: the switch did not happen in the cruise), φ = φ*. A
+///   small positive a_h flies a slow, fuel-hungry cruise (T ≈ D): the design pays for it, and the
+///   payload is continuous in a_h down to 0 but jumps there to the φ* law.
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::MaxEffectiveIsp`]: φ = φ* on every step, a
+///   1-D solve for α (the fuel-optimal cruise at fixed q).
+///
+/// Saturation latches `sj_saturated` only when the law asks for φ = 1 on two consecutive
+/// accepted steps (`sat_pending` remembers the first): one outlying input cannot latch it (the
+/// persistence rule of [`crate::phase`]). Status: the solve's, reported as `PhiSaturated` when φ
+/// is 1 on this tick and `PhiAtMinimum` when φ* sits at φ_min.
 pub(super) fn cruise(
     s: &Scheduled,
     mach: f64,
     law_p: &LawParameters,
     guess: (f64, f64),
     sj_saturated: &mut bool,
+    sat_pending: &mut bool,
     handover: &mut Handover,
 ) -> LawOutput {
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
@@ -294,7 +300,7 @@ pub(super) fn cruise(
             guess.0,
             &s.limits,
         );
-        if s.engine == AirBreather::Turboramjet {
+        if s.engine == AirBreather::Turboramjet && sol.status == SolveStatus::Converged {
             handover.record(mach, sol.rates.v_dot_m_s2);
         }
         return LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2);
@@ -309,6 +315,8 @@ pub(super) fn cruise(
         s.limits.phi_min,
     );
     let a_h = handover.accel_at_switch_m_s2(law_p.mach_switch);
+    let mut held: Option<LawOutput> = None;
+    let mut saturating = false;
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
         let sol = law::solve_alpha_phi(
             &s.fc,
@@ -319,29 +327,44 @@ pub(super) fn cruise(
             &s.limits,
         );
         if sol.status == SolveStatus::PhiSaturated {
-            *sj_saturated = true;
-            return LawOutput::from_solution(&sol, 1.0, a_h);
-        }
-        if sol.phi <= phi_opt || !matches!(sol.status, SolveStatus::Converged) {
-            return LawOutput::from_solution(&sol, sol.phi, a_h);
+            if phi_opt >= 1.0 {
+                held = Some(LawOutput::from_solution(&sol, 1.0, a_h));
+                saturating = true;
+            }
+        } else if sol.phi <= phi_opt {
+            held = Some(LawOutput::from_solution(&sol, sol.phi, a_h));
         }
     }
-    let sol = law::solve_alpha(
-        &s.fc,
-        &s.fm,
-        GammaRateCommand::QHold(s.qhold),
-        phi_opt,
-        guess.0,
-        &s.limits,
-    );
-    let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
-    if phi_opt >= 1.0 {
-        *sj_saturated = true;
-        if sol.status == SolveStatus::Converged {
-            out.status = SolveStatus::PhiSaturated;
+    let out = match held {
+        Some(out) => out,
+        None => {
+            let sol = law::solve_alpha(
+                &s.fc,
+                &s.fm,
+                GammaRateCommand::QHold(s.qhold),
+                phi_opt,
+                guess.0,
+                &s.limits,
+            );
+            let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
+            if phi_opt >= 1.0 {
+                saturating = true;
+                if sol.status == SolveStatus::Converged {
+                    out.status = SolveStatus::PhiSaturated;
+                }
+            } else if phi_opt <= s.limits.phi_min && sol.status == SolveStatus::Converged {
+                out.status = SolveStatus::PhiAtMinimum;
+            }
+            out
         }
-    } else if phi_opt <= s.limits.phi_min && sol.status == SolveStatus::Converged {
-        out.status = SolveStatus::PhiAtMinimum;
+    };
+    if saturating {
+        if *sat_pending {
+            *sj_saturated = true;
+        }
+        *sat_pending = true;
+    } else {
+        *sat_pending = false;
     }
     out
 }

@@ -157,7 +157,16 @@ fn cruise_scramjet_saturates_when_drag_is_large_against_full_thrust_then_stays()
     let c = g.step(&n);
     assert_eq!(c.ramscramjet_throttle, 1.0);
     assert_eq!(c.telemetry.solve_status, 2);
-    assert!(g.state.sj_saturated, "latched");
+    assert!(!g.state.sj_saturated, "one step does not latch");
+    let r = replay(&mut g, &n, &c);
+    assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    let n = NavInput { tick: 2, ..n };
+    let c = g.step(&n);
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(
+        g.state.sj_saturated,
+        "two consecutive saturating steps latch"
+    );
     let r = replay(&mut g, &n, &c);
     assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
     // latched: full throttle even where the objective alone would throttle back (α alone holds q)
@@ -534,7 +543,61 @@ fn cruise_handover_saturates_and_latches_when_the_scramjet_cannot_keep_up() {
     seed_previous(&mut g, &n);
     let c = g.step(&n);
     assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(!g.state.sj_saturated);
+    let c = g.step(&NavInput { tick: 2, ..n });
+    assert_eq!(c.ramscramjet_throttle, 1.0);
     assert!(g.state.sj_saturated);
+}
+
+/// Never above φ*: a handover acceleration the scramjet cannot give while lean burning pays
+/// (φ* < 1) flies φ*, not full throttle, and does not latch.
+#[test]
+fn cruise_handover_never_exceeds_the_effective_isp_optimum() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 60.0;
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    g.state.handover.record(2.99, 50.0);
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    let alpha_prev = g.state.last.alpha_rad;
+    let want = expected_cruise_throttle(&mut g, &n, alpha_prev);
+    assert!(want < 1.0, "{want}");
+    for t in 1..4 {
+        let nt = NavInput { tick: t, ..n };
+        let alpha_prev = g.state.last.alpha_rad;
+        let want = expected_cruise_throttle(&mut g, &nt, alpha_prev);
+        let c = g.step(&nt);
+        assert!(
+            c.ramscramjet_throttle <= want + 1e-12,
+            "{} > {want}",
+            c.ramscramjet_throttle
+        );
+    }
+    assert!(!g.state.sj_saturated);
+}
+
+/// One outlying input that makes φ* = 1 (a huge q) does not latch the saturation.
+#[test]
+fn one_outlier_does_not_latch_the_cruise_saturation() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 60.0;
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    g.step(&n);
+    assert!(!g.state.sj_saturated);
+    // S = 450 m² state for one step: force the saturating branch with a handover it can't give
+    g.state.handover.record(2.99, 50.0);
+    let heavy = nav(2, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
+    let mut g2 = g.clone();
+    g2.step(&heavy);
+    let _ = g2.step(&NavInput { tick: 3, ..n });
+    assert!(
+        !g2.state.sj_saturated,
+        "a lone saturating step does not latch"
+    );
 }
 
 /// The handover acceleration is the last two turboramjet samples extrapolated to the switch
@@ -549,11 +612,13 @@ fn handover_acceleration_is_extrapolated_to_the_switch_mach() {
     // slope −2 per Mach: at Mach 3.0 the value is 1.08
     assert!((h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12);
     // the same line sampled at other ticks gives the same handover value
+    let line = |m: f64| 1.09 + (m - 2.995) * (-2.0);
     let mut g = laws::Handover::default();
-    g.record(2.9925, 1.085);
-    g.record(2.9975, 1.075 + 0.01 * 0.0);
+    g.record(2.9925, line(2.9925));
+    g.record(2.9975, line(2.9975));
     let a = g.accel_at_switch_m_s2(3.0);
-    assert!((a - (1.075 + (1.075 - 1.085) * 0.5)).abs() < 1e-12, "{a}");
+    assert!((a - 1.08).abs() < 1e-12, "{a}");
+    assert!((a - h.accel_at_switch_m_s2(3.0)).abs() < 1e-12);
     h.record(f64::NAN, 3.0);
     assert!(
         (h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12,

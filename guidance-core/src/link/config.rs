@@ -15,7 +15,8 @@
 //! | 1414 | 1 + 384 | ram/scramjet table: same |
 //! | 1799 | 4 | CRC-32 of bytes 0..1799 ([`crc32`]) |
 //!
-//! Decoding is bounded and panic-free; a bad magic, CRC or table is a typed [`LinkError`].
+//! Decoding is bounded and panic-free; a bad magic, CRC, table or cruise-law code (the one
+//! `f64` that is an enum: [`CruiseThrottle::code`], 0 or 1) is a typed [`LinkError`].
 
 use super::{crc32, LinkError};
 use crate::config::{
@@ -212,7 +213,8 @@ pub fn encode_config(config: &GuidanceConfig, tables: &OnboardTables) -> [u8; CO
 /// # Errors
 ///
 /// [`LinkError::Length`] if `blob` is not [`CONFIG_BLOB_LEN`] bytes, [`LinkError::Magic`] without
-/// [`CONFIG_MAGIC`], [`LinkError::Crc`] if corrupt, [`LinkError::Field`] for a bad table.
+/// [`CONFIG_MAGIC`], [`LinkError::Crc`] if corrupt, [`LinkError::Field`] for a bad table or an
+/// unknown cruise-law code.
 pub fn decode_config(blob: &[u8]) -> Result<(GuidanceConfig, OnboardTables), LinkError> {
     if blob.len() != CONFIG_BLOB_LEN {
         return Err(LinkError::Length {
@@ -267,5 +269,28 @@ mod tests {
             decode_config(&blob[..10]),
             Err(LinkError::Length { .. })
         ));
+    }
+
+    #[test]
+    fn config_blob_carries_the_cruise_law_and_refuses_an_unknown_code() {
+        let tables = crate::reference::tables().unwrap();
+        let mut config = crate::reference::config();
+        config.law.cruise_throttle = CruiseThrottle::MaxEffectiveIsp;
+        let blob = encode_config(&config, &tables);
+        let (c, _) = decode_config(&blob).unwrap();
+        assert_eq!(c.law.cruise_throttle, CruiseThrottle::MaxEffectiveIsp);
+        // The cruise-law code is the 26th f64 (index 25, after phi_min); CRC recomputed.
+        let at = 4 + 25 * 8;
+        for code in [2.0, f64::NAN, -1.0] {
+            let mut bad = blob;
+            bad[at..at + 8].copy_from_slice(&code.to_bits().to_le_bytes());
+            let body = CONFIG_BLOB_LEN - 4;
+            let crc = crc32(&bad[..body]);
+            bad[body..].copy_from_slice(&crc.to_le_bytes());
+            assert!(
+                matches!(decode_config(&bad), Err(LinkError::Field)),
+                "code {code}"
+            );
+        }
     }
 }

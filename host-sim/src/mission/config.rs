@@ -309,8 +309,9 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
 pub const REMOVED_KEYS: [(&str, &str, &str); 1] = [(
     "law",
     "cruise_accel_m_s2",
-    "the fixed cruise acceleration was removed (issue 9): the ram/scramjet cruise throttle now \
-     maximizes the effective specific impulse (docs/model.md, \"Cruise throttle\"); delete the key",
+    "the fixed cruise acceleration was removed (issue 9): the ram/scramjet cruise now keeps the \
+     turboramjet's acceleration at the switch, or maximizes the effective specific impulse \
+     (law.cruise_throttle; docs/model.md, \"The cruise throttle\"); delete the key",
 )];
 
 /// "`section.key` was removed: reason" when `name` is a removed key.

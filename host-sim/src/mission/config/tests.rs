@@ -101,3 +101,36 @@ fn set_overrides_and_rejects() {
     let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &["thr=27".into()]).unwrap();
     assert_eq!(m.design.thr, 27.0);
 }
+
+#[test]
+fn cruise_throttle_key_parses_sets_and_rejects_with_line() {
+    let m = Mission::reference().unwrap();
+    assert_eq!(m.law.cruise_throttle, CruiseThrottle::Handover);
+    assert_eq!(m.law_parameters().cruise_throttle, CruiseThrottle::Handover);
+    let m = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "ref",
+        &["law.cruise_throttle=\"max_effective_isp\"".into()],
+    )
+    .unwrap();
+    assert_eq!(m.law.cruise_throttle, CruiseThrottle::MaxEffectiveIsp);
+    // Absent: the paper's law.
+    let text = REFERENCE_MISSION_TOML.replace("cruise_throttle = \"handover\"", "");
+    let m = Mission::from_toml_str(&text, "m.toml", &[]).unwrap();
+    assert_eq!(m.law.cruise_throttle, CruiseThrottle::Handover);
+    // A bad value names the file, the line and the accepted values.
+    let text = REFERENCE_MISSION_TOML.replace(
+        "cruise_throttle = \"handover\"",
+        "cruise_throttle = \"fast\"",
+    );
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("cruise_throttle"))
+        .unwrap()
+        + 1;
+    let e = Mission::from_toml_str(&text, "m.toml", &[])
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with(&format!("m.toml:{line}:")), "{e}");
+    assert!(e.contains("fast") && e.contains("max_effective_isp"), "{e}");
+}
