@@ -10,6 +10,8 @@
 //!   the design problem with its memo, history and progress, sweeps.
 //! - [`hil`]: the hardware-in-the-loop harness — the guidance node, the plant-side remote
 //!   guidance, transports, seeded fault injection, timing.
+//! - [`montecarlo`]: Monte Carlo dispersion campaigns (truth dispersions, counter-based draws,
+//!   per-sample outcomes, statistics).
 //! - [`paper`]: every number quoted from the seed paper (Table 1, Figs. 8–12), in one place.
 //! - [`math`]: the kernel's door to libm, re-exported.
 #![deny(missing_docs)]
@@ -30,5 +32,6 @@ pub mod design;
 pub mod hil;
 pub mod math;
 pub mod mission;
+pub mod montecarlo;
 pub mod paper;
 pub mod physics;

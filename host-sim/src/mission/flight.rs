@@ -29,12 +29,24 @@
 //! Kepler apogee drops below the exit altitude before it gets there; a descending burnout coasts on
 //! through perigee), the flight fails with [`FailureReason::CoastFellBack`] (or crashes).
 //!
+//! # Dispersed flights (Monte Carlo)
+//!
+//! [`fly_dispersed`] flies the same loop with a [`FlightDispersion`]: the plant flies the
+//! dispersed truth ([`crate::physics::truth`]); the kernel is handed navigation built from the
+//! truth air with [`NavErrors`] (bias + white noise per field) and its commands pass through the
+//! [`ActuatorResponse`] (first-order α lag, throttle bias, ram/scramjet ignition delay) before
+//! the plant flies them. The kernel's configuration and tables are the nominal ones
+//! ([`FlightSetup::guidance`], [`FlightSetup::tables`]) and are never changed. With `None` the
+//! loop is exactly the nominal one.
+//!
 //! Crash (h < 0), stall (V < 30 m/s), non-finite state, propellant exhausted and time limit end
 //! the run as a [`Failure`] with its reason and time.
 
 use crate::mission::digest::Fnv1a64;
 use crate::physics::atmosphere::us76;
+use crate::physics::atmosphere::AirState;
 use crate::physics::plant::{apogee_altitude_m, Plant, PlantState, TruthVehicle};
+use crate::physics::truth::TruthDispersion;
 use guidance_core::coast;
 use guidance_core::model::OnboardTables;
 use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
@@ -330,7 +342,11 @@ fn empty_trajectory() -> Trajectory {
 
 /// The navigation input of plant state `y` at `tick` (perfect navigation, US76 air data).
 pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
-    let air = us76(y.altitude_m);
+    nav_from_air(y, tick, &us76(y.altitude_m))
+}
+
+/// The navigation input of plant state `y` at `tick` with air data from `air`.
+pub fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
     NavInput {
         tick,
         speed_m_s: y.speed_m_s,
@@ -349,6 +365,166 @@ pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
 /// software's configuration and tables.
 pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
     coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
+}
+
+/// The names of the [`NavInput`] fields navigation errors apply to, in [`NavErrors`] order.
+pub const NAV_FIELDS: [&str; 9] = [
+    "speed_m_s",
+    "gamma_rad",
+    "altitude_m",
+    "range_m",
+    "mass_kg",
+    "mach",
+    "q_pa",
+    "static_pressure_pa",
+    "density_scale_height_m",
+];
+
+/// Whether the error of each [`NAV_FIELDS`] entry is relative (true: `x·(1 + e)`) or absolute
+/// (false: `x + e`, in the field's unit).
+pub const NAV_RELATIVE: [bool; 9] = [false, false, false, false, true, true, true, true, true];
+
+/// Navigation errors: a bias and a white noise per [`NAV_FIELDS`] entry (absolute in the field's
+/// unit, or relative, [`NAV_RELATIVE`]); the noise of tick k is `σ·N(0, 1)` from the counter-based
+/// generator ([`crate::montecarlo::rng`]) at `(key, field, k)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NavErrors {
+    /// Bias per field.
+    pub bias: [f64; 9],
+    /// Noise 1σ per field.
+    pub noise_sigma: [f64; 9],
+    /// Generator key of the noise.
+    pub key: u64,
+}
+
+impl NavErrors {
+    /// `nav` with the errors of `counter` (the tick) applied.
+    pub fn apply(&self, nav: &NavInput, counter: u64) -> NavInput {
+        let mut v = [
+            nav.speed_m_s,
+            nav.gamma_rad,
+            nav.altitude_m,
+            nav.range_m,
+            nav.mass_kg,
+            nav.mach,
+            nav.q_pa,
+            nav.static_pressure_pa,
+            nav.density_scale_height_m,
+        ];
+        for (i, x) in v.iter_mut().enumerate() {
+            let mut e = self.bias[i];
+            if self.noise_sigma[i] != 0.0 {
+                let stream = crate::montecarlo::rng::stream_id(NAV_FIELDS[i]);
+                e += self.noise_sigma[i] * crate::montecarlo::rng::normal(self.key, stream, counter);
+            }
+            if e != 0.0 {
+                *x = if NAV_RELATIVE[i] { *x * (1.0 + e) } else { *x + e };
+            }
+        }
+        let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, mach, q_pa, static_pressure_pa, density_scale_height_m] =
+            v;
+        NavInput {
+            tick: nav.tick,
+            speed_m_s,
+            gamma_rad,
+            altitude_m,
+            range_m,
+            mass_kg,
+            mach,
+            q_pa,
+            static_pressure_pa,
+            density_scale_height_m,
+        }
+    }
+}
+
+/// The actuators and engines as they respond to the commands (truth, not known to the kernel).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorResponse {
+    /// First-order angle-of-attack lag τ, s (0: α follows at once):
+    /// `α_k = α_{k−1} + (α_cmd − α_{k−1})·(1 − exp(−Δt/τ))`, held over the step.
+    pub alpha_lag_s: f64,
+    /// Throttle bias added to each lit air-breather's commanded throttle, clamped to [0, 1] [-].
+    pub throttle_bias: f64,
+    /// Ram/scramjet ignition delay after the kernel first commands it, s (rounded to ticks).
+    pub switch_delay_s: f64,
+}
+
+/// A dispersed flight: plant truth, navigation errors and actuator response (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlightDispersion {
+    /// The plant's truth dispersions.
+    pub truth: TruthDispersion,
+    /// Navigation errors.
+    pub nav: NavErrors,
+    /// Actuator response.
+    pub actuator: ActuatorResponse,
+}
+
+/// The kernel's input at state `y`: perfect US76 navigation (`None`), or truth air data with
+/// the navigation errors of tick `counter`.
+fn nav_at(disp: Option<&FlightDispersion>, y: &PlantState, tick: u64, counter: u64) -> NavInput {
+    match disp {
+        None => nav_of(y, tick),
+        Some(d) => d
+            .nav
+            .apply(&nav_from_air(y, tick, &d.truth.air(y.altitude_m)), counter),
+    }
+}
+
+/// The cut-off predicate on the kernel's input at `y` (see [`cutoff_at`]).
+fn cutoff_with(
+    setup: &FlightSetup,
+    disp: Option<&FlightDispersion>,
+    y: &PlantState,
+    counter: u64,
+) -> coast::Cutoff {
+    coast::cutoff(
+        &nav_at(disp, y, 0, counter),
+        &setup.guidance,
+        &setup.tables.aero,
+    )
+}
+
+/// The actuator state of a dispersed flight.
+#[derive(Debug, Clone, Copy, Default)]
+struct Actuators {
+    alpha_rad: Option<f64>,
+    sj_first_tick: Option<u64>,
+}
+
+impl Actuators {
+    /// The command the plant flies at `tick` for the kernel's `cmd`.
+    fn respond(&mut self, a: &ActuatorResponse, cmd: &Command, tick: u64, dt: f64) -> Command {
+        let alpha = match self.alpha_rad {
+            Some(prev) if a.alpha_lag_s > 0.0 => {
+                prev + (cmd.alpha_rad - prev) * (1.0 - crate::math::exp(-dt / a.alpha_lag_s))
+            }
+            _ => cmd.alpha_rad,
+        };
+        self.alpha_rad = Some(alpha);
+        let bias = |phi: f64| {
+            if phi > 0.0 {
+                (phi + a.throttle_bias).clamp(0.0, 1.0)
+            } else {
+                phi
+            }
+        };
+        let mut sj = bias(cmd.ramscramjet_throttle);
+        if cmd.ramscramjet_throttle > 0.0 {
+            let first = *self.sj_first_tick.get_or_insert(tick);
+            let delay = crate::math::round(a.switch_delay_s.max(0.0) / dt) as u64;
+            if tick < first + delay {
+                sj = 0.0;
+            }
+        }
+        Command {
+            alpha_rad: alpha,
+            turboramjet_throttle: bias(cmd.turboramjet_throttle),
+            ramscramjet_throttle: sj,
+            ..*cmd
+        }
+    }
 }
 
 /// `cmd` with every engine off (the plant's latched cut-off).
@@ -373,8 +549,14 @@ fn coast_command(cmd: &Command, setup: &FlightSetup) -> Command {
 }
 
 /// Record burnout at time `t_s` in state `y` (the plant latches its engines off).
-fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &PlantState) {
-    let nav = nav_of(y, 0);
+fn record_burnout(
+    traj: &mut Trajectory,
+    setup: &FlightSetup,
+    t_s: f64,
+    y: &PlantState,
+    nav: &NavInput,
+) {
+    let nav = *nav;
     traj.burnout_time_s = t_s;
     traj.burnout_state = *y;
     traj.burnout_q_pa = nav.q_pa;
@@ -385,8 +567,20 @@ fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &Plan
 /// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link):
 /// take-off to burnout, then the atmospheric coast to the exit altitude (module docs).
 pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
+    fly_dispersed(setup, guidance, None)
+}
+
+/// [`fly_with`] with the dispersions `disp` (module docs, "Dispersed flights"); `None` is
+/// exactly [`fly_with`].
+pub fn fly_dispersed(
+    setup: &FlightSetup,
+    guidance: &mut dyn GuidanceLink,
+    disp: Option<&FlightDispersion>,
+) -> Trajectory {
     let mut traj = empty_trajectory();
-    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet);
+    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet)
+        .with_truth(disp.map(|d| &d.truth));
+    let mut actuators = Actuators::default();
     let dt = setup.dt_s;
     let exit_alt = setup.guidance.law.coast_exit_altitude_m;
     let mut y = PlantState::initial(setup.v0_m_s, setup.gamma0_rad, setup.h0_m, setup.togw_kg);
@@ -432,7 +626,7 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             traj.failure = Some(fail(FailureReason::Timeout));
             break;
         }
-        let nav = nav_of(&y, tick);
+        let nav = nav_at(disp, &y, tick, tick);
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
             Err(e) => {
@@ -447,10 +641,15 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         traj.faults_seen |= cmd.faults;
         if cmd.phase == Phase::Coast && !cut {
             // The kernel cut off at the start of this step.
-            record_burnout(&mut traj, setup, t, &y);
+            let nb = nav_at(disp, &y, 0, tick);
+            record_burnout(&mut traj, setup, t, &y, &nb);
             cut = true;
         }
         let cmd = if cut { engines_off(&cmd) } else { cmd };
+        let cmd = match disp {
+            Some(d) => actuators.respond(&d.actuator, &cmd, tick, dt),
+            None => cmd,
+        };
         let ev = plant.eval(&y, &cmd);
         if cmd.phase != prev_phase {
             match cmd.phase {
@@ -501,20 +700,21 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
         let mut y1 = plant.rk4(&y, &cmd, dt);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
-        if burning && cutoff_at(setup, &y1).reached() {
+        if burning && cutoff_with(setup, disp, &y1, tick).reached() {
             // Locate burnout within the step with the kernel's predicate.
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
                 let ym = plant.rk4(&y, &cmd, mid * dt);
-                if cutoff_at(setup, &ym).reached() {
+                if cutoff_with(setup, disp, &ym, tick).reached() {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
             let yb = plant.rk4(&y, &cmd, hi * dt);
-            record_burnout(&mut traj, setup, t + hi * dt, &yb);
+            let nb = nav_at(disp, &yb, 0, tick);
+            record_burnout(&mut traj, setup, t + hi * dt, &yb, &nb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }

@@ -7,6 +7,7 @@
 //! - [`weights`]: the HASA weight-estimating relationships (dry mass by item).
 //! - [`inlet`]: additive/spillage drag of the air-breathing inlets.
 //! - [`credible`]: the physical figures a calibration implies, each with its credible band.
+//! - [`truth`]: the truth-model dispersions the plant flies (Monte Carlo, issue 13).
 //! - [`plant`]: the truth vehicle, the typed plant state and the point-mass equations of motion
 //!   (those of [`guidance_core::model::rates`], with truth forces) integrated by classical RK4.
 //!
@@ -19,4 +20,5 @@ pub mod inlet;
 pub mod insertion;
 pub mod plant;
 pub mod rocket;
+pub mod truth;
 pub mod weights;

@@ -45,6 +45,7 @@ use crate::math;
 use crate::physics::atmosphere::us76;
 use crate::physics::inlet::inlet_drag_coefficient;
 use crate::physics::rocket::RocketPerformance;
+use crate::physics::truth::TruthDispersion;
 use guidance_core::model::{
     heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates,
     stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, OnboardTables,
@@ -183,6 +184,7 @@ pub struct Plant<'a> {
     vehicle: &'a TruthVehicle,
     tables: &'a OnboardTables,
     planet: &'a Planet,
+    truth: Option<&'a TruthDispersion>,
     aero_cursor: Cursor,
     trj_cursor: Cursor,
     sj_cursor: Cursor,
@@ -195,9 +197,25 @@ impl<'a> Plant<'a> {
             vehicle,
             tables,
             planet,
+            truth: None,
             aero_cursor: Cursor::new(),
             trj_cursor: Cursor::new(),
             sj_cursor: Cursor::new(),
+        }
+    }
+
+    /// The same plant flying the dispersed truth `truth` ([`crate::physics::truth`]): air,
+    /// aerodynamics, engines and wind differ from the nominal models; `None` is the nominal plant.
+    pub fn with_truth(mut self, truth: Option<&'a TruthDispersion>) -> Self {
+        self.truth = truth;
+        self
+    }
+
+    /// The truth air at altitude `h_m`: US76, or its dispersed version.
+    pub fn air(&self, h_m: f64) -> crate::physics::atmosphere::AirState {
+        match self.truth {
+            Some(t) => t.air(h_m),
+            None => us76(h_m),
         }
     }
 
@@ -206,11 +224,19 @@ impl<'a> Plant<'a> {
         let veh = self.vehicle;
         let p = self.planet;
         let (v, gamma, h, m) = (y.speed_m_s, y.gamma_rad, y.altitude_m, y.mass_kg);
-        let air = us76(h);
+        let air = self.air(h);
         let q = 0.5 * air.density_kg_m3 * v * v;
         let mach = v / air.speed_of_sound_m_s;
         let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
         let mut aero = AeroCoefficients::from_row(a_row);
+        if let Some(t) = self.truth {
+            // Dispersed lift and drag (CL and CD scaled as wholes: cla0, cla; cd0, ckk).
+            let (kl, kd) = t.aero_factors(mach);
+            aero.cla0 *= kl;
+            aero.cla_per_rad *= kl;
+            aero.cd0 *= kd;
+            aero.ckk *= kd;
+        }
         // Inlet additive/spillage drag as a zero-lift drag increment on the reference area.
         let trj_on = c.turboramjet_throttle > 0.0;
         let sj_on = c.ramscramjet_throttle > 0.0;
@@ -228,8 +254,12 @@ impl<'a> Plant<'a> {
                 .turboramjet
                 .lookup(&mut self.trj_cursor, mach)
                 .values;
-            let t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
-            let isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            let mut t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
+            let mut isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            if let Some(d) = self.truth {
+                t *= d.turboramjet_thrust_factor;
+                isp *= d.turboramjet_isp_factor;
+            }
             (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
@@ -240,17 +270,27 @@ impl<'a> Plant<'a> {
                 .ramscramjet
                 .lookup(&mut self.sj_cursor, mach)
                 .values;
-            let t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
-            let isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            let mut t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
+            let mut isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            if let Some(d) = self.truth {
+                t *= d.ramscramjet_thrust_factor;
+                isp *= d.ramscramjet_isp_factor;
+            }
             (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };
         let (t_rk, mdot_rk) = if c.rocket_on {
-            (
-                veh.rocket.thrust_n(air.pressure_pa),
-                veh.rocket.mass_flow_kg_s,
-            )
+            match self.truth {
+                Some(d) => (
+                    veh.rocket.thrust_n(air.pressure_pa) * d.rocket_thrust_factor,
+                    veh.rocket.mass_flow_kg_s * d.rocket_thrust_factor / d.rocket_isp_factor,
+                ),
+                None => (
+                    veh.rocket.thrust_n(air.pressure_pa),
+                    veh.rocket.mass_flow_kg_s,
+                ),
+            }
         } else {
             (0.0, 0.0)
         };
@@ -278,12 +318,24 @@ impl<'a> Plant<'a> {
         let (sa, ca) = (math::sin(c.alpha_rad), math::cos(c.alpha_rad));
         let (sg, cg) = (math::sin(gamma), math::cos(gamma));
         let mdot = mdot_trj + mdot_sj + mdot_rk;
+        let (mut v_dot, mut gamma_dot, mut range_dot) =
+            (eom.v_dot_m_s2, eom.gamma_dot_rad_s, v * cg * p.radius_m / r);
+        if let Some(d) = self.truth {
+            // Wind W(h) along track: the air-relative equations in a moving air mass.
+            let (w, dw_dh) = d.wind.value_slope(h);
+            if w != 0.0 || dw_dh != 0.0 {
+                let h_dot = v * sg;
+                v_dot -= dw_dh * h_dot * cg;
+                gamma_dot += dw_dh * h_dot * sg / v;
+                range_dot += w * p.radius_m / r;
+            }
+        }
         PlantEval {
             rates: PlantState {
-                speed_m_s: eom.v_dot_m_s2,
-                gamma_rad: eom.gamma_dot_rad_s,
+                speed_m_s: v_dot,
+                gamma_rad: gamma_dot,
                 altitude_m: v * sg,
-                range_m: v * cg * p.radius_m / r,
+                range_m: range_dot,
                 mass_kg: -mdot,
                 lh2_used_kg: mdot_trj + mdot_sj + mdot_rk / (1.0 + of),
                 lox_used_kg: mdot_rk * of / (1.0 + of),

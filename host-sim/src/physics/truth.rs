@@ -1,0 +1,345 @@
+//! Truth-model dispersions of the plant: how the real vehicle and air differ from the nominal
+//! models the guidance kernel carries (project issue 13, docs/montecarlo.md).
+//!
+//! The plant ([`crate::physics::plant::Plant`]) owns these; the kernel's configuration and
+//! onboard tables are never touched. [`TruthDispersion::IDENTITY`] changes nothing: every factor
+//! is exactly 1 and every perturbation exactly 0, so a plant flown with it gives the same bits
+//! as the nominal plant (`x·1 = x`, `x + 0 = x`, `sqrt(1) = 1`).
+//!
+//! # Equations
+//!
+//! ```text
+//! aero:     CL(M, α) = k_CL·(1 + δ_CL(M))·CL_table(M, α)     (cla0 and cla scaled)
+//!           CD(M, CL) = k_CD·(1 + δ_CD(M))·CD_table(M, CL)   (cd0 and ckk scaled)
+//!           δ(M) = Σ_j a_j·cos(2π·M/Λ_j + ψ_j)                (Mach-correlated modes)
+//! thrust:   T_i = k_T,i·T_i,nominal,  Isp_i = k_Isp,i·Isp_i,nominal  (turboramjet, ram/scramjet)
+//! rocket:   F = k_F·F(p),  ṁ = ṁ_nominal·k_F/k_Isp          (so Isp = k_Isp·Isp_nominal)
+//! air:      ρ = ρ_US76·(1 + δ_ρ(h)),  T = T_US76·(1 + δ_T(h)),  p = ρ·R·T = p_US76·(1 + δ_ρ)(1 + δ_T)
+//!           a = a_US76·sqrt(1 + δ_T),  1/H = 1/H_US76 − δ_ρ'(h)/(1 + δ_ρ)
+//!           δ(h) = σ(h)·(b + Σ_j c_j·cos(2π·h/λ_j + ψ_j)),
+//!           σ(h) = σ_0 + (σ_top − σ_0)·min(h/h_top, 1)         (scale growing with altitude)
+//! wind:     W(h) = w·exp(−((h − h_j)/Δ)²)   along track, positive tailwind, m/s
+//!           V̇ −= W'(h)·ḣ·cosγ,  γ̇ += W'(h)·ḣ·sinγ/V,  ẋ += W·R_E/r
+//! ```
+//!
+//! The altitude profile is in the style of Earth-GRAM's perturbation model (a height-constant
+//! bias plus a few random-phase cosine modes, so that perturbations at neighbouring altitudes are
+//! correlated over a fraction of each wavelength, and whose standard deviation grows with height):
+//! C. G. Justus and F. W. Leslie, *The NASA MSFC Earth Global Reference Atmospheric Model — 2007
+//! Version*, NASA/TM-2008-215581. The wind-gradient terms are those of the air-relative
+//! point-mass equations in a horizontally moving air mass (Miele, *Flight Mechanics*, 1962,
+//! ch. 4): the wind's time derivative seen along the trajectory is `W'(h)·ḣ`.
+
+use crate::math;
+use crate::physics::atmosphere::{us76, AirState};
+
+/// Number of cosine modes of one profile.
+pub const MODES: usize = 4;
+
+/// One cosine mode `a·cos(2π·x/λ + ψ)` (x in the profile's unit).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Mode {
+    /// Amplitude a (relative, or in the profile's unit).
+    pub amplitude: f64,
+    /// Wavelength λ, in the unit of x (m of altitude, or Mach); 0 disables the mode.
+    pub wavelength: f64,
+    /// Phase ψ, rad.
+    pub phase_rad: f64,
+}
+
+impl Mode {
+    const ZERO: Mode = Mode {
+        amplitude: 0.0,
+        wavelength: 0.0,
+        phase_rad: 0.0,
+    };
+
+    /// The mode's value and its derivative with respect to x.
+    fn value_slope(&self, x: f64) -> (f64, f64) {
+        if self.amplitude == 0.0 || self.wavelength.is_nan() || self.wavelength <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let k = 2.0 * core::f64::consts::PI / self.wavelength;
+        let arg = k * x + self.phase_rad;
+        (
+            self.amplitude * math::cos(arg),
+            -self.amplitude * k * math::sin(arg),
+        )
+    }
+}
+
+/// A sum of cosine modes `δ(x) = Σ_j a_j·cos(2π·x/λ_j + ψ_j)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Modes {
+    /// The modes (an all-zero mode contributes exactly 0).
+    pub modes: [Mode; MODES],
+}
+
+impl Modes {
+    /// No perturbation.
+    pub const ZERO: Modes = Modes {
+        modes: [Mode::ZERO; MODES],
+    };
+
+    /// δ(x) and dδ/dx.
+    pub fn value_slope(&self, x: f64) -> (f64, f64) {
+        let mut v = 0.0;
+        let mut s = 0.0;
+        for m in &self.modes {
+            let (a, b) = m.value_slope(x);
+            v += a;
+            s += b;
+        }
+        (v, s)
+    }
+}
+
+/// A relative perturbation profile in altitude (module docs): `δ(h) = σ(h)·(b + Σ modes)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AltitudeProfile {
+    /// 1σ at sea level [-].
+    pub sigma_sea_level: f64,
+    /// 1σ at and above `top_altitude_m` [-].
+    pub sigma_top: f64,
+    /// Altitude where σ reaches `sigma_top`, m.
+    pub top_altitude_m: f64,
+    /// Height-constant part b, in units of σ [-].
+    pub bias: f64,
+    /// Altitude modes (wavelengths in m), amplitudes in units of σ.
+    pub modes: Modes,
+}
+
+impl AltitudeProfile {
+    /// No perturbation.
+    pub const ZERO: AltitudeProfile = AltitudeProfile {
+        sigma_sea_level: 0.0,
+        sigma_top: 0.0,
+        top_altitude_m: 1.0,
+        bias: 0.0,
+        modes: Modes::ZERO,
+    };
+
+    /// δ(h) [-] and dδ/dh [1/m], δ clamped to ≥ −0.9 (its slope then 0).
+    pub fn value_slope(&self, h_m: f64) -> (f64, f64) {
+        if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
+            return (0.0, 0.0);
+        }
+        let top = if self.top_altitude_m > 0.0 {
+            self.top_altitude_m
+        } else {
+            1.0
+        };
+        let f = (h_m / top).clamp(0.0, 1.0);
+        let sigma = self.sigma_sea_level + (self.sigma_top - self.sigma_sea_level) * f;
+        let dsigma = if h_m > 0.0 && h_m < top {
+            (self.sigma_top - self.sigma_sea_level) / top
+        } else {
+            0.0
+        };
+        let (m, dm) = self.modes.value_slope(h_m);
+        let shape = self.bias + m;
+        let d = sigma * shape;
+        if d < -0.9 {
+            return (-0.9, 0.0);
+        }
+        (d, dsigma * shape + sigma * dm)
+    }
+}
+
+/// Along-track horizontal wind profile (module docs): a jet `w·exp(−((h − h_j)/Δ)²)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WindProfile {
+    /// Peak wind w, m/s (positive: tailwind, eastward).
+    pub peak_m_s: f64,
+    /// Altitude of the peak h_j, m.
+    pub peak_altitude_m: f64,
+    /// Half-width Δ, m.
+    pub width_m: f64,
+}
+
+impl WindProfile {
+    /// No wind.
+    pub const ZERO: WindProfile = WindProfile {
+        peak_m_s: 0.0,
+        peak_altitude_m: 0.0,
+        width_m: 1.0,
+    };
+
+    /// W(h) in m/s and dW/dh in 1/s.
+    pub fn value_slope(&self, h_m: f64) -> (f64, f64) {
+        if self.peak_m_s == 0.0 || self.width_m.is_nan() || self.width_m <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let u = (h_m - self.peak_altitude_m) / self.width_m;
+        let w = self.peak_m_s * math::exp(-(u * u));
+        (w, -2.0 * u / self.width_m * w)
+    }
+}
+
+/// Every truth-model dispersion of the plant (module docs). Multipliers are `k` (1 = nominal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TruthDispersion {
+    /// Lift multiplier k_CL [-].
+    pub cl_factor: f64,
+    /// Drag multiplier k_CD [-].
+    pub cd_factor: f64,
+    /// Mach-correlated relative lift perturbation δ_CL(M) (wavelengths in Mach).
+    pub cl_mach: Modes,
+    /// Mach-correlated relative drag perturbation δ_CD(M) (wavelengths in Mach).
+    pub cd_mach: Modes,
+    /// Turboramjet thrust multiplier [-].
+    pub turboramjet_thrust_factor: f64,
+    /// Turboramjet Isp multiplier [-].
+    pub turboramjet_isp_factor: f64,
+    /// Ram/scramjet thrust multiplier [-].
+    pub ramscramjet_thrust_factor: f64,
+    /// Ram/scramjet Isp multiplier [-].
+    pub ramscramjet_isp_factor: f64,
+    /// Rocket thrust multiplier [-].
+    pub rocket_thrust_factor: f64,
+    /// Rocket Isp multiplier [-].
+    pub rocket_isp_factor: f64,
+    /// Relative density perturbation δ_ρ(h).
+    pub density: AltitudeProfile,
+    /// Relative temperature perturbation δ_T(h).
+    pub temperature: AltitudeProfile,
+    /// Along-track wind.
+    pub wind: WindProfile,
+}
+
+impl TruthDispersion {
+    /// The nominal truth: no dispersion at all.
+    pub const IDENTITY: TruthDispersion = TruthDispersion {
+        cl_factor: 1.0,
+        cd_factor: 1.0,
+        cl_mach: Modes::ZERO,
+        cd_mach: Modes::ZERO,
+        turboramjet_thrust_factor: 1.0,
+        turboramjet_isp_factor: 1.0,
+        ramscramjet_thrust_factor: 1.0,
+        ramscramjet_isp_factor: 1.0,
+        rocket_thrust_factor: 1.0,
+        rocket_isp_factor: 1.0,
+        density: AltitudeProfile::ZERO,
+        temperature: AltitudeProfile::ZERO,
+        wind: WindProfile::ZERO,
+    };
+
+    /// The truth air at altitude `h_m` (module docs): US76 with the density and temperature
+    /// perturbations applied.
+    pub fn air(&self, h_m: f64) -> AirState {
+        let air = us76(h_m);
+        let (dr, dr_dh) = self.density.value_slope(h_m);
+        let (dt, _) = self.temperature.value_slope(h_m);
+        let kr = 1.0 + dr;
+        let kt = 1.0 + dt;
+        let inv_h = 1.0 / air.density_scale_height_m - dr_dh / kr;
+        AirState {
+            temperature_k: air.temperature_k * kt,
+            pressure_pa: air.pressure_pa * kr * kt,
+            density_kg_m3: air.density_kg_m3 * kr,
+            speed_of_sound_m_s: air.speed_of_sound_m_s * math::sqrt(kt),
+            density_scale_height_m: if dr_dh == 0.0 {
+                air.density_scale_height_m
+            } else if inv_h > 0.0 {
+                1.0 / inv_h
+            } else {
+                // A locally inverted density profile: keep the nominal scale height (the kernel
+                // needs H > 0; docs/montecarlo.md).
+                air.density_scale_height_m
+            },
+        }
+    }
+
+    /// The lift and drag multipliers at Mach `mach`.
+    pub fn aero_factors(&self, mach: f64) -> (f64, f64) {
+        let (dl, _) = self.cl_mach.value_slope(mach);
+        let (dd, _) = self.cd_mach.value_slope(mach);
+        (self.cl_factor * (1.0 + dl), self.cd_factor * (1.0 + dd))
+    }
+}
+
+impl Default for TruthDispersion {
+    fn default() -> Self {
+        Self::IDENTITY
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn identity_air_is_us76_bit_for_bit() {
+        for h in [0.0, 1000.0, 11_000.0, 50_000.0, 85_000.0, 120_000.0, 400_000.0] {
+            assert_eq!(TruthDispersion::IDENTITY.air(h), us76(h), "h = {h}");
+        }
+        assert_eq!(TruthDispersion::IDENTITY.aero_factors(7.3), (1.0, 1.0));
+    }
+
+    #[test]
+    fn profile_scale_grows_and_slope_matches_a_finite_difference() {
+        let p = AltitudeProfile {
+            sigma_sea_level: 0.05 / 3.0,
+            sigma_top: 0.2 / 3.0,
+            top_altitude_m: 50_000.0,
+            bias: 1.0,
+            modes: Modes::ZERO,
+        };
+        assert!((p.value_slope(0.0).0 - 0.05 / 3.0).abs() < 1e-15);
+        assert!((p.value_slope(60_000.0).0 - 0.2 / 3.0).abs() < 1e-15);
+        let q = AltitudeProfile {
+            modes: Modes {
+                modes: [
+                    Mode {
+                        amplitude: 0.7,
+                        wavelength: 9000.0,
+                        phase_rad: 0.3,
+                    },
+                    Mode::default(),
+                    Mode::default(),
+                    Mode::default(),
+                ],
+            },
+            ..p
+        };
+        let h = 23_456.0;
+        let fd = (q.value_slope(h + 0.5).0 - q.value_slope(h - 0.5).0) / 1.0;
+        assert!((fd - q.value_slope(h).1).abs() < 1e-9, "{fd}");
+    }
+
+    #[test]
+    fn perturbed_air_keeps_the_perfect_gas_identity() {
+        let mut d = TruthDispersion::IDENTITY;
+        d.density = AltitudeProfile {
+            sigma_sea_level: 0.05,
+            sigma_top: 0.1,
+            top_altitude_m: 50_000.0,
+            bias: 1.0,
+            modes: Modes::ZERO,
+        };
+        d.temperature = AltitudeProfile {
+            bias: -1.0,
+            ..d.density
+        };
+        let (a0, a1) = (us76(20_000.0), d.air(20_000.0));
+        // p/(ρ·a²) is a function of γ only.
+        let r0 = a0.pressure_pa / (a0.density_kg_m3 * a0.speed_of_sound_m_s.powi(2));
+        let r1 = a1.pressure_pa / (a1.density_kg_m3 * a1.speed_of_sound_m_s.powi(2));
+        assert!((r0 - r1).abs() < 1e-12);
+        assert!(a1.density_kg_m3 > a0.density_kg_m3);
+    }
+
+    #[test]
+    fn wind_slope_matches_a_finite_difference() {
+        let w = WindProfile {
+            peak_m_s: 30.0,
+            peak_altitude_m: 12_000.0,
+            width_m: 4000.0,
+        };
+        let h = 13_100.0;
+        let fd = w.value_slope(h + 0.5).0 - w.value_slope(h - 0.5).0;
+        assert!((fd - w.value_slope(h).1).abs() < 1e-9);
+        assert_eq!(w.value_slope(12_000.0).0, 30.0);
+    }
+}
