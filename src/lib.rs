@@ -1,6 +1,6 @@
 //! The `ssto` command-line program's library: simulation output ([`output`], re-exported at the
 //! crate root), the HTML report ([`report`]), and the `hil`, `pil`, `optimize`, `report`, `sweep`,
-//! `elasticity` and `calibrate` commands.
+//! `elasticity`, `calibrate` and `montecarlo` commands.
 #![deny(missing_docs)]
 
 pub mod output;
@@ -19,3 +19,6 @@ pub use optimize::*;
 
 pub mod calibrate;
 pub use calibrate::*;
+
+pub mod montecarlo;
+pub use montecarlo::*;

@@ -189,13 +189,51 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
-    /// Write the HTML report of a finished `ssto optimize` run directory.
+    /// Write the HTML report of a finished `ssto optimize` or `ssto montecarlo` run directory.
     Report {
-        /// The run directory (with result.json).
+        /// The run directory (with result.json, or a Monte Carlo campaign.json).
         dir: PathBuf,
         /// Where to write the report (default: DIR/report).
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// Monte Carlo dispersion campaign: N dispersed flights of the sized nominal design
+    /// (docs/montecarlo.md); `merge DIR...` merges shards.
+    #[command(args_conflicts_with_subcommands = true)]
+    Montecarlo {
+        /// `merge DIR...`.
+        #[command(subcommand)]
+        merge: Option<McSub>,
+        /// Mission TOML file (default: embedded reference mission).
+        #[arg(long)]
+        mission: Option<PathBuf>,
+        /// Override one mission parameter: KEY=VALUE. Repeatable.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Number of samples of the campaign.
+        #[arg(long, default_value_t = 200)]
+        samples: u64,
+        /// Campaign seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Dispersions TOML file (default: the embedded tables/dispersions.toml).
+        #[arg(long)]
+        dispersions: Option<PathBuf>,
+        /// Fly only shard K of N (0-based): the samples i with i mod N = K.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Re-fly sample I alone and write its line and trajectory into --out.
+        #[arg(long, value_name = "I")]
+        sample: Option<u64>,
+        /// Output directory (campaign.json, samples.jsonl, statistics.json).
+        #[arg(long, default_value = "ssto-montecarlo")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the statistics JSON on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
     },
     /// Sensitivity sweep: payload and peaks over one design parameter's range.
     Sweep {
@@ -289,6 +327,23 @@ enum Cmd {
     },
 }
 
+/// `ssto montecarlo` subcommands.
+#[derive(Subcommand)]
+enum McSub {
+    /// Merge run directories (shards) of one campaign.
+    Merge {
+        /// Run directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory of the merged campaign.
+        #[arg(long, default_value = "ssto-montecarlo-merged")]
+        out: PathBuf,
+        /// Print the statistics JSON on stdout and nothing else.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -314,6 +369,63 @@ fn main() -> ExitCode {
                 json,
             ) {
                 Ok(()) => ExitCode::SUCCESS,
+                Err(e) => fail(e, BAD_INPUT),
+            }
+        }
+        Cmd::Montecarlo {
+            merge: Some(McSub::Merge { dirs, out, json }),
+            ..
+        } => match ssto::run_merge(&dirs, &out, json) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => fail(e, BAD_INPUT),
+        },
+        Cmd::Montecarlo {
+            merge: None,
+            mission,
+            sets,
+            samples,
+            seed,
+            dispersions,
+            shard,
+            sample,
+            out,
+            threads,
+            json,
+        } => {
+            let m = match load(&mission, &sets) {
+                Ok(m) => m,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            let shard = match shard.as_deref().map(ssto::parse_shard).transpose() {
+                Ok(s) => s,
+                Err(e) => return fail(e, BAD_INPUT),
+            };
+            let opts = ssto::RunOptions {
+                samples,
+                seed,
+                shard,
+                sample,
+                out,
+                threads,
+                json,
+            };
+            match ssto::run_montecarlo(&m, dispersions.as_deref(), &opts) {
+                Ok(text) => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, BAD_INPUT),
+            }
+        }
+        Cmd::Report { dir, out } if dir.join("campaign.json").is_file() => {
+            match ssto::run_montecarlo_report(&dir, out.as_deref()) {
+                Ok(p) => {
+                    println!("report written to {}", p.display());
+                    ExitCode::SUCCESS
+                }
                 Err(e) => fail(e, BAD_INPUT),
             }
         }

@@ -243,10 +243,15 @@ impl Drop for Staging {
 
 /// The trajectory CSV text.
 pub fn trajectory_csv(ev: &Evaluation) -> String {
+    samples_csv(&ev.samples)
+}
+
+/// The trajectory CSV text of `samples` (the columns of `trajectory.csv`).
+pub fn samples_csv(samples: &[host_sim::mission::flight::Sample]) -> String {
     let mut s = String::from(
         "t_s,phase,h_m,v_m_s,mach,q_pa,gamma_deg,alpha_deg,phi,thrust_turboramjet_n,thrust_ramscramjet_n,thrust_rocket_n,mass_kg,load_factor\n",
     );
-    for x in &ev.samples {
+    for x in samples {
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             x.t_s,

@@ -24,6 +24,7 @@ mod fig_bars;
 mod fig_history;
 mod fig_trajectory;
 mod html;
+pub mod montecarlo;
 #[cfg(test)]
 mod tests;
 

@@ -415,10 +415,15 @@ impl NavErrors {
             let mut e = self.bias[i];
             if self.noise_sigma[i] != 0.0 {
                 let stream = crate::montecarlo::rng::stream_id(NAV_FIELDS[i]);
-                e += self.noise_sigma[i] * crate::montecarlo::rng::normal(self.key, stream, counter);
+                e +=
+                    self.noise_sigma[i] * crate::montecarlo::rng::normal(self.key, stream, counter);
             }
             if e != 0.0 {
-                *x = if NAV_RELATIVE[i] { *x * (1.0 + e) } else { *x + e };
+                *x = if NAV_RELATIVE[i] {
+                    *x * (1.0 + e)
+                } else {
+                    *x + e
+                };
             }
         }
         let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, mach, q_pa, static_pressure_pa, density_scale_height_m] =
@@ -578,8 +583,8 @@ pub fn fly_dispersed(
     disp: Option<&FlightDispersion>,
 ) -> Trajectory {
     let mut traj = empty_trajectory();
-    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet)
-        .with_truth(disp.map(|d| &d.truth));
+    let mut plant =
+        Plant::new(&setup.vehicle, &setup.tables, &setup.planet).with_truth(disp.map(|d| &d.truth));
     let mut actuators = Actuators::default();
     let dt = setup.dt_s;
     let exit_alt = setup.guidance.law.coast_exit_altitude_m;

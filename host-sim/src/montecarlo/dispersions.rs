@@ -392,8 +392,10 @@ impl Dispersions {
             ("atmosphere.temperature", &self.atmosphere.temperature),
         ] {
             normal_only(name, p.distribution)?;
-            for (k, v) in [("three_sigma", p.three_sigma), ("three_sigma_top", p.three_sigma_top)]
-            {
+            for (k, v) in [
+                ("three_sigma", p.three_sigma),
+                ("three_sigma_top", p.three_sigma_top),
+            ] {
                 if !(v.is_finite() && (0.0..=0.9).contains(&v)) {
                     return Err(bad(&format!("{name}.{k}"), v, "a relative 3σ in [0, 0.9]"));
                 }
@@ -452,9 +454,15 @@ impl Dispersions {
         [
             ("aero.cl", &d.aero.cl),
             ("aero.cd", &d.aero.cd),
-            ("propulsion.turboramjet_thrust", &d.propulsion.turboramjet_thrust),
+            (
+                "propulsion.turboramjet_thrust",
+                &d.propulsion.turboramjet_thrust,
+            ),
             ("propulsion.turboramjet_isp", &d.propulsion.turboramjet_isp),
-            ("propulsion.ramscramjet_thrust", &d.propulsion.ramscramjet_thrust),
+            (
+                "propulsion.ramscramjet_thrust",
+                &d.propulsion.ramscramjet_thrust,
+            ),
             ("propulsion.ramscramjet_isp", &d.propulsion.ramscramjet_isp),
             ("propulsion.rocket_thrust", &d.propulsion.rocket_thrust),
             ("propulsion.rocket_isp", &d.propulsion.rocket_isp),
@@ -465,7 +473,10 @@ impl Dispersions {
             ("mass.propellant_loading", &d.mass.propellant_loading),
             ("actuator.alpha_lag_s", &d.actuator.alpha_lag_s),
             ("actuator.throttle_bias", &d.actuator.throttle_bias),
-            ("actuator.engine_switch_delay_s", &d.actuator.engine_switch_delay_s),
+            (
+                "actuator.engine_switch_delay_s",
+                &d.actuator.engine_switch_delay_s,
+            ),
         ]
     }
 }

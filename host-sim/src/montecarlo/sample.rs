@@ -180,11 +180,7 @@ pub fn draw(d: &Dispersions, seed: u64, index: u64) -> Draw {
         key: rng::bits(key, rng::stream_id("navigation.noise"), 0),
         ..NavErrors::default()
     };
-    for (i, (field, e)) in NAV_FIELDS
-        .iter()
-        .zip(d.navigation.entries())
-        .enumerate()
-    {
+    for (i, (field, e)) in NAV_FIELDS.iter().zip(d.navigation.entries()).enumerate() {
         let name = format!("navigation.{field}.bias");
         nav.bias[i] = e.bias_three_sigma / 3.0 * rng::normal(key, rng::stream_id(&name), 0);
         nav.noise_sigma[i] = e.noise_three_sigma / 3.0;
@@ -429,10 +425,7 @@ pub fn outcome(
             pull_up_start_s: opt(traj.pull_up_start_s),
             rocket_ignition_s: opt(traj.rocket_ignition_s),
             airbreathing_shutdown_s: opt(traj.ab_shutdown_s),
-            burnout_s: traj
-                .burnout_q_pa
-                .is_finite()
-                .then_some(traj.burnout_time_s),
+            burnout_s: traj.burnout_q_pa.is_finite().then_some(traj.burnout_time_s),
             coast_exit_s: opt(traj.coast_exit_time_s),
         },
         guidance_steps: traj.steps,

@@ -145,17 +145,14 @@ const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// Sort `lines` (from `source_name`) by sample index; an unparsable line or a repeated index is
 /// an error.
-pub fn sort_lines(
-    lines: Vec<(String, String, usize)>,
-) -> Result<Vec<(u64, String)>, StatsError> {
+pub fn sort_lines(lines: Vec<(String, String, usize)>) -> Result<Vec<(u64, String)>, StatsError> {
     let mut out = Vec::with_capacity(lines.len());
     for (src, l, n) in lines {
-        let v: serde_json::Value =
-            serde_json::from_str(&l).map_err(|e| StatsError::BadLine {
-                source_name: src.clone(),
-                line: n,
-                message: e.to_string(),
-            })?;
+        let v: serde_json::Value = serde_json::from_str(&l).map_err(|e| StatsError::BadLine {
+            source_name: src.clone(),
+            line: n,
+            message: e.to_string(),
+        })?;
         let i = v["index"].as_u64().ok_or_else(|| StatsError::BadLine {
             source_name: src,
             line: n,

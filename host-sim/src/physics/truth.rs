@@ -271,7 +271,9 @@ mod tests {
 
     #[test]
     fn identity_air_is_us76_bit_for_bit() {
-        for h in [0.0, 1000.0, 11_000.0, 50_000.0, 85_000.0, 120_000.0, 400_000.0] {
+        for h in [
+            0.0, 1000.0, 11_000.0, 50_000.0, 85_000.0, 120_000.0, 400_000.0,
+        ] {
             assert_eq!(TruthDispersion::IDENTITY.air(h), us76(h), "h = {h}");
         }
         assert_eq!(TruthDispersion::IDENTITY.aero_factors(7.3), (1.0, 1.0));
