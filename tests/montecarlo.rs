@@ -92,7 +92,9 @@ fn shards_merged_equal_the_unsharded_run_and_1_thread_equals_2() {
             let mut c = ssto();
             c.args(base)
                 .args(["--shard", &format!("{k}/4"), "--threads", "1", "--out"])
-                .arg(d);
+                .arg(d)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null());
             c.spawn().unwrap()
         })
         .collect();

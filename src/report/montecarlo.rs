@@ -43,15 +43,39 @@ fn num(v: &serde_json::Value, path: &[&str]) -> Option<f64> {
     x.as_f64().filter(|f| f.is_finite())
 }
 
+/// The P1–P99 range of `values` (nearest rank), or their whole range for fewer than 100.
+fn central_range(values: &[f64]) -> (f64, f64) {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (0.0, 1.0);
+    }
+    v.sort_by(f64::total_cmp);
+    if v.len() < 100 {
+        return (v[0], v[v.len() - 1]);
+    }
+    (pct(&v, 1.0), pct(&v, 99.0))
+}
+
 fn histogram(area: &Area, title: &str, x_desc: &str, values: &[f64], color: RGBColor) -> Res {
-    let (lo, hi) = axis_range(values.iter().copied(), false, 0.0);
+    let (c0, c1) = central_range(values);
+    let (lo, hi) = axis_range([c0, c1].into_iter(), false, 0.0);
     let bins = 30usize;
     let w = (hi - lo) / bins as f64;
     let mut counts = vec![0u32; bins];
+    let mut outside = 0usize;
     for &v in values {
+        if !(lo..=hi).contains(&v) {
+            outside += 1;
+            continue;
+        }
         let b = (((v - lo) / w) as usize).min(bins - 1);
         counts[b] += 1;
     }
+    let title = if outside > 0 {
+        format!("{title}, {outside} outside P1–P99 not shown")
+    } else {
+        title.to_string()
+    };
     let top = f64::from(counts.iter().copied().max().unwrap_or(1).max(1)) * 1.1;
     let mut chart = ChartBuilder::on(area)
         .caption(format!("{title} (n = {})", values.len()), (FONT, 15))
@@ -227,33 +251,48 @@ fn fan(area: &Area, title: &str, y_desc: &str, b: &[[f64; 6]], color: RGBColor) 
 }
 
 fn fig_fans(root: &Area, input: &McInput) -> Res {
+    // The fans of the successful samples (all of them if fewer than 3 succeeded): a failed
+    // flight's fall or runaway would swamp the bands.
+    let ok: Vec<Vec<Sample>> = input
+        .fans
+        .iter()
+        .zip(input.outcomes)
+        .filter(|(_, o)| o["success"].as_bool().unwrap_or(false))
+        .map(|(f, _)| f.clone())
+        .collect();
+    let (fans, which) = if ok.len() >= 3 {
+        (ok.as_slice(), "successful")
+    } else {
+        (input.fans, "re-flown")
+    };
     let body = root.titled(
         &format!(
-            "Trajectory fans over {} samples (take-off to the coast exit)",
+            "Trajectory fans of the {} {which} samples among the first {} (take-off to the coast exit)",
+            fans.len(),
             input.fans.len()
         ),
-        (FONT, 20),
+        (FONT, 18),
     )?;
     let areas = body.split_evenly((3, 1));
     fan(
         &areas[0],
         "altitude",
         "altitude [km]",
-        &bands(input.fans, |s| s.h_m / 1000.0),
+        &bands(fans, |s| s.h_m / 1000.0),
         RGBColor(40, 40, 40),
     )?;
     fan(
         &areas[1],
         "Mach number",
         "Mach [-]",
-        &bands(input.fans, |s| s.mach),
+        &bands(fans, |s| s.mach),
         RGBColor(30, 100, 200),
     )?;
     fan(
         &areas[2],
         "dynamic pressure",
         "q [kPa]",
-        &bands(input.fans, |s| s.q_pa / 1000.0),
+        &bands(fans, |s| s.q_pa / 1000.0),
         C_RK,
     )?;
     Ok(())
@@ -264,7 +303,16 @@ fn scatter(area: &Area, x_desc: &str, pts: &[(f64, f64, bool)]) -> Res {
         return super::data::no_data(area, "no closed orbits");
     }
     let (x0, x1) = axis_range(pts.iter().map(|p| p.0), false, 0.05);
-    let (y0, y1) = axis_range(pts.iter().map(|p| p.1), true, 0.08);
+    // y up to the P95 of the values; points above it are drawn on the top edge (as triangles).
+    let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    let mut sorted = ys.clone();
+    sorted.sort_by(f64::total_cmp);
+    let top = if sorted.len() >= 20 {
+        pct(&sorted, 95.0)
+    } else {
+        sorted[sorted.len() - 1]
+    };
+    let (y0, y1) = axis_range(ys.iter().copied().filter(|&y| y <= top), true, 0.08);
     let mut chart = ChartBuilder::on(area)
         .margin(8)
         .margin_right(16)
@@ -284,9 +332,13 @@ fn scatter(area: &Area, x_desc: &str, pts: &[(f64, f64, bool)]) -> Res {
         .bold_line_style(C_GRID.mix(0.8))
         .light_line_style(TRANSPARENT)
         .draw()?;
-    chart.draw_series(pts.iter().map(|&(x, y, ok)| {
+    chart.draw_series(pts.iter().filter(|p| p.1 <= y1).map(|&(x, y, ok)| {
         let c = if ok { C_LINE } else { C_RK };
         Circle::new((x, y), 2, c.mix(0.8).filled())
+    }))?;
+    chart.draw_series(pts.iter().filter(|p| p.1 > y1).map(|&(x, _, ok)| {
+        let c = if ok { C_LINE } else { C_RK };
+        TriangleMarker::new((x, y1), 4, c.mix(0.8).filled())
     }))?;
     Ok(())
 }
@@ -393,9 +445,9 @@ fn index_html(input: &McInput) -> String {
     }
     h.push_str("</table>\n<p>Re-fly one: <code>ssto montecarlo --seed SEED --samples N --sample I --out DIR</code>.</p>\n");
     for (file, cap) in [
-        ("mc_hist.svg", "Histograms of the propellant margin, the apogee error after the atmospheric coast, the correction Δv to the 400 km circular orbit and the peak dynamic pressure."),
-        ("mc_fans.svg", "Trajectory fans: median and P25–P75 / P5–P95 bands of altitude, Mach and dynamic pressure over the re-flown samples (the samples still flying at each time)."),
-        ("mc_scatter.svg", "Correction Δv to the target orbit against the density perturbation at 30 km and the ram/scramjet and rocket thrust multipliers."),
+        ("mc_hist.svg", "Histograms of the propellant margin, the apogee error after the atmospheric coast, the correction Δv to the 400 km circular orbit and the peak dynamic pressure, over the P1–P99 range of each (the count outside is in the title)."),
+        ("mc_fans.svg", "Trajectory fans: median and P25–P75 / P5–P95 bands of altitude, Mach and dynamic pressure over the successful samples among the first 100 (the samples still flying at each time, 5 s grid)."),
+        ("mc_scatter.svg", "Correction Δv to the target orbit (the insertion error in velocity) against the density perturbation at 30 km and the ram/scramjet and rocket thrust multipliers; blue: success, red: failed; triangles on the top edge: above the axis (beyond the P95 of all values)."),
     ] {
         h.push_str(&format!(
             "<figure><img src=\"{file}\" alt=\"{file}\"><figcaption>{}</figcaption></figure>\n",
