@@ -379,3 +379,32 @@ fn a_malformed_dispersions_file_exits_2_names_the_key_and_writes_nothing() {
     assert!(!out_dir.exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The statistics digest of a small shortened-mission campaign, pinned: the draws (rng, stream
+/// names, distributions), the dispersed plant and the statistics give the same bits in debug and
+/// release (`.ci/run` runs this file in both). It moves, like the goldens, when the kernel, the
+/// plant, the dispersions file or the line layout change on purpose; regenerate with
+/// `cargo run --release -- montecarlo --set max_flight_time_s=100 --samples 8 --seed 7 --json`.
+#[test]
+fn regress_short_campaign_statistics_digest() {
+    let out = run(&[
+        "montecarlo",
+        "--set",
+        SHORT,
+        "--samples",
+        "8",
+        "--seed",
+        "7",
+        "--threads",
+        "2",
+        "--json",
+        "--out",
+        scratch("pin").to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (v["samples_digest"].as_str(), v["digest"].as_str()),
+        (Some("8f378e92a98fce91"), Some("47bc7ee970d3e3be"))
+    );
+    let _ = std::fs::remove_dir_all(scratch("pin"));
+}

@@ -194,7 +194,14 @@ fn bands(fans: &[Vec<Sample>], f: fn(&Sample) -> f64) -> Vec<[f64; 6]> {
     out
 }
 
-fn fan(area: &Area, title: &str, y_desc: &str, b: &[[f64; 6]], color: RGBColor) -> Res {
+fn fan(
+    area: &Area,
+    title: &str,
+    y_desc: &str,
+    b: &[[f64; 6]],
+    color: RGBColor,
+    legend: SeriesLabelPosition,
+) -> Res {
     if b.is_empty() {
         return super::data::no_data(area, "no trajectories");
     }
@@ -242,7 +249,7 @@ fn fan(area: &Area, title: &str, y_desc: &str, b: &[[f64; 6]], color: RGBColor) 
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(legend)
         .label_font((FONT, 12))
         .background_style(WHITE.mix(0.85))
         .border_style(C_GRID)
@@ -280,6 +287,7 @@ fn fig_fans(root: &Area, input: &McInput) -> Res {
         "altitude [km]",
         &bands(fans, |s| s.h_m / 1000.0),
         RGBColor(40, 40, 40),
+        SeriesLabelPosition::UpperLeft,
     )?;
     fan(
         &areas[1],
@@ -287,6 +295,7 @@ fn fig_fans(root: &Area, input: &McInput) -> Res {
         "Mach [-]",
         &bands(fans, |s| s.mach),
         RGBColor(30, 100, 200),
+        SeriesLabelPosition::UpperLeft,
     )?;
     fan(
         &areas[2],
@@ -294,6 +303,7 @@ fn fig_fans(root: &Area, input: &McInput) -> Res {
         "q [kPa]",
         &bands(fans, |s| s.q_pa / 1000.0),
         C_RK,
+        SeriesLabelPosition::LowerLeft,
     )?;
     Ok(())
 }

@@ -81,6 +81,20 @@ impl Modes {
         modes: [Mode::ZERO; MODES],
     };
 
+    /// δ(x) alone (the same bits as the first part of [`Modes::value_slope`]).
+    pub fn value(&self, x: f64) -> f64 {
+        let mut v = 0.0;
+        for m in &self.modes {
+            if m.amplitude == 0.0 || m.wavelength.is_nan() || m.wavelength <= 0.0 {
+                v += 0.0;
+                continue;
+            }
+            let k = 2.0 * core::f64::consts::PI / m.wavelength;
+            v += m.amplitude * math::cos(k * x + m.phase_rad);
+        }
+        v
+    }
+
     /// δ(x) and dδ/dx.
     pub fn value_slope(&self, x: f64) -> (f64, f64) {
         let mut v = 0.0;
@@ -253,8 +267,8 @@ impl TruthDispersion {
 
     /// The lift and drag multipliers at Mach `mach`.
     pub fn aero_factors(&self, mach: f64) -> (f64, f64) {
-        let (dl, _) = self.cl_mach.value_slope(mach);
-        let (dd, _) = self.cd_mach.value_slope(mach);
+        let dl = self.cl_mach.value(mach);
+        let dd = self.cd_mach.value(mach);
         (self.cl_factor * (1.0 + dl), self.cd_factor * (1.0 + dd))
     }
 }
@@ -268,6 +282,29 @@ impl Default for TruthDispersion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mode_value_is_the_value_of_value_slope() {
+        let m = Modes {
+            modes: [
+                Mode {
+                    amplitude: 0.01,
+                    wavelength: 4.0,
+                    phase_rad: 1.0,
+                },
+                Mode {
+                    amplitude: -0.02,
+                    wavelength: 9.0,
+                    phase_rad: 2.0,
+                },
+                Mode::default(),
+                Mode::default(),
+            ],
+        };
+        for x in [0.0, 0.7, 3.3, 12.0, 25.0] {
+            assert_eq!(m.value(x).to_bits(), m.value_slope(x).0.to_bits());
+        }
+    }
 
     #[test]
     fn identity_air_is_us76_bit_for_bit() {
@@ -330,6 +367,105 @@ mod tests {
         let r1 = a1.pressure_pa / (a1.density_kg_m3 * a1.speed_of_sound_m_s.powi(2));
         assert!((r0 - r1).abs() < 1e-12);
         assert!(a1.density_kg_m3 > a0.density_kg_m3);
+    }
+
+    fn plant_parts() -> (
+        crate::physics::plant::TruthVehicle,
+        guidance_core::model::OnboardTables,
+    ) {
+        use crate::physics::rocket::{RocketEngine, RocketPerformance};
+        (
+            crate::physics::plant::TruthVehicle {
+                reference_area_m2: 420.0,
+                turboramjet_inlet_area_m2: 6.5,
+                ramscramjet_inlet_area_m2: 24.0,
+                rocket: RocketPerformance::new(RocketEngine::reference(0.1, 60.0)),
+            },
+            guidance_core::reference::tables().unwrap(),
+        )
+    }
+
+    fn command(phi_trj: f64, phi_sj: f64, rocket: bool) -> guidance_core::Command {
+        guidance_core::Command {
+            tick: 0,
+            phase: guidance_core::Phase::Cruise,
+            alpha_rad: 0.05,
+            turboramjet_throttle: phi_trj,
+            ramscramjet_throttle: phi_sj,
+            rocket_on: rocket,
+            faults: guidance_core::Faults::empty(),
+            telemetry: guidance_core::Telemetry::default(),
+        }
+    }
+
+    #[test]
+    fn identity_truth_gives_the_nominal_plant_bit_for_bit_and_a_dispersion_changes_it() {
+        use crate::physics::plant::{Plant, PlantState};
+        let (veh, tables) = plant_parts();
+        let planet = guidance_core::Planet::EARTH;
+        let id = TruthDispersion::IDENTITY;
+        let mut hot = TruthDispersion::IDENTITY;
+        hot.cd_factor = 1.1;
+        hot.ramscramjet_thrust_factor = 0.95;
+        hot.wind = WindProfile {
+            peak_m_s: 30.0,
+            peak_altitude_m: 20_000.0,
+            width_m: 5000.0,
+        };
+        for (y, c) in [
+            (
+                PlantState::initial(600.0, 0.1, 8000.0, 4.0e5),
+                command(1.0, 0.0, false),
+            ),
+            (
+                PlantState::initial(3000.0, 0.02, 24_000.0, 3.0e5),
+                command(0.0, 0.8, false),
+            ),
+            (
+                PlantState::initial(6500.0, 0.05, 60_000.0, 1.5e5),
+                command(0.0, 0.3, true),
+            ),
+        ] {
+            let nominal = Plant::new(&veh, &tables, &planet).eval(&y, &c);
+            let same = Plant::new(&veh, &tables, &planet)
+                .with_truth(Some(&id))
+                .eval(&y, &c);
+            assert_eq!(nominal, same);
+            let other = Plant::new(&veh, &tables, &planet)
+                .with_truth(Some(&hot))
+                .eval(&y, &c);
+            assert!(
+                other.rates.speed_m_s < nominal.rates.speed_m_s,
+                "more drag, less thrust"
+            );
+        }
+    }
+
+    #[test]
+    fn a_tailwind_growing_with_height_slows_a_climbing_vehicle_through_the_air() {
+        use crate::physics::plant::{Plant, PlantState};
+        let (veh, tables) = plant_parts();
+        let planet = guidance_core::Planet::EARTH;
+        let mut d = TruthDispersion::IDENTITY;
+        // Below the jet's peak: W' > 0 (tailwind growing with height).
+        d.wind = WindProfile {
+            peak_m_s: 30.0,
+            peak_altitude_m: 12_000.0,
+            width_m: 4000.0,
+        };
+        let y = PlantState::initial(300.0, 0.2, 10_000.0, 4.0e5);
+        let c = command(1.0, 0.0, false);
+        let n = Plant::new(&veh, &tables, &planet).eval(&y, &c);
+        let w = Plant::new(&veh, &tables, &planet)
+            .with_truth(Some(&d))
+            .eval(&y, &c);
+        let (wind, slope) = d.wind.value_slope(10_000.0);
+        assert!(slope > 0.0 && wind > 0.0);
+        let h_dot = 300.0 * 0.2f64.sin();
+        let expect = n.rates.speed_m_s - slope * h_dot * 0.2f64.cos();
+        assert!((w.rates.speed_m_s - expect).abs() < 1e-9);
+        assert!(w.rates.gamma_rad > n.rates.gamma_rad);
+        assert!(w.rates.range_m > n.rates.range_m);
     }
 
     #[test]
