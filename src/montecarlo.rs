@@ -222,7 +222,9 @@ pub fn statistics_text(s: &Statistics) -> String {
     }
     for (name, p) in [
         ("propellant margin [kg]", &s.propellant_margin_kg),
-        ("margin / nominal reserve [-]", &s.margin_over_reserve),
+        ("LH2 margin [kg]", &s.lh2_margin_kg),
+        ("LOX margin [kg]", &s.lox_margin_kg),
+        ("min margin / its reserve [-]", &s.margin_over_reserve),
         ("apogee error [km]", &s.apogee_error_km),
         ("correction dv [m/s]", &s.correction_dv_m_s),
     ] {

@@ -404,7 +404,7 @@ fn regress_short_campaign_statistics_digest() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         (v["samples_digest"].as_str(), v["digest"].as_str()),
-        (Some("8f378e92a98fce91"), Some("47bc7ee970d3e3be"))
+        (Some("218d3dff6d396576"), Some("26dd0f8763c85031"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

@@ -428,7 +428,9 @@ fn index_html(input: &McInput) -> String {
     h.push_str("</table>\n<h2>Percentiles (nearest rank)</h2>\n<table>\n<tr><th>quantity</th><th>n</th><th>min</th><th>P1</th><th>P50</th><th>P99</th><th>max</th></tr>\n");
     for (name, p) in [
         ("propellant margin [kg]", &s.propellant_margin_kg),
-        ("margin / nominal reserve [-]", &s.margin_over_reserve),
+        ("LH2 margin [kg]", &s.lh2_margin_kg),
+        ("LOX margin [kg]", &s.lox_margin_kg),
+        ("min margin / its reserve [-]", &s.margin_over_reserve),
         ("apogee error [km]", &s.apogee_error_km),
         ("correction Δv [m/s]", &s.correction_dv_m_s),
     ] {

@@ -35,7 +35,9 @@
 //! dispersed truth ([`crate::physics::truth`]); the kernel is handed navigation built from the
 //! truth air with [`NavErrors`] (bias + white noise per field) and its commands pass through the
 //! [`ActuatorResponse`] (first-order α lag, throttle bias, ram/scramjet ignition delay) before
-//! the plant flies them. The kernel's configuration and tables are the nominal ones
+//! the plant flies them; with [`Tanks`] a flight whose loaded LH2 or LOX is used up before
+//! burnout ends with [`FailureReason::TankDry`] (checked at the start of each step, so the last
+//! step may overdraw by one step's flow). The kernel's configuration and tables are the nominal ones
 //! ([`FlightSetup::guidance`], [`FlightSetup::tables`]) and are never changed. With `None` the
 //! loop is exactly the nominal one.
 //!
@@ -107,6 +109,8 @@ pub enum FailureReason {
     BadTables,
     /// The link to an out-of-process guidance node was lost.
     LinkLost,
+    /// A propellant tank ran dry before burnout (dispersed flights with [`Tanks`] only).
+    TankDry,
 }
 
 impl FailureReason {
@@ -124,6 +128,7 @@ impl FailureReason {
             FailureReason::BadConfig => "guidance configuration rejected",
             FailureReason::BadTables => "compiled-in reference tables rejected",
             FailureReason::LinkLost => "link to the guidance node lost",
+            FailureReason::TankDry => "a propellant tank ran dry before burnout",
         }
     }
 }
@@ -455,6 +460,15 @@ pub struct ActuatorResponse {
     pub switch_delay_s: f64,
 }
 
+/// The propellant loaded in the tanks, kg: a tank that runs dry before burnout ends the flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tanks {
+    /// LH2 loaded, kg (air-breathers and rocket).
+    pub lh2_kg: f64,
+    /// LOX loaded, kg (rocket).
+    pub lox_kg: f64,
+}
+
 /// A dispersed flight: plant truth, navigation errors and actuator response (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FlightDispersion {
@@ -464,6 +478,8 @@ pub struct FlightDispersion {
     pub nav: NavErrors,
     /// Actuator response.
     pub actuator: ActuatorResponse,
+    /// The loaded propellant (None: unlimited, as the nominal sizing flights).
+    pub tanks: Option<Tanks>,
 }
 
 /// The kernel's input at state `y`: perfect US76 navigation (`None`), or truth air data with
@@ -615,6 +631,12 @@ pub fn fly_dispersed(
         if y.mass_kg < 0.05 * setup.togw_kg {
             traj.failure = Some(fail(FailureReason::PropellantExhausted));
             break;
+        }
+        if let Some(t) = disp.and_then(|d| d.tanks) {
+            if !cut && (y.lh2_used_kg >= t.lh2_kg || y.lox_used_kg >= t.lox_kg) {
+                traj.failure = Some(fail(FailureReason::TankDry));
+                break;
+            }
         }
         if cut {
             if y.altitude_m >= exit_alt {

@@ -14,7 +14,9 @@
 //! ([`Campaign::fly`]). The kernel is built from the nominal setup's configuration and tables
 //! ([`crate::mission::flight::kernel_for`]); the dispersions reach only the plant (its
 //! [`crate::physics::truth::TruthDispersion`]), the navigation it hands the kernel, the actuators
-//! and the truth initial state and mass.
+//! and the truth initial state and mass. The tanks hold the nominal design's LH2 and LOX plus
+//! reserve (times the loading dispersion); a sample that empties one before burnout fails
+//! (`tank_dry`). A nominal design that does not reach orbit gives unlimited tanks.
 //!
 //! [`Campaign::run`] flies a list of sample indices in parallel (rayon) and returns their JSON
 //! lines in the order of the list, so the output is the same bytes for any thread count and any
@@ -27,7 +29,9 @@ pub mod stats;
 
 use crate::mission::config::Mission;
 use crate::mission::evaluate::{calibrated_tables, evaluate, flight_setup, MissionStatus};
-use crate::mission::flight::{failed_trajectory, fly_dispersed, kernel_for, FailureReason};
+use crate::mission::flight::{
+    failed_trajectory, fly_dispersed, kernel_for, FailureReason, FlightDispersion,
+};
 use dispersions::Dispersions;
 use rayon::prelude::*;
 use sample::{Budget, Flown};
@@ -88,6 +92,9 @@ impl Campaign {
                 budget: Budget {
                     propellant_kg: ev.summary.propellant_kg,
                     reserve_kg: ev.summary.reserve_kg,
+                    lh2_kg: ev.summary.lh2_kg,
+                    lox_kg: ev.summary.lox_kg,
+                    reserve_fraction: mission.propellant.reserve_fraction,
                 },
                 guidance_steps: ev.summary.guidance_steps,
                 trajectory_digest: ev.summary.trajectory_digest,
@@ -121,8 +128,17 @@ impl Campaign {
     pub fn fly(&self, index: u64, record: bool) -> Flown {
         let d = sample::draw(&self.dispersions, self.seed, index);
         let setup = sample::dispersed_setup(&self.setup, &d, record);
+        let flight = FlightDispersion {
+            // A nominal design that does not reach orbit has no meaningful tank load: unlimited.
+            tanks: self
+                .nominal
+                .status
+                .is_orbit()
+                .then(|| self.nominal.budget.tanks(d.loading_offset)),
+            ..d.flight
+        };
         let traj = match kernel_for(&setup) {
-            Ok(mut k) => fly_dispersed(&setup, &mut k, Some(&d.flight)),
+            Ok(mut k) => fly_dispersed(&setup, &mut k, Some(&flight)),
             Err(_) => failed_trajectory(FailureReason::BadConfig),
         };
         let outcome = sample::outcome(

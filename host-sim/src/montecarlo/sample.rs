@@ -25,14 +25,18 @@
 //! ```text
 //! v_a = h/r_a,  Δv₁ = |sqrt(2μ·r_t/(r_a(r_a + r_t))) − v_a|,  Δv₂ = |sqrt(μ/r_t) − sqrt(2μ·r_a/(r_t(r_a + r_t)))|
 //! m_corr = rocket propellant of Δv₁ from the exit mass, then of Δv₂ (truth vacuum Isp)
-//! loaded = (m_prop,nominal + m_reserve,nominal)·(1 + δ_loading)
-//! margin = loaded − (m_LH2 + m_LOX used to the coast exit) − m_corr
+//! loaded_k = m_k,nominal·(1 + r)·(1 + δ_loading)          k = LH2, LOX (the sized tanks' load)
+//! margin_k = loaded_k − m_k used to the coast exit − m_corr·share_k   (share by the mixture ratio)
+//! margin = margin_LH2 + margin_LOX,  margin/reserve = min_k margin_k/(r·m_k,nominal)
 //! ```
 //!
+//! The plant flies with those tanks ([`crate::mission::flight::Tanks`]): a tank that runs dry
+//! before burnout ends the flight (`tank_dry`).
+//!
 //! (r_a = r_t gives Δv₂ = 0 and Δv₁ = the circularization burn.) A sample **succeeds** when the
-//! flight reaches the coast exit, the orbit closes, the margin is ≥ 0 and the peaks of q, n and
+//! flight reaches the coast exit, the orbit closes, both margins are ≥ 0 and the peaks of q, n and
 //! |α| are within the mission's `[limits]`; otherwise its failure class is the first that
-//! applies of: the flight's failure reason, `orbit_not_closed`, `propellant_short`, `q_limit`,
+//! applies of: the flight's failure reason (`tank_dry` among them), `orbit_not_closed`, `propellant_short`, `q_limit`,
 //! `load_limit`, `alpha_limit`.
 
 use crate::math;
@@ -208,6 +212,8 @@ pub fn draw(d: &Dispersions, seed: u64, index: u64) -> Draw {
             truth,
             nav,
             actuator,
+            // The tanks come from the campaign's nominal budget (Campaign::fly).
+            tanks: None,
         },
         altitude_offset_m: get("initial.altitude_m"),
         speed_offset_m_s: get("initial.speed_m_s"),
@@ -285,13 +291,21 @@ pub struct Outcome {
     pub correction_dv_m_s: Option<f64>,
     /// Propellant of the correction, kg.
     pub correction_propellant_kg: Option<f64>,
-    /// Propellant used up to the coast exit, kg.
+    /// Propellant used up to the coast exit (or the failure), kg.
     pub propellant_used_kg: f64,
+    /// LH2 used, kg.
+    pub lh2_used_kg: f64,
+    /// LOX used, kg.
+    pub lox_used_kg: f64,
     /// Propellant loaded, kg.
     pub propellant_loaded_kg: f64,
-    /// Loaded − used − correction, kg (None if the orbit did not close).
+    /// LH2 + LOX margins, loaded − used − correction, kg (None if the orbit did not close).
     pub propellant_margin_kg: Option<f64>,
-    /// Margin over the nominal reserve [-] (1 = the reserve untouched).
+    /// LH2 margin, kg.
+    pub lh2_margin_kg: Option<f64>,
+    /// LOX margin, kg.
+    pub lox_margin_kg: Option<f64>,
+    /// The smaller margin over its nominal reserve [-] (1 = the reserves untouched).
     pub margin_over_reserve: Option<f64>,
     /// Peak dynamic pressure, Pa.
     pub q_pa: Peak,
@@ -322,6 +336,23 @@ pub struct Budget {
     pub propellant_kg: f64,
     /// Nominal reserve, kg.
     pub reserve_kg: f64,
+    /// Nominal LH2 used, kg.
+    pub lh2_kg: f64,
+    /// Nominal LOX used, kg.
+    pub lox_kg: f64,
+    /// Reserve fraction r [-].
+    pub reserve_fraction: f64,
+}
+
+impl Budget {
+    /// The tanks loaded for a propellant-loading offset `loading` [-].
+    pub fn tanks(&self, loading: f64) -> crate::mission::flight::Tanks {
+        let k = (1.0 + self.reserve_fraction) * (1.0 + loading);
+        crate::mission::flight::Tanks {
+            lh2_kg: self.lh2_kg * k,
+            lox_kg: self.lox_kg * k,
+        }
+    }
 }
 
 /// The outcome of a flown sample (module docs).
@@ -337,7 +368,9 @@ pub fn outcome(
     let limits = &mission.limits;
     let y = &traj.state;
     let used = y.lh2_used_kg + y.lox_used_kg;
-    let loaded = (budget.propellant_kg + budget.reserve_kg) * (1.0 + draw.loading_offset);
+    let tanks = budget.tanks(draw.loading_offset);
+    let loaded = tanks.lh2_kg + tanks.lox_kg;
+    let of = mission.rocket.mixture_ratio;
     let target_r = planet.radius_m + mission.mission.target_orbit_altitude_m;
     let orbit = if traj.failure.is_none() {
         let r = planet.radius_m + y.altitude_m;
@@ -359,7 +392,27 @@ pub fn outcome(
         let m2 = rocket_propellant_kg(y.mass_kg - m1, dv2, isp);
         (dv1 + dv2, m1 + m2, o)
     });
-    let margin = correction.map(|(_, m, _)| loaded - used - m);
+    let margins = correction.map(|(_, m, _)| {
+        (
+            tanks.lh2_kg - y.lh2_used_kg - m / (1.0 + of),
+            tanks.lox_kg - y.lox_used_kg - m * of / (1.0 + of),
+        )
+    });
+    let margin = margins.map(|(a, b)| a + b);
+    let r = budget.reserve_fraction;
+    let over_reserve = margins.map(|(a, b)| {
+        let ra = if budget.lh2_kg > 0.0 {
+            a / (r * budget.lh2_kg)
+        } else {
+            0.0
+        };
+        let rb = if budget.lox_kg > 0.0 {
+            b / (r * budget.lox_kg)
+        } else {
+            0.0
+        };
+        ra.min(rb)
+    });
     let q = Peak {
         peak: traj.max_q_pa,
         limit: limits.max_dynamic_pressure_pa,
@@ -381,7 +434,7 @@ pub fn outcome(
         )
     } else if correction.is_none() {
         Some("orbit_not_closed".into())
-    } else if margin.is_some_and(|m| m.is_nan() || m < 0.0) {
+    } else if margins.is_some_and(|(a, b)| a.is_nan() || b.is_nan() || a < 0.0 || b < 0.0) {
         Some("propellant_short".into())
     } else if q.exceeded() {
         Some("q_limit".into())
@@ -408,15 +461,13 @@ pub fn outcome(
         correction_dv_m_s: correction.map(|c| c.0),
         correction_propellant_kg: correction.map(|c| c.1),
         propellant_used_kg: used,
+        lh2_used_kg: y.lh2_used_kg,
+        lox_used_kg: y.lox_used_kg,
         propellant_loaded_kg: loaded,
         propellant_margin_kg: margin,
-        margin_over_reserve: margin.map(|m| {
-            if budget.reserve_kg > 0.0 {
-                m / budget.reserve_kg
-            } else {
-                0.0
-            }
-        }),
+        lh2_margin_kg: margins.map(|m| m.0),
+        lox_margin_kg: margins.map(|m| m.1),
+        margin_over_reserve: over_reserve,
         q_pa: q,
         load_factor: n,
         alpha_deg: a,

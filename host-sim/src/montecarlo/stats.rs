@@ -49,6 +49,10 @@ struct Row {
     success: bool,
     failure_class: Option<String>,
     propellant_margin_kg: Option<f64>,
+    #[serde(default)]
+    lh2_margin_kg: Option<f64>,
+    #[serde(default)]
+    lox_margin_kg: Option<f64>,
     margin_over_reserve: Option<f64>,
     apogee_error_km: Option<f64>,
     correction_dv_m_s: Option<f64>,
@@ -117,7 +121,11 @@ pub struct Statistics {
     pub failure_classes: BTreeMap<String, u64>,
     /// Propellant margin, kg.
     pub propellant_margin_kg: Percentiles,
-    /// Margin over the nominal reserve [-].
+    /// LH2 margin, kg.
+    pub lh2_margin_kg: Percentiles,
+    /// LOX margin, kg.
+    pub lox_margin_kg: Percentiles,
+    /// The smaller margin over its nominal reserve [-].
     pub margin_over_reserve: Percentiles,
     /// Apogee − target, km.
     pub apogee_error_km: Percentiles,
@@ -210,6 +218,8 @@ pub fn statistics(lines: &[(u64, String)]) -> Result<Statistics, StatsError> {
         },
         failure_classes: classes,
         propellant_margin_kg: col(|r| r.propellant_margin_kg),
+        lh2_margin_kg: col(|r| r.lh2_margin_kg),
+        lox_margin_kg: col(|r| r.lox_margin_kg),
         margin_over_reserve: col(|r| r.margin_over_reserve),
         apogee_error_km: col(|r| r.apogee_error_km),
         correction_dv_m_s: col(|r| r.correction_dv_m_s),
