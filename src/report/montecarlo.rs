@@ -206,7 +206,12 @@ fn fan(
         return super::data::no_data(area, "no trajectories");
     }
     let t1 = b.last().map_or(1.0, |x| x[0]).max(1.0);
-    let (y0, y1) = axis_range(b.iter().flat_map(|x| [x[1], x[5]]), true, 0.08);
+    // The axis ends at the P98 over time of the P95 band: a spike of a few falling samples
+    // (q of a re-entry) would flatten the rest; the chart clips it.
+    let mut tops: Vec<f64> = b.iter().map(|x| x[5]).collect();
+    tops.sort_by(f64::total_cmp);
+    let top = pct(&tops, 98.0);
+    let (y0, y1) = axis_range(b.iter().flat_map(|x| [x[1], x[5].min(top)]), true, 0.08);
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, 15))
         .margin(8)
@@ -228,8 +233,9 @@ fn fan(
         .light_line_style(TRANSPARENT)
         .draw()?;
     for (lo, hi, alpha, label) in [(1, 5, 0.18, "P5–P95"), (2, 4, 0.38, "P25–P75")] {
-        let mut poly: Vec<(f64, f64)> = b.iter().map(|x| (x[0], x[hi])).collect();
-        poly.extend(b.iter().rev().map(|x| (x[0], x[lo])));
+        let clip = |v: f64| v.clamp(y0, y1);
+        let mut poly: Vec<(f64, f64)> = b.iter().map(|x| (x[0], clip(x[hi]))).collect();
+        poly.extend(b.iter().rev().map(|x| (x[0], clip(x[lo]))));
         chart
             .draw_series(std::iter::once(Polygon::new(
                 poly,
@@ -242,7 +248,7 @@ fn fan(
     }
     chart
         .draw_series(LineSeries::new(
-            b.iter().map(|x| (x[0], x[3])),
+            b.iter().map(|x| (x[0], x[3].clamp(y0, y1))),
             color.stroke_width(2),
         ))?
         .label("median")
@@ -322,7 +328,7 @@ fn scatter(area: &Area, x_desc: &str, pts: &[(f64, f64, bool)]) -> Res {
     } else {
         sorted[sorted.len() - 1]
     };
-    let (y0, y1) = axis_range(ys.iter().copied().filter(|&y| y <= top), true, 0.08);
+    let (y0, y1) = axis_range(ys.iter().copied().filter(|&y| y <= top), false, 0.08);
     let mut chart = ChartBuilder::on(area)
         .margin(8)
         .margin_right(16)
