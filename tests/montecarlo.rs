@@ -404,7 +404,8 @@ fn regress_short_campaign_statistics_digest() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         (v["samples_digest"].as_str(), v["digest"].as_str()),
-        (Some("218d3dff6d396576"), Some("26dd0f8763c85031"))
+        // moved at the merge with issue 9 (handover cruise law, refitted calibration)
+        (Some("9c4c4e1f90c7b324"), Some("5d0f72f66ccbe1b2"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }
