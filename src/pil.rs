@@ -12,7 +12,9 @@
 //! Measurements (the firmware's, over the link, and the ELF's): Thumb-2 instructions per step
 //! (qemu runs with `-icount shift=0`, 1 ns of virtual time per instruction; the firmware reads
 //! SysTick, 40 ns = 40 instructions per tick, so ±40), the painted-stack high-water mark of the
-//! step path, and flash / static RAM from `llvm-size -A` when it is installed. Cycle estimate:
+//! step path, and flash / static RAM from `llvm-size -A` when it is installed; the instruction
+//! counts also per flight phase (the phase a step began in: the per-phase STATS frames of the
+//! firmware). Cycle estimate:
 //! instructions × 1.25–1.5 cycles per instruction (an assumption for a Cortex-M4F running the
 //! soft-float `f64` routines from zero-wait-state memory) at 168 MHz.
 //!
@@ -195,6 +197,16 @@ pub const ESTIMATE_CLOCK_HZ: f64 = 168e6;
 /// Cycles per instruction of the estimate, low and high (an assumption, module docs).
 pub const ESTIMATE_CPI: (f64, f64) = (1.25, 1.5);
 
+/// Names of the flight phases in the per-phase report, by phase code − 1 (the phase a step
+/// began in).
+pub const PHASE_NAMES: [&str; 5] = [
+    "initial ascent",
+    "cruise",
+    "pull-up",
+    "orbit insertion",
+    "coast",
+];
+
 /// Flash and static RAM of the firmware, bytes (`llvm-size -A` section sizes).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Footprint {
@@ -242,6 +254,31 @@ fn measurements(
         (us(ESTIMATE_CPI.0), us(ESTIMATE_CPI.1))
     };
     let (max_lo_us, max_hi_us) = worst_us(kernel.max_ns);
+    let phases: Vec<(&str, &TimingStats)> = PHASE_NAMES
+        .iter()
+        .zip(link.node_phase_timing.iter())
+        .filter(|(_, t)| t.count > 0)
+        .map(|(n, t)| (*n, t))
+        .collect();
+    let phase_json: Vec<serde_json::Value> = phases
+        .iter()
+        .map(|(name, t)| {
+            let (mean_lo, mean_hi) = worst_us(t.mean_ns);
+            let (max_lo, max_hi) = worst_us(t.max_ns);
+            serde_json::json!({
+                "phase": name,
+                "count": t.count,
+                "min": t.min_ns,
+                "median": t.median_ns,
+                "p99": t.p99_ns,
+                "max": t.max_ns,
+                "mean": t.mean_ns,
+                "over_64000": t.overruns,
+                "mean_estimate_us": [mean_lo, mean_hi],
+                "max_estimate_us": [max_lo, max_hi],
+            })
+        })
+        .collect();
     let json = serde_json::json!({
         "firmware_elf": elf,
         "target": "thumbv7em-none-eabihf on qemu mps2-an386 (cortex-m4), -icount shift=0",
@@ -255,6 +292,7 @@ fn measurements(
             "resolution": 40,
             "over_64000": kernel.overruns,
         },
+        "thumb2_instructions_per_phase": phase_json,
         "stack_high_water_bytes": link.node_stack_high_water_bytes,
         "footprint": footprint.map(|f| serde_json::json!({
             "flash_bytes": f.flash_bytes,
@@ -269,6 +307,27 @@ fn measurements(
         },
         "note": "qemu counts instructions, not cycles; the estimate assumes the CPI and clock given",
     });
+    let mut phase_text = String::new();
+    if !phases.is_empty() {
+        phase_text.push_str(&format!(
+            "{:<16} {:>7} {:>9} {:>9} {:>10} {:>9} {:>15}\n",
+            "per phase", "steps", "mean", "p99", "max", ">64,000", "max ms (est.)"
+        ));
+        for (name, t) in &phases {
+            let (lo, hi) = worst_us(t.max_ns);
+            phase_text.push_str(&format!(
+                "{:<16} {:>7} {:>9} {:>9} {:>10} {:>9} {:>7.3}-{:<7.3}\n",
+                name,
+                t.count,
+                t.mean_ns,
+                t.p99_ns,
+                t.max_ns,
+                t.overruns,
+                lo / 1e3,
+                hi / 1e3
+            ));
+        }
+    }
     let mut text = format!(
         "\nprocessor-in-the-loop ({elf}):\n\
          Thumb-2 instructions per step (qemu -icount shift=0, +-40): min {} median {} p99 {} max {} mean {} ({} steps over 64,000)\n\
@@ -287,6 +346,7 @@ fn measurements(
         max_hi_us / 1e3,
         link.node_stack_high_water_bytes,
     );
+    text.push_str(&phase_text);
     match footprint {
         Some(f) => text.push_str(&format!(
             "flash {} bytes, static RAM {} bytes (llvm-size)\n",

@@ -160,6 +160,11 @@ pub struct LinkStats {
     /// Stack high-water mark of the node's step path, bytes, as the node reported it (0: not
     /// measured; the processor-in-the-loop firmware paints its stack).
     pub node_stack_high_water_bytes: u64,
+    /// The node's kernel step timing per flight phase, index = phase code − 1 (the phase the
+    /// step began in), from its per-phase STATS frames; all zero when the node sends none (a
+    /// host process). Not in the link JSON: the processor-in-the-loop report prints it.
+    #[serde(skip)]
+    pub node_phase_timing: [TimingStats; 5],
 }
 
 /// Options of a HIL run.

@@ -435,7 +435,16 @@ impl RemoteGuidance {
             while let Some(left) = deadline.checked_duration_since(Instant::now()) {
                 match self.rx.recv_timeout(left) {
                     Ok(f) => {
-                        if let Ok((_, n)) = decode_stats(&f, self.session) {
+                        // Per-phase STATS frames (sequence number = phase code, 1..=5) may
+                        // precede the total (sequence number 0): guidance_core::link docs.
+                        let stats = decode_stats(&f, self.session);
+                        if let Ok((seq @ 1..=5, n)) = stats {
+                            if let Some(p) =
+                                self.stats.node_phase_timing.get_mut((seq - 1) as usize)
+                            {
+                                *p = TimingStats::from_node_stats(&n);
+                            }
+                        } else if let Ok((_, n)) = stats {
                             kernel = Some(TimingStats::from_node_stats(&n));
                             self.stats.node_corrupt_frames = n.corrupt_frames;
                             self.stats.node_stale_frames = n.stale_frames;

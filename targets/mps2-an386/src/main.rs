@@ -19,7 +19,8 @@ use guidance_core::link::{
     decode_config, FrameScanner, Scan, CONFIG_BLOB_LEN, CONFIG_MAGIC, MAX_FRAME_LEN,
 };
 use guidance_core::Guidance;
-use node::{Action, Node};
+use meter::Histogram;
+use node::{Action, Node, PHASES};
 use uart::Uart;
 
 /// Overrun threshold of STATS, ns of qemu virtual time (= instructions at `-icount shift=0`):
@@ -55,8 +56,10 @@ fn send(uart: &mut Uart, a: &Action) -> bool {
     match a {
         Action::Reply(f) => uart.write(f),
         Action::Nothing => {}
-        Action::Exit(f) => {
-            uart.write(f);
+        Action::Exit(frames) => {
+            for f in frames {
+                uart.write(f);
+            }
             return true;
         }
     }
@@ -65,10 +68,13 @@ fn send(uart: &mut Uart, a: &Action) -> bool {
 
 #[entry]
 fn main() -> ! {
+    // cortex-m-rt makes this a `&'static mut` (in .bss): the 80 KB of per-phase histograms
+    // would not fit twice on the stack when the node is moved.
+    static mut HIST: [Histogram; PHASES] = [const { Histogram::new() }; PHASES];
     let mut uart = Uart::take();
     let mut blob = [0u8; CONFIG_BLOB_LEN];
     let kernel = receive_kernel(&mut uart, &mut blob);
-    let mut node = Node::new(kernel, BUDGET_NS);
+    let mut node = Node::new(kernel, BUDGET_NS, HIST);
     meter::start_systick();
     node.paint_stack();
     let mut scanner = FrameScanner::new();

@@ -90,12 +90,16 @@ pub fn stack_high_water_bytes(reference: usize) -> u64 {
 }
 
 /// Histogram of per-step tick counts, 1-tick bins (the last bin collects the longer steps), with
-/// exact count, sum, min and max: nearest-rank percentiles at the tick resolution.
+/// exact count, sum, min and max: nearest-rank percentiles at the tick resolution. The node keeps
+/// one per flight phase; the summaries take a slice of histograms and summarize their union (no
+/// merged copy: a second 16 KB array would show in the stack high-water mark).
 pub struct Histogram {
     bins: [u32; BINS],
     count: u64,
     sum: u64,
-    min: u32,
+    /// `!min` (bitwise not of the shortest step, ticks; 0 = none yet), so that an empty
+    /// histogram is all zeros and lives in `.bss`, not in the flash image of `.data`.
+    min_not: u32,
     max: u32,
 }
 
@@ -109,7 +113,7 @@ impl Histogram {
             bins: [0; BINS],
             count: 0,
             sum: 0,
-            min: u32::MAX,
+            min_not: 0,
             max: 0,
         }
     }
@@ -122,49 +126,90 @@ impl Histogram {
         }
         self.count += 1;
         self.sum += u64::from(t);
-        self.min = self.min.min(t);
+        self.min_not = self.min_not.max(!t);
         self.max = self.max.max(t);
     }
+}
 
-    /// Nearest-rank `num/den` quantile, ticks (the exact max if it falls in the last bin).
-    pub fn quantile(&self, num: u64, den: u64) -> u32 {
-        if self.count == 0 {
-            return 0;
-        }
-        let k = (self.count * num).div_ceil(den).clamp(1, self.count);
-        let mut seen = 0u64;
-        for (i, &b) in self.bins.iter().enumerate() {
-            seen += u64::from(b);
-            if seen >= k {
-                return if i == BINS - 1 { self.max } else { i as u32 };
-            }
-        }
-        self.max
+/// Steps in the union of `hs`.
+fn count(hs: &[Histogram]) -> u64 {
+    hs.iter().map(|h| h.count).sum()
+}
+
+/// Longest step of the union of `hs`, ticks.
+fn max(hs: &[Histogram]) -> u32 {
+    hs.iter().map(|h| h.max).max().unwrap_or(0)
+}
+
+/// Nearest-rank `num/den` quantile of the union of `hs`, ticks (the exact max if it falls in the
+/// last bin).
+fn quantile(hs: &[Histogram], num: u64, den: u64) -> u32 {
+    let n = count(hs);
+    if n == 0 {
+        return 0;
     }
-
-    /// (min, median, p99, max, mean) in ns of virtual time (instructions at `-icount shift=0`).
-    pub fn summary_ns(&self) -> (u64, u64, u64, u64, u64) {
-        let ns = |t: u32| u64::from(t) * NS_PER_TICK;
-        if self.count == 0 {
-            return (0, 0, 0, 0, 0);
-        }
-        (
-            ns(self.min),
-            ns(self.quantile(1, 2)),
-            ns(self.quantile(99, 100)),
-            ns(self.max),
-            self.sum * NS_PER_TICK / self.count,
-        )
-    }
-
-    /// Steps above `budget_ns`.
-    pub fn over(&self, budget_ns: u64) -> u64 {
-        // t ticks overrun when t · NS_PER_TICK > budget_ns, i.e. t ≥ ⌊budget_ns / NS_PER_TICK⌋ + 1.
-        let first = (budget_ns / NS_PER_TICK).saturating_add(1);
-        self.bins
+    let k = (n * num).div_ceil(den).clamp(1, n);
+    let mut seen = 0u64;
+    for i in 0..BINS {
+        seen += hs
             .iter()
-            .skip(usize::try_from(first).unwrap_or(usize::MAX))
-            .map(|&b| u64::from(b))
-            .sum()
+            .map(|h| u64::from(h.bins.get(i).copied().unwrap_or(0)))
+            .sum::<u64>();
+        if seen >= k {
+            return if i == BINS - 1 { max(hs) } else { i as u32 };
+        }
+    }
+    max(hs)
+}
+
+/// Timing summary of the union of `hs`, ns of virtual time (instructions at `-icount shift=0`).
+pub struct Summary {
+    /// Steps.
+    pub count: u64,
+    /// Shortest step.
+    pub min: u64,
+    /// Nearest-rank median.
+    pub median: u64,
+    /// Nearest-rank 99th percentile.
+    pub p99: u64,
+    /// Longest step.
+    pub max: u64,
+    /// Mean (integer division).
+    pub mean: u64,
+    /// Steps above the budget.
+    pub over: u64,
+}
+
+/// Summarize the union of `hs` against `budget_ns`.
+pub fn summary_ns(hs: &[Histogram], budget_ns: u64) -> Summary {
+    let ns = |t: u32| u64::from(t) * NS_PER_TICK;
+    let n = count(hs);
+    if n == 0 {
+        return Summary {
+            count: 0,
+            min: 0,
+            median: 0,
+            p99: 0,
+            max: 0,
+            mean: 0,
+            over: 0,
+        };
+    }
+    let sum: u64 = hs.iter().map(|h| h.sum).sum();
+    // t ticks overrun when t · NS_PER_TICK > budget_ns, i.e. t ≥ ⌊budget_ns / NS_PER_TICK⌋ + 1.
+    let first = usize::try_from((budget_ns / NS_PER_TICK).saturating_add(1)).unwrap_or(usize::MAX);
+    let over = hs
+        .iter()
+        .flat_map(|h| h.bins.iter().skip(first))
+        .map(|&b| u64::from(b))
+        .sum();
+    Summary {
+        count: n,
+        min: ns(!hs.iter().map(|h| h.min_not).max().unwrap_or(!0)),
+        median: ns(quantile(hs, 1, 2)),
+        p99: ns(quantile(hs, 99, 100)),
+        max: ns(max(hs)),
+        mean: sum * NS_PER_TICK / n,
+        over,
     }
 }

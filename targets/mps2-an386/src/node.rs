@@ -7,7 +7,11 @@
 //!
 //! The STATS timing fields are the step's SysTick ticks × 40 ns of qemu virtual time, which under
 //! `-icount shift=0` is its instruction count ([`crate::meter`]); the stack field is the painted
-//! stack's high-water mark of the step path.
+//! stack's high-water mark of the step path. Before the STATS frame (sequence number 0, all
+//! steps) the node sends one per-phase STATS frame for each flight phase, sequence number = the
+//! [`guidance_core::Phase::code`] of the phase the kernel was in when the step began (the phase whose law ran),
+//! with the timing fields over that phase's steps and the frame counters 0
+//! (`guidance_core::link` module docs, STATS frame).
 
 use crate::meter::{self, Histogram};
 use guidance_core::link::{
@@ -19,14 +23,17 @@ use guidance_core::Guidance;
 /// Largest forward step of the NAV sequence number accepted, count (as the host node).
 pub const SEQ_WINDOW: u32 = 1 << 16;
 
+/// Flight phases with a histogram of their own ([`guidance_core::Phase::code`] 1..=5).
+pub const PHASES: usize = 5;
+
 /// What the node does with one frame.
 pub enum Action {
     /// Send this frame (CMD or WELCOME).
     Reply([u8; CMD_FRAME_LEN]),
     /// Send nothing.
     Nothing,
-    /// Send this STATS frame and stop.
-    Exit([u8; STATS_FRAME_LEN]),
+    /// Send these STATS frames (per phase, then the total) and stop.
+    Exit([[u8; STATS_FRAME_LEN]; PHASES + 1]),
 }
 
 /// The node's kernel and link state.
@@ -35,31 +42,35 @@ pub struct Node {
     session: Option<u64>,
     last_seq: u32,
     last_reply: Option<[u8; CMD_FRAME_LEN]>,
-    steps: u64,
     corrupt: u64,
     stale: u64,
     foreign: u64,
     episode_bytes: Option<u64>,
     budget_ns: u64,
-    steps_hist: Histogram,
+    /// Step histograms by the phase the step began in ([`guidance_core::Phase::code`] − 1).
+    steps_hist: &'static mut [Histogram; PHASES],
     stack_ref: usize,
 }
 
 impl Node {
-    /// A fresh node around `kernel`; `budget_ns` is the overrun threshold of STATS.
-    pub fn new(kernel: Guidance, budget_ns: u64) -> Self {
+    /// A fresh node around `kernel`; `budget_ns` is the overrun threshold of STATS;
+    /// `steps_hist` the (empty) per-phase histograms, 80 KB, in static RAM.
+    pub fn new(
+        kernel: Guidance,
+        budget_ns: u64,
+        steps_hist: &'static mut [Histogram; PHASES],
+    ) -> Self {
         Self {
             kernel,
             session: None,
             last_seq: 0,
             last_reply: None,
-            steps: 0,
             corrupt: 0,
             stale: 0,
             foreign: 0,
             episode_bytes: None,
             budget_ns,
-            steps_hist: Histogram::new(),
+            steps_hist,
             stack_ref: 0,
         }
     }
@@ -117,7 +128,31 @@ impl Node {
         };
         if frame.get(3) == Some(&KIND_BYE) {
             return match decode_bye(frame, session) {
-                Ok(_) => Action::Exit(encode_stats(session, 0, &self.stats())),
+                Ok(_) => {
+                    // The stack mark first: nothing below the serve loop is live yet.
+                    let stack = meter::stack_high_water_bytes(self.stack_ref);
+                    let mut frames = [[0u8; STATS_FRAME_LEN]; PHASES + 1];
+                    let mut code = 0u8;
+                    for (i, f) in frames.iter_mut().enumerate() {
+                        let hs = if i < PHASES {
+                            code += 1;
+                            self.steps_hist.get(i..=i).unwrap_or_default()
+                        } else {
+                            code = 0;
+                            &self.steps_hist[..]
+                        };
+                        let mut st = self.stats(hs);
+                        if code == 0 {
+                            st.stack_high_water_bytes = stack;
+                        } else {
+                            st.corrupt_frames = 0;
+                            st.stale_frames = 0;
+                            st.foreign_frames = 0;
+                        }
+                        *f = encode_stats(session, u32::from(code), &st);
+                    }
+                    Action::Exit(frames)
+                }
                 Err(LinkError::Session { .. }) => {
                     self.foreign += 1;
                     Action::Nothing
@@ -136,11 +171,14 @@ impl Node {
                 self.held()
             }
             Ok((seq, nav)) => {
+                let phase = self.kernel.phase();
                 let t0 = meter::ticks();
                 let cmd = self.kernel.step(&nav);
                 let t1 = meter::ticks();
-                self.steps_hist.add(meter::elapsed(t0, t1));
-                self.steps += 1;
+                let i = usize::from(phase.code()).saturating_sub(1);
+                if let Some(h) = self.steps_hist.get_mut(i) {
+                    h.add(meter::elapsed(t0, t1));
+                }
                 let reply = encode_cmd(session, seq, &cmd);
                 self.last_seq = seq;
                 self.last_reply = Some(reply);
@@ -154,21 +192,22 @@ impl Node {
         self.held()
     }
 
-    fn stats(&self) -> NodeStats {
-        let (min, median, p99, max, mean) = self.steps_hist.summary_ns();
+    /// The report over the steps of `hs` (stack mark 0: the caller sets it).
+    fn stats(&self, hs: &[Histogram]) -> NodeStats {
+        let s = meter::summary_ns(hs, self.budget_ns);
         NodeStats {
-            steps: self.steps,
-            step_min_ns: min,
-            step_median_ns: median,
-            step_p99_ns: p99,
-            step_max_ns: max,
-            overruns: self.steps_hist.over(self.budget_ns),
+            steps: s.count,
+            step_min_ns: s.min,
+            step_median_ns: s.median,
+            step_p99_ns: s.p99,
+            step_max_ns: s.max,
+            overruns: s.over,
             budget_ns: self.budget_ns,
             corrupt_frames: self.corrupt,
             stale_frames: self.stale,
             foreign_frames: self.foreign,
-            step_mean_ns: mean,
-            stack_high_water_bytes: meter::stack_high_water_bytes(self.stack_ref),
+            step_mean_ns: s.mean,
+            stack_high_water_bytes: 0,
         }
     }
 }
