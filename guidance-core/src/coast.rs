@@ -71,7 +71,7 @@
 use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::math;
-use crate::model::{rates, AeroCoefficients, AeroTable, FlightCondition, ForceModel};
+use crate::model::{rates_with, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig};
 use crate::orbit;
 use crate::table::Cursor;
 
@@ -223,8 +223,10 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             ab_full_thrust_n: 0.0,
             rocket_thrust_n: 0.0,
         };
-        let r = rates(&fc, &fm, alpha, 0.0);
-        let h_dot = y.v * math::sin(y.g);
+        // sin γ once for the rates and ḣ (the same bits as computing it twice).
+        let trig = GammaTrig::of(y.g);
+        let r = rates_with(&fc, &fm, alpha, 0.0, trig);
+        let h_dot = y.v * trig.sin;
         let dy = Y {
             v: r.v_dot_m_s2,
             g: r.gamma_dot_rad_s,

@@ -96,7 +96,9 @@
 //! to every command) and raises [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK).
 
 use crate::math;
-use crate::model::{rates, FlightCondition, ForceModel, Rates};
+use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
+#[cfg(doc)]
+use crate::model::rates;
 use nalgebra::{Matrix2, Vector2};
 
 /// Iteration bound of every Newton solve.
@@ -263,6 +265,25 @@ pub fn solve_alpha(
     alpha_guess_rad: f64,
     limits: &Limits,
 ) -> Solution {
+    let trig = GammaTrig::of(fc.gamma_rad);
+    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig)
+}
+
+/// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
+/// every [`rates`] evaluation is [`rates_with`] on `trig`, and the solution's rates are those
+/// of the converged iterate when it converged there (the same function of the same α).
+fn solve_alpha_with(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: GammaRateCommand,
+    phi: f64,
+    alpha_guess_rad: f64,
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
+    let rates = |fc: &FlightCondition, fm: &ForceModel, a: f64, phi: f64| {
+        rates_with(fc, fm, a, phi, trig)
+    };
     let lo = limits.alpha_min_rad;
     let hi = limits.alpha_max_rad;
     let mut a = clamp(alpha_guess_rad, lo, hi);
@@ -271,12 +292,14 @@ pub fn solve_alpha(
     }
     let mut iterations = 0;
     let mut status = SolveStatus::Fallback;
+    let mut at_root = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, phi);
         let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
             status = SolveStatus::Converged;
+            at_root = Some(r);
             break;
         }
         iterations += 1;
@@ -303,7 +326,7 @@ pub fn solve_alpha(
             a = next;
         }
     }
-    let r = rates(fc, fm, a, phi);
+    let r = at_root.unwrap_or_else(|| rates(fc, fm, a, phi));
     let gc = cmd.eval(r.v_dot_m_s2).0;
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
@@ -335,15 +358,20 @@ pub fn solve_alpha_phi(
     if !p.is_finite() {
         p = 0.5;
     }
+    let trig = GammaTrig::of(fc.gamma_rad);
+    let rates = |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| {
+        rates_with(fc, fm, a, p, trig)
+    };
     let mut iterations = 0;
-    let mut converged = false;
+    let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, p);
         let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
         let fg = r.gamma_dot_rad_s - gc;
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
         if fg.abs() <= TOL_GAMMA_DOT && fv.abs() <= TOL_V_DOT {
-            converged = true;
+            // The rates at the root, reused below (the same function of the same (α, φ)).
+            converged = Some(r);
             break;
         }
         iterations += 1;
@@ -375,8 +403,7 @@ pub fn solve_alpha_phi(
         (p, SolveStatus::Converged)
     };
     let inside = a >= limits.alpha_min_rad && a <= limits.alpha_max_rad;
-    if converged && inside && sat == SolveStatus::Converged {
-        let r = rates(fc, fm, a, p);
+    if let (Some(r), true, SolveStatus::Converged) = (converged, inside, sat) {
         return Solution {
             alpha_rad: a,
             phi: p,
@@ -386,14 +413,14 @@ pub fn solve_alpha_phi(
             gamma_dot_cmd_rad_s: cmd.eval(r.v_dot_m_s2).0,
         };
     }
-    if !converged && sat == SolveStatus::Converged {
+    if converged.is_none() && sat == SolveStatus::Converged {
         // Not converged with φ in range: fallback on the clamped last iterate.
-        let mut s = solve_alpha(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits);
+        let mut s = solve_alpha_with(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits, trig);
         s.iterations += iterations;
         s.status = SolveStatus::Fallback;
         return s;
     }
-    let mut s = solve_alpha(fc, fm, cmd, phi_fixed, a, limits);
+    let mut s = solve_alpha_with(fc, fm, cmd, phi_fixed, a, limits, trig);
     s.iterations += iterations;
     if s.status == SolveStatus::Converged {
         s.status = if sat == SolveStatus::Converged {

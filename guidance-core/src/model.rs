@@ -246,6 +246,38 @@ pub struct Rates {
 
 /// Evaluate the point-mass equations (module docs) at controls `alpha_rad`, `phi`.
 pub fn rates(fc: &FlightCondition, fm: &ForceModel, alpha_rad: f64, phi: f64) -> Rates {
+    rates_with(fc, fm, alpha_rad, phi, GammaTrig::of(fc.gamma_rad))
+}
+
+/// `sin γ` and `cos γ` of a flight condition, computed once for the several [`rates`]
+/// evaluations of one solve ([`rates_with`]; the same libm calls on the same angle, so the
+/// same bits as [`rates`] computing them itself).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GammaTrig {
+    /// sin γ [-].
+    pub sin: f64,
+    /// cos γ [-].
+    pub cos: f64,
+}
+
+impl GammaTrig {
+    /// The sine and cosine of `gamma_rad` (rad).
+    pub fn of(gamma_rad: f64) -> Self {
+        Self {
+            sin: math::sin(gamma_rad),
+            cos: math::cos(gamma_rad),
+        }
+    }
+}
+
+/// [`rates`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`, from [`GammaTrig::of`]).
+pub fn rates_with(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    alpha_rad: f64,
+    phi: f64,
+    trig: GammaTrig,
+) -> Rates {
     let qs = fc.q_pa * fm.reference_area_m2;
     let cl = fm.aero.cl(alpha_rad);
     let lift = qs * cl;
@@ -254,7 +286,7 @@ pub fn rates(fc: &FlightCondition, fm: &ForceModel, alpha_rad: f64, phi: f64) ->
     let ddrag_da = qs * 2.0 * fm.aero.ckk * (cl - fm.aero.cl0) * fm.aero.cla_per_rad;
     let thrust = phi * fm.ab_full_thrust_n + fm.rocket_thrust_n;
     let (sa, ca) = (math::sin(alpha_rad), math::cos(alpha_rad));
-    let (sg, cg) = (math::sin(fc.gamma_rad), math::cos(fc.gamma_rad));
+    let (sg, cg) = (trig.sin, trig.cos);
     let r = fc.radius_m;
     let g = fc.mu_m3_s2 / (r * r);
     let w = fc.omega_rad_s;

@@ -149,6 +149,19 @@ pub fn osculating(
     v_horizontal_m_s: f64,
     mu: f64,
 ) -> Result<OsculatingOrbit, OrbitError> {
+    elements(r_m, v_radial_m_s, v_horizontal_m_s, mu, true)
+}
+
+/// [`osculating`]; the true anomaly only `with_anomaly` (else 0: the apogee alone skips its
+/// atan2, ≈ 1,500 soft-float instructions on the M4F, and gets the same bits for the rest).
+#[inline(always)]
+fn elements(
+    r_m: f64,
+    v_radial_m_s: f64,
+    v_horizontal_m_s: f64,
+    mu: f64,
+    with_anomaly: bool,
+) -> Result<OsculatingOrbit, OrbitError> {
     let finite = r_m.is_finite()
         && v_radial_m_s.is_finite()
         && v_horizontal_m_s.is_finite()
@@ -186,6 +199,18 @@ pub fn osculating(
     let r_a = a * (1.0 + e);
     if !(a.is_finite() && r_a.is_finite()) {
         return Err(OrbitError::Escape);
+    }
+    if !with_anomaly {
+        // The apogee alone ([`apogee_radius_m`]): the same bits, without the atan2.
+        return Ok(OsculatingOrbit {
+            semi_major_axis_m: a,
+            eccentricity: e,
+            perigee_radius_m: r_p,
+            apogee_radius_m: r_a,
+            true_anomaly_rad: 0.0,
+            specific_energy_j_kg: energy,
+            angular_momentum_m2_s: h,
+        });
     }
     let nu = if e < CIRCULAR_ECCENTRICITY {
         0.0
@@ -309,7 +334,7 @@ pub fn apogee_radius_m(
 ) -> f64 {
     let vr = speed_m_s * math::sin(gamma_rad);
     let vt = speed_m_s * math::cos(gamma_rad) + omega_rad_s * radius_m;
-    match osculating(radius_m, vr, vt, mu_m3_s2) {
+    match elements(radius_m, vr, vt, mu_m3_s2, false) {
         Ok(o) => o.apogee_radius_m,
         Err(OrbitError::Escape) => f64::INFINITY,
         Err(_) => radius_m,
