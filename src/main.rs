@@ -196,6 +196,10 @@ enum Cmd {
         /// Where to write the report (default: DIR/report).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Add the processor-in-the-loop section: the JSON of `ssto pil --json`, or a directory
+        /// with it as pil.json (default: DIR/pil.json if it exists).
+        #[arg(long, value_name = "PATH")]
+        pil: Option<PathBuf>,
     },
     /// Sensitivity sweep: payload and peaks over one design parameter's range.
     Sweep {
@@ -317,7 +321,7 @@ fn main() -> ExitCode {
                 Err(e) => fail(e, BAD_INPUT),
             }
         }
-        Cmd::Report { dir, out } => match ssto::run_report(&dir, out.as_deref()) {
+        Cmd::Report { dir, out, pil } => match ssto::run_report(&dir, out.as_deref(), pil.as_deref()) {
             Ok(p) => {
                 println!("report written to {}", p.display());
                 ExitCode::SUCCESS

@@ -239,6 +239,7 @@ pub fn run_optimize(
             &r.trace,
             &r.initial_design,
             &r.design,
+            None,
         )?),
         None => None,
     };
@@ -296,6 +297,7 @@ fn stage_optimize_report(
     trace: &[(u32, f64)],
     d0: &DesignParameters,
     d1: &DesignParameters,
+    pil: Option<&report::PilSection>,
 ) -> Result<Staging, DesignCmdError> {
     let design = design_rows(d0, d1);
     let staging = Staging::new(dir)?;
@@ -306,14 +308,52 @@ fn stage_optimize_report(
             initial,
             history: trace,
             design: &design,
+            pil,
         },
     )
     .map_err(DesignCmdError::Report)?;
     Ok(staging)
 }
 
-/// `ssto report DIR`: rebuild the report of a finished run from DIR/result.json.
-pub fn run_report(dir: &Path, out: Option<&Path>) -> Result<PathBuf, DesignCmdError> {
+/// The PIL section of `ssto report` from `path`: the JSON of `ssto pil --json`, or a directory
+/// holding it as `pil.json`.
+///
+/// # Errors
+///
+/// [`DesignCmdError::Io`], [`DesignCmdError::Json`], or [`DesignCmdError::MissingKey`] naming
+/// the dotted key that is missing or mistyped.
+pub fn load_pil_section(path: &Path) -> Result<report::PilSection, DesignCmdError> {
+    let path = if path.is_dir() {
+        path.join("pil.json")
+    } else {
+        path.to_path_buf()
+    };
+    let text = std::fs::read_to_string(&path).map_err(|source| DesignCmdError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|source| DesignCmdError::Json {
+            path: path.clone(),
+            source,
+        })?;
+    report::PilSection::from_json(&v).map_err(|key| DesignCmdError::MissingKey { path, key })
+}
+
+/// `ssto report DIR [--pil PATH]`: rebuild the report of a finished run from DIR/result.json,
+/// with the processor-in-the-loop section of `PATH` (see [`load_pil_section`]; default
+/// DIR/pil.json when it exists).
+pub fn run_report(
+    dir: &Path,
+    out: Option<&Path>,
+    pil: Option<&Path>,
+) -> Result<PathBuf, DesignCmdError> {
+    let default_pil = dir.join("pil.json");
+    let pil = match pil {
+        Some(p) => Some(load_pil_section(p)?),
+        None if default_pil.is_file() => Some(load_pil_section(&default_pil)?),
+        None => None,
+    };
     let path = dir.join("result.json");
     let text = std::fs::read_to_string(&path).map_err(|source| DesignCmdError::Io {
         path: path.clone(),
@@ -356,6 +396,7 @@ pub fn run_report(dir: &Path, out: Option<&Path>) -> Result<PathBuf, DesignCmdEr
         &trace,
         &m0.design_parameters(),
         &d1,
+        pil.as_ref(),
     )?
     .commit()?;
     Ok(out.join("index.html"))

@@ -242,7 +242,7 @@ pub fn footprint(elf: &Path) -> Option<Footprint> {
 }
 
 /// The PIL measurements: JSON object and text (module docs).
-fn measurements(
+pub(crate) fn measurements(
     elf: &str,
     footprint: Option<Footprint>,
     kernel: &TimingStats,

@@ -1,6 +1,7 @@
 //! `index.html` of the report: the optimum's status, the Table 1 comparison (model optimum,
 //! paper, initial design, difference and tolerance from [`host_sim::paper::rows`]), the design
-//! parameters, the mission events, and the seven figures with their captions.
+//! parameters, the mission events, the seven figures with their captions, and the
+//! processor-in-the-loop section when a PIL run is given.
 
 use super::data::{fmt_value, grouped};
 use super::ReportInput;
@@ -240,6 +241,9 @@ pub(super) fn index_html(input: &ReportInput) -> String {
              <figcaption><b>Figure {n}</b> (paper Fig. {n}). {}</figcaption>\n</figure>\n",
             esc(&caption)
         ));
+    }
+    if let Some(p) = input.pil {
+        h.push_str(&super::pil::pil_html(p));
     }
     h.push_str("</body>\n</html>\n");
     h

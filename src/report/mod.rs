@@ -16,6 +16,10 @@
 //! | `fig11.svg` | Fig. 11 | TOGW distribution |
 //! | `fig12.svg` | Fig. 12 | dry-weight distribution |
 //!
+//! With a processor-in-the-loop run ([`ReportInput::pil`], from `ssto pil --json`) the page
+//! gains its section (`pil.rs`): instructions per step in total and per flight phase against
+//! the issue-12 budget, the cycle estimate and its assumptions, stack, flash and RAM.
+//!
 //! Trajectory series are thinned to at most [`MAX_POINTS`] points each by min/max decimation,
 //! which keeps every peak and trough.
 
@@ -24,6 +28,7 @@ mod fig_bars;
 mod fig_history;
 mod fig_trajectory;
 mod html;
+mod pil;
 #[cfg(test)]
 mod tests;
 
@@ -32,6 +37,7 @@ use fig_history::fig6;
 use fig_trajectory::{fig7, fig8};
 use host_sim::mission::evaluate::{Evaluation, Summary};
 use html::index_html;
+pub use pil::{InsnRow, PilSection};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -75,6 +81,9 @@ pub struct ReportInput<'a> {
     pub history: &'a [(u32, f64)],
     /// The design table, one row per parameter ([`host_sim::design::param::design_rows`]).
     pub design: &'a [host_sim::design::param::DesignRow],
+    /// A processor-in-the-loop run of the design (`ssto pil --json`), shown in its own
+    /// section when given.
+    pub pil: Option<&'a PilSection>,
 }
 
 /// At most this many points are plotted per trajectory series.

@@ -50,6 +50,7 @@ fn degenerate_input_still_writes_every_file() {
         initial: &initial,
         history: &[],
         design: &[],
+        pil: None,
     };
     write_report(&dir, &input).expect("report written");
     for f in [
@@ -103,6 +104,7 @@ fn writes_report_with_figures() {
         initial: &initial,
         history: &history,
         design: &design,
+        pil: Some(&pil_fixture()),
     };
     write_report(&dir, &input).expect("report written");
 
@@ -112,6 +114,14 @@ fn writes_report_with_figures() {
     assert!(!html.contains("<q>"));
     assert!(html.contains("payload"));
     assert!(html.contains("19,214"));
+    assert!(html.contains("Processor-in-the-loop"));
+    assert!(html.contains("instructions, not cycles"));
+    for phase in ["initial ascent", "orbit insertion", "all steps"] {
+        assert!(html.contains(phase), "{phase}");
+    }
+    // 2,800,000-instruction worst step: over the budget, red.
+    assert!(html.contains("<td class=\"n bad\">2,800,000</td>"));
+    assert!(html.contains("<td class=\"n good\">1,240</td>"));
     for n in 6..=12 {
         assert!(html.contains(&format!("<img src=\"fig{n}.svg\"")), "fig{n}");
         assert!(html.contains(&format!("paper Fig. {n}")), "fig{n}");
@@ -183,6 +193,7 @@ fn uncreatable_directory_is_a_typed_error_naming_it() {
         initial: &ev.summary,
         history: &[],
         design: &[],
+        pil: None,
     };
     let e = write_report(&dir, &input).expect_err("cannot create under a file");
     assert!(
@@ -193,4 +204,44 @@ fn uncreatable_directory_is_a_typed_error_naming_it() {
         .to_string()
         .starts_with(&format!("{}: cannot create: ", dir.display())));
     let _ = std::fs::remove_file(&file);
+}
+
+/// A PIL section read back from the JSON `src/pil.rs` writes (the same function), so the
+/// report and the run cannot drift apart on key names.
+fn pil_fixture() -> PilSection {
+    use host_sim::hil::{LinkStats, TimingStats};
+    let t = |count, mean, max| TimingStats {
+        count,
+        min_ns: mean / 2,
+        median_ns: mean,
+        p99_ns: max / 2,
+        max_ns: max,
+        mean_ns: mean,
+        overruns: count / 3,
+        budget_ns: 64_000,
+    };
+    let mut link = LinkStats {
+        node_stack_high_water_bytes: 1240,
+        ..LinkStats::default()
+    };
+    link.node_phase_timing[0] = t(300, 30_000, 40_000);
+    link.node_phase_timing[3] = t(200, 20_000, 2_800_000);
+    let footprint = Some(crate::pil::Footprint {
+        flash_bytes: 30_000,
+        static_ram_bytes: 82_000,
+    });
+    let (hil, _) = crate::pil::measurements("fw.elf", footprint, &t(500, 26_000, 2_800_000), &link);
+    let mut v = serde_json::json!({
+        "trajectory_digest": "0123456789abcdef",
+        "hil": {"in_process_digest": "0123456789abcdef", "digest_matches_in_process": true},
+    });
+    if let (Some(h), serde_json::Value::Object(add)) = (v["hil"].as_object_mut(), hil) {
+        h.extend(add);
+    }
+    let p = PilSection::from_json(&v).expect("PIL JSON");
+    assert_eq!(p.phases.len(), 2);
+    assert_eq!(p.phases[1].name, "orbit insertion");
+    assert_eq!((p.total.mean, p.total.max), (26_000, 2_800_000));
+    assert_eq!(PilSection::from_json(&serde_json::json!({"hil": {}})).unwrap_err(), "hil.thumb2_instructions_per_step");
+    p
 }
