@@ -11,9 +11,11 @@
 //! Unpowered point-mass equations ([`crate::model::rates`] with zero thrust, the onboard aero
 //! table at the coast α, its cd0 raised by the coast configuration's increment
 //! [`crate::VehicleModel::coast_cd0_increment`] — the host's coast drag beyond the aero table,
-//! zero with today's plant, which flies the aero table alone), mass constant, RK4 with the
-//! fixed step [`COAST_STEP_S`] for at most [`COAST_MAX_STEPS`] steps, from the navigation
-//! state. The atmosphere is the standard's
+//! zero with today's plant, which flies the aero table alone), mass constant, RK4 for at most
+//! [`COAST_MAX_STEPS`] steps from the navigation state, each step adapted to the density's time
+//! scale along the coast ([`coast_step_s`]: 2–32 s, ≈ 8 steps per density e-folding; issue 12 —
+//! the fixed 2-s step took ≈ 300 steps, 17–25 million Thumb-2 instructions per prediction on the
+//! M4F). The atmosphere is the standard's
 //! density profile anchored on the navigation air data at the start (ρ0 measured):
 //! [`STD_LN_DENSITY`], the US76 `ln ρ` every 1 km from 20 to 120 km, piecewise linear, clamped
 //! outside; the speed of sound likewise ([`STD_SPEED_OF_SOUND_M_S`]) for the Mach number of
@@ -75,9 +77,14 @@ use crate::model::{rates_with, AeroCoefficients, AeroTable, FlightCondition, For
 use crate::orbit;
 use crate::table::Cursor;
 
-/// Fixed integration step of the coast predictor, s.
+/// Shortest integration step of the coast predictor, s (the fixed step it had before the
+/// step adapted to the density, issue 12).
 pub const COAST_STEP_S: f64 = 2.0;
-/// Largest number of predictor steps (bound on the predicted coast: 1024 s).
+/// Longest integration step of the coast predictor, s.
+pub const COAST_MAX_STEP_S: f64 = 32.0;
+/// Steps per density e-folding along the predicted coast ([`coast_step_s`]).
+pub const COAST_STEPS_PER_E_FOLD: f64 = 8.0;
+/// Largest number of predictor steps (bound on the predicted coast: ≥ 1024 s).
 pub const COAST_MAX_STEPS: u32 = 512;
 /// Lowest altitude of the predictor's standard profiles, m.
 pub const STD_PROFILE_BASE_M: f64 = 20_000.0;
@@ -142,6 +149,45 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
     let lo = table.get(i).copied().unwrap_or(1.0);
     let hi = table.get(i + 1).copied().unwrap_or(lo);
     lo + (hi - lo) * (x - i as f64)
+}
+
+/// The predictor's step at altitude `h_m` (m) and climb rate `h_dot_m_s` (m/s): the time over
+/// which the density changes by 1/[`COAST_STEPS_PER_E_FOLD`] of an e-folding along the coast,
+/// clamped to [[`COAST_STEP_S`], [`COAST_MAX_STEP_S`]] (s); the shortest step for a NaN.
+///
+/// ```text
+/// Δt = clamp(1 / (N·|d lnρ_std/dh|·|ḣ|), Δt_min, Δt_max)
+/// ```
+///
+/// The drag, the only force of the coast that is not Kepler's, varies as ρ(h(t)); its time
+/// scale is the density scale height over the climb rate, H/|ḣ| (≈ 14 s at the reference
+/// burnout: 2 s ≈ 1/7 of it, the old fixed step). Above the dense layers that time scale grows to
+/// minutes and the motion is nearly Keplerian (period ≈ 90 min), where RK4's error at 32 s is
+/// far below a metre; the step count becomes ≈ N·Δlnρ over the coast (≈ 70 instead of ≈ 300 at
+/// 2 s for the reference coast). The measured effect on the predicted and the flown apogee is
+/// in `docs/architecture.md` (processor-in-the-loop).
+pub fn coast_step_s(h_m: f64, h_dot_m_s: f64) -> f64 {
+    let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
+    let last = STD_LN_DENSITY.len() - 2;
+    let i = if x.is_nan() || x < 0.0 {
+        0
+    } else if x > last as f64 {
+        last
+    } else {
+        x as usize
+    };
+    let lo = STD_LN_DENSITY.get(i).copied().unwrap_or(0.0);
+    let hi = STD_LN_DENSITY.get(i + 1).copied().unwrap_or(lo);
+    // e-foldings per second along the coast.
+    let rate = (hi - lo).abs() / STD_PROFILE_STEP_M * h_dot_m_s.abs();
+    let dt = 1.0 / (COAST_STEPS_PER_E_FOLD * rate);
+    if dt.is_nan() || dt < COAST_STEP_S {
+        COAST_STEP_S
+    } else if dt > COAST_MAX_STEP_S {
+        COAST_MAX_STEP_S
+    } else {
+        dt
+    }
 }
 
 /// Dead band of the kernel's cut-off confirmation below the target apogee, m (module docs).
@@ -239,7 +285,6 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         g: y.g + s * k.g,
         h: y.h + s * k.h,
     };
-    let dt = COAST_STEP_S;
     let mut y = Y {
         v: v0,
         g: nav.gamma_rad,
@@ -262,6 +307,8 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             break;
         }
         let (k1, d1) = f(&y);
+        // The step from the climb rate of the first stage (no extra evaluation).
+        let dt = coast_step_s(y.h, k1.h);
         let (k2, d2) = f(&add(&y, &k1, 0.5 * dt));
         let (k3, d3) = f(&add(&y, &k2, 0.5 * dt));
         let (k4, d4) = f(&add(&y, &k3, dt));
@@ -269,7 +316,7 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         y = add(&y, &sum, dt / 6.0);
         loss += (dt / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
         n += 1;
-        time = f64::from(n) * dt;
+        time += dt;
         exit_reached = y.h >= exit;
     }
     let ra = orbit::apogee_radius_m(

@@ -97,7 +97,7 @@
 
 use crate::math;
 use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
-#[cfg(doc)]
+#[cfg(any(doc, test))]
 use crate::model::rates;
 use nalgebra::{Matrix2, Vector2};
 
