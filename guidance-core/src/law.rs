@@ -143,9 +143,12 @@ pub struct QHold {
 impl QHold {
     /// Target flight-path angle γ_q for acceleration `v_dot` and its derivative dγ_q/dV̇.
     pub fn target(&self, v_dot_m_s2: f64) -> (f64, f64) {
+        self.target_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
+    }
+    /// [`QHold::target`] with `smax = sin(γ_max)` given (computed once per solve).
+    fn target_with(&self, v_dot_m_s2: f64, smax: f64) -> (f64, f64) {
         let v = self.speed_m_s;
         let s = self.scale_height_m * (2.0 * v_dot_m_s2 / v - self.q_dot_cmd_pa_s / self.q_pa) / v;
-        let smax = math::sin(self.gamma_max_rad);
         if s > smax {
             (self.gamma_max_rad, 0.0)
         } else if s < -smax {
@@ -158,7 +161,11 @@ impl QHold {
     }
     /// γ̇_c and ∂γ̇_c/∂V̇.
     pub fn command(&self, v_dot_m_s2: f64) -> (f64, f64) {
-        let (g, dg) = self.target(v_dot_m_s2);
+        self.command_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
+    }
+    /// [`QHold::command`] with `smax = sin(γ_max)` given.
+    fn command_with(&self, v_dot_m_s2: f64, smax: f64) -> (f64, f64) {
+        let (g, dg) = self.target_with(v_dot_m_s2, smax);
         (
             (g - self.gamma_rad) / self.tau_gamma_s,
             dg / self.tau_gamma_s,
@@ -166,11 +173,26 @@ impl QHold {
     }
 }
 
-impl GammaRateCommand {
+/// A [`GammaRateCommand`] ready for the many evaluations of one solve: `sin(γ_max)` of a q-hold
+/// computed once (the same bits as [`QHold::command`] computing it each time).
+#[derive(Clone, Copy)]
+struct RateCommand {
+    cmd: GammaRateCommand,
+    sin_gamma_max: f64,
+}
+
+impl RateCommand {
+    fn new(cmd: GammaRateCommand) -> Self {
+        let sin_gamma_max = match cmd {
+            GammaRateCommand::Fixed(_) => 0.0,
+            GammaRateCommand::QHold(q) => math::sin(q.gamma_max_rad),
+        };
+        Self { cmd, sin_gamma_max }
+    }
     fn eval(&self, v_dot_m_s2: f64) -> (f64, f64) {
-        match self {
-            GammaRateCommand::Fixed(g) => (*g, 0.0),
-            GammaRateCommand::QHold(q) => q.command(v_dot_m_s2),
+        match self.cmd {
+            GammaRateCommand::Fixed(g) => (g, 0.0),
+            GammaRateCommand::QHold(q) => q.command_with(v_dot_m_s2, self.sin_gamma_max),
         }
     }
 }
@@ -266,7 +288,7 @@ pub fn solve_alpha(
     limits: &Limits,
 ) -> Solution {
     let trig = GammaTrig::of(fc.gamma_rad);
-    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig)
+    solve_alpha_with(fc, fm, RateCommand::new(cmd), phi, alpha_guess_rad, limits, trig)
 }
 
 /// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
@@ -275,7 +297,7 @@ pub fn solve_alpha(
 fn solve_alpha_with(
     fc: &FlightCondition,
     fm: &ForceModel,
-    cmd: GammaRateCommand,
+    cmd: RateCommand,
     phi: f64,
     alpha_guess_rad: f64,
     limits: &Limits,
@@ -299,7 +321,7 @@ fn solve_alpha_with(
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
             status = SolveStatus::Converged;
-            at_root = Some(r);
+            at_root = Some((r, gc));
             break;
         }
         iterations += 1;
@@ -326,8 +348,10 @@ fn solve_alpha_with(
             a = next;
         }
     }
-    let r = at_root.unwrap_or_else(|| rates(fc, fm, a, phi));
-    let gc = cmd.eval(r.v_dot_m_s2).0;
+    let (r, gc) = at_root.unwrap_or_else(|| {
+        let r = rates(fc, fm, a, phi);
+        (r, cmd.eval(r.v_dot_m_s2).0)
+    });
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
     }
@@ -362,6 +386,7 @@ pub fn solve_alpha_phi(
     let rates = |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| {
         rates_with(fc, fm, a, p, trig)
     };
+    let cmd = RateCommand::new(cmd);
     let mut iterations = 0;
     let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
@@ -371,7 +396,7 @@ pub fn solve_alpha_phi(
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
         if fg.abs() <= TOL_GAMMA_DOT && fv.abs() <= TOL_V_DOT {
             // The rates at the root, reused below (the same function of the same (α, φ)).
-            converged = Some(r);
+            converged = Some((r, gc));
             break;
         }
         iterations += 1;
@@ -403,14 +428,14 @@ pub fn solve_alpha_phi(
         (p, SolveStatus::Converged)
     };
     let inside = a >= limits.alpha_min_rad && a <= limits.alpha_max_rad;
-    if let (Some(r), true, SolveStatus::Converged) = (converged, inside, sat) {
+    if let (Some((r, gc)), true, SolveStatus::Converged) = (converged, inside, sat) {
         return Solution {
             alpha_rad: a,
             phi: p,
             status: SolveStatus::Converged,
             iterations,
             rates: r,
-            gamma_dot_cmd_rad_s: cmd.eval(r.v_dot_m_s2).0,
+            gamma_dot_cmd_rad_s: gc,
         };
     }
     if converged.is_none() && sat == SolveStatus::Converged {
