@@ -28,10 +28,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 integration + paper fit).
-        assert_eq!(v["trajectory_digest"], "1780fcd1b7d9e755", "{t}");
+        // moved with it (issue 12: the coast predictor's adapted step).
+        assert_eq!(v["trajectory_digest"], "e17eda16da2e659c", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 19774);
+        assert_eq!(k["count"], 19767);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

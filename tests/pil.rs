@@ -4,8 +4,17 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 23534 steps, `76fff6eb26a29dc1`) runs
+//! link fault kinds; the full reference mission (golden 19767 steps, `e17eda16da2e659c`) runs
 //! under `--release` only.
+//!
+//! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
+//! painted stack and the flash image against regression bounds: the figures measured when the
+//! bounds were set (`docs/architecture.md`, processor-in-the-loop) plus a few per cent, so a
+//! change that makes the kernel slower or bigger fails here. Where the issue-12 budget is met
+//! (stack ≤ 2 KB; the short mission's worst step ≤ 64,000) the bound is the budget itself. The
+//! instruction bounds assume the firmware links libgcc's soft-float (`arm-none-eabi-gcc`
+//! installed, as `.ci/run` does; `targets/mps2-an386/build.rs`): without it they are skipped,
+//! with a message, and only the digest is checked.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -56,6 +65,55 @@ fn pil(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
+/// True if the firmware links libgcc's soft-float (its build found `arm-none-eabi-gcc`).
+fn libgcc_softfloat() -> bool {
+    Command::new("arm-none-eabi-gcc")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Regression bounds of one run: (phase name, mean bound) per phase, and the bounds of all
+/// steps' mean and max (Thumb-2 instructions), the stack and the flash image (bytes).
+struct Bounds {
+    phase_mean: &'static [(&'static str, u64)],
+    mean: u64,
+    max: u64,
+    stack_bytes: u64,
+    flash_bytes: u64,
+}
+
+fn check_budget(v: &serde_json::Value, b: &Bounds) {
+    let h = &v["hil"];
+    let stack = h["stack_high_water_bytes"].as_u64().unwrap();
+    assert!(stack <= b.stack_bytes, "stack {stack} B > {} B", b.stack_bytes);
+    match h["footprint"]["flash_bytes"].as_u64() {
+        Some(f) => assert!(f <= b.flash_bytes, "flash {f} B > {} B", b.flash_bytes),
+        None => eprintln!("flash not checked: llvm-size not available"),
+    }
+    if !libgcc_softfloat() {
+        eprintln!("SKIPPED instruction bounds: no arm-none-eabi-gcc (compiler_builtins soft-float)");
+        return;
+    }
+    let all = &h["thumb2_instructions_per_step"];
+    let (mean, max) = (all["mean"].as_u64().unwrap(), all["max"].as_u64().unwrap());
+    assert!(mean <= b.mean, "mean {mean} > {}: {all}", b.mean);
+    assert!(max <= b.max, "max {max} > {}: {all}", b.max);
+    let phases = h["thumb2_instructions_per_phase"].as_array().unwrap();
+    assert_eq!(phases.len(), b.phase_mean.len(), "{phases:?}");
+    let mut count = 0;
+    for (p, (name, bound)) in phases.iter().zip(b.phase_mean) {
+        assert_eq!(p["phase"], *name);
+        let m = p["mean"].as_u64().unwrap();
+        assert!(m <= *bound, "{name}: mean {m} > {bound}: {p}");
+        assert!(p["max"].as_u64() <= Some(max) && p["p99"].as_u64() <= p["max"].as_u64());
+        count += p["count"].as_u64().unwrap();
+    }
+    assert_eq!(Some(count), all["count"].as_u64(), "phases do not add up to all steps");
+}
+
 fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     let h = &v["hil"];
     assert_eq!(h["digest_matches_in_process"], true, "{h}");
@@ -72,6 +130,24 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     );
     assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
 }
+
+/// Bounds of the full reference mission. Measured (issue 12): mean 37,085 (bound: the budget,
+/// 40,000), worst step 2,571,560 (the coast predictor's; the 64,000 budget is not met), phase
+/// means: initial ascent 41,339, cruise 39,966, pull-up 29,893, orbit insertion 98,427,
+/// coast 10,975; stack 796 B; flash 63,440 B.
+const FULL_MISSION_BOUNDS: Bounds = Bounds {
+    phase_mean: &[
+        ("initial ascent", 43_000),
+        ("cruise", 42_000),
+        ("pull-up", 31_500),
+        ("orbit insertion", 105_000),
+        ("coast", 11_600),
+    ],
+    mean: 40_000,
+    max: 2_750_000,
+    stack_bytes: 2048,
+    flash_bytes: 66_000,
+};
 
 #[test]
 fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
@@ -95,7 +171,20 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
         "--inject",
         "late:0.01",
     ]);
-    check(&v, 501, "1f34477069304ce6");
+    // Its own golden (moved by the issue-9 re-land, not by issue 12: no coast in 100 s).
+    check(&v, 501, "fe1a39de2cdd74b9");
+    // Measured: initial ascent mean 41,329, cruise 46,049, max 55,080; stack 796 B;
+    // flash 63,440 B (opt-level 3).
+    check_budget(
+        &v,
+        &Bounds {
+            phase_mean: &[("initial ascent", 43_000), ("cruise", 48_500)],
+            mean: 45_000,
+            max: 64_000,
+            stack_bytes: 2048,
+            flash_bytes: 66_000,
+        },
+    );
     let link = &v["hil"]["link"];
     for k in ["drop", "corrupt", "duplicate", "reorder", "late"] {
         assert!(
@@ -116,5 +205,8 @@ fn pil_reference_mission_matches_the_golden() {
         return;
     }
     let v = pil(&[]);
-    check(&v, 23534, "76fff6eb26a29dc1");
+    // moved: issue-9 re-land (19767, 3f720b93e8192722), then issue 12's adapted coast-predictor
+    // step (tests/golden.rs).
+    check(&v, 19767, "e17eda16da2e659c");
+    check_budget(&v, &FULL_MISSION_BOUNDS);
 }

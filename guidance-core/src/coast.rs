@@ -13,7 +13,7 @@
 //! [`crate::VehicleModel::coast_cd0_increment`] — the host's coast drag beyond the aero table,
 //! zero with today's plant, which flies the aero table alone), mass constant, RK4 for at most
 //! [`COAST_MAX_STEPS`] steps from the navigation state, each step adapted to the density's time
-//! scale along the coast ([`coast_step_s`]: 2–32 s, ≈ 8 steps per density e-folding; issue 12 —
+//! scale along the coast ([`coast_step_s`]: 2–32 s, ≈ 4 steps per density e-folding; issue 12 —
 //! the fixed 2-s step took ≈ 300 steps, 17–25 million Thumb-2 instructions per prediction on the
 //! M4F). The atmosphere is the standard's
 //! density profile anchored on the navigation air data at the start (ρ0 measured):
@@ -83,7 +83,7 @@ pub const COAST_STEP_S: f64 = 2.0;
 /// Longest integration step of the coast predictor, s.
 pub const COAST_MAX_STEP_S: f64 = 32.0;
 /// Steps per density e-folding along the predicted coast ([`coast_step_s`]).
-pub const COAST_STEPS_PER_E_FOLD: f64 = 8.0;
+pub const COAST_STEPS_PER_E_FOLD: f64 = 4.0;
 /// Largest number of predictor steps (bound on the predicted coast: ≥ 1024 s).
 pub const COAST_MAX_STEPS: u32 = 512;
 /// Lowest altitude of the predictor's standard profiles, m.
@@ -161,9 +161,9 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
 ///
 /// The drag, the only force of the coast that is not Kepler's, varies as ρ(h(t)); its time
 /// scale is the density scale height over the climb rate, H/|ḣ| (≈ 14 s at the reference
-/// burnout: 2 s ≈ 1/7 of it, the old fixed step). Above the dense layers that time scale grows to
+/// burnout: 2 s ≈ 1/7 of it, the old fixed step; Δt ≈ τ/4 there). Above the dense layers that time scale grows to
 /// minutes and the motion is nearly Keplerian (period ≈ 90 min), where RK4's error at 32 s is
-/// far below a metre; the step count becomes ≈ N·Δlnρ over the coast (≈ 70 instead of ≈ 300 at
+/// far below a metre; the step count becomes ≈ N·Δlnρ over the coast (≈ 40 instead of ≈ 300 at
 /// 2 s for the reference coast). The measured effect on the predicted and the flown apogee is
 /// in `docs/architecture.md` (processor-in-the-loop).
 pub fn coast_step_s(h_m: f64, h_dot_m_s: f64) -> f64 {
