@@ -321,13 +321,15 @@ fn main() -> ExitCode {
                 Err(e) => fail(e, BAD_INPUT),
             }
         }
-        Cmd::Report { dir, out, pil } => match ssto::run_report(&dir, out.as_deref(), pil.as_deref()) {
-            Ok(p) => {
-                println!("report written to {}", p.display());
-                ExitCode::SUCCESS
+        Cmd::Report { dir, out, pil } => {
+            match ssto::run_report(&dir, out.as_deref(), pil.as_deref()) {
+                Ok(p) => {
+                    println!("report written to {}", p.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, BAD_INPUT),
             }
-            Err(e) => fail(e, BAD_INPUT),
-        },
+        }
         Cmd::Sweep {
             param,
             mission,

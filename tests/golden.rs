@@ -23,17 +23,17 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
     // calibration of tables/reference_mission.toml.
     // moved (issue 12): the coast predictor's density-adapted RK4 step (apogee 399.9975 ->
-    // 400.0112 km); it was already 19767 / 3f720b93e8192722 at this branch's issue-9 re-land.
-    ("reference", &[], 19767, "e17eda16da2e659c"),
+    // 399.9955 km); it was already 19767 / 3f720b93e8192722 at this branch's issue-9 re-land.
+    ("reference", &[], 19767, "75c42041a239ca14"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
         // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration.
-        // moved (issue 12): the predictor's adapted step (apogee 399.292 -> 399.267 km); it was
+        // moved (issue 12): the predictor's adapted step (apogee 399.292 -> 399.177 km); it was
         // 22118 / 245ce000a1da8329 at this branch's issue-9 re-land.
-        22090,
-        "f70792ad68394e16",
+        22091,
+        "30c15c395a671a44",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust

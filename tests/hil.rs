@@ -29,7 +29,7 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 integration + paper fit).
         // moved with it (issue 12: the coast predictor's adapted step).
-        assert_eq!(v["trajectory_digest"], "e17eda16da2e659c", "{t}");
+        assert_eq!(v["trajectory_digest"], "75c42041a239ca14", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 19767);

@@ -316,3 +316,26 @@ fn regress_failed_result_and_report_writes_leave_nothing_behind() {
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn report_with_a_broken_pil_json_is_exit_2_naming_the_key() {
+    let (reference, _) = quick_runs();
+    let d = tmp("pil_json");
+    std::fs::create_dir_all(&d).unwrap();
+    let bad = d.join("pil.json");
+    std::fs::write(&bad, r#"{"trajectory_digest": "0", "hil": {}}"#).unwrap();
+    let out = d.join("report");
+    let (code, _, err) = run(&[
+        "report",
+        reference.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--pil",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("hil.thumb2_instructions_per_step"), "{err}");
+    assert!(err.contains("pil.json"), "{err}");
+    assert!(!out.exists(), "no report on bad input");
+    let _ = std::fs::remove_dir_all(&d);
+}

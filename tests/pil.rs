@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 19767 steps, `e17eda16da2e659c`) runs
+//! link fault kinds; the full reference mission (golden 19767 steps, `75c42041a239ca14`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -88,13 +88,19 @@ struct Bounds {
 fn check_budget(v: &serde_json::Value, b: &Bounds) {
     let h = &v["hil"];
     let stack = h["stack_high_water_bytes"].as_u64().unwrap();
-    assert!(stack <= b.stack_bytes, "stack {stack} B > {} B", b.stack_bytes);
+    assert!(
+        stack <= b.stack_bytes,
+        "stack {stack} B > {} B",
+        b.stack_bytes
+    );
     match h["footprint"]["flash_bytes"].as_u64() {
         Some(f) => assert!(f <= b.flash_bytes, "flash {f} B > {} B", b.flash_bytes),
         None => eprintln!("flash not checked: llvm-size not available"),
     }
     if !libgcc_softfloat() {
-        eprintln!("SKIPPED instruction bounds: no arm-none-eabi-gcc (compiler_builtins soft-float)");
+        eprintln!(
+            "SKIPPED instruction bounds: no arm-none-eabi-gcc (compiler_builtins soft-float)"
+        );
         return;
     }
     let all = &h["thumb2_instructions_per_step"];
@@ -111,7 +117,11 @@ fn check_budget(v: &serde_json::Value, b: &Bounds) {
         assert!(p["max"].as_u64() <= Some(max) && p["p99"].as_u64() <= p["max"].as_u64());
         count += p["count"].as_u64().unwrap();
     }
-    assert_eq!(Some(count), all["count"].as_u64(), "phases do not add up to all steps");
+    assert_eq!(
+        Some(count),
+        all["count"].as_u64(),
+        "phases do not add up to all steps"
+    );
 }
 
 fn check(v: &serde_json::Value, steps: u64, digest: &str) {
@@ -207,6 +217,6 @@ fn pil_reference_mission_matches_the_golden() {
     let v = pil(&[]);
     // moved: issue-9 re-land (19767, 3f720b93e8192722), then issue 12's adapted coast-predictor
     // step (tests/golden.rs).
-    check(&v, 19767, "e17eda16da2e659c");
+    check(&v, 19767, "75c42041a239ca14");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -73,7 +73,9 @@
 use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::math;
-use crate::model::{rates_with, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig};
+use crate::model::{
+    rates_with, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig,
+};
 use crate::orbit;
 use crate::table::Cursor;
 
@@ -151,22 +153,24 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
     lo + (hi - lo) * (x - i as f64)
 }
 
-/// The predictor's step at altitude `h_m` (m) and climb rate `h_dot_m_s` (m/s): the time over
-/// which the density changes by 1/[`COAST_STEPS_PER_E_FOLD`] of an e-folding along the coast,
-/// clamped to [[`COAST_STEP_S`], [`COAST_MAX_STEP_S`]] (s); the shortest step for a NaN.
+/// The predictor's step at altitude `h_m` (m), climb rate `h_dot_m_s` (m/s) and a bound
+/// `h_ddot_m_s2` (m/s²) on the climb rate's change: the time over which the density changes by
+/// 1/[`COAST_STEPS_PER_E_FOLD`] of an e-folding along the coast, clamped to
+/// [[`COAST_STEP_S`], [`COAST_MAX_STEP_S`]] (s); the shortest step for a NaN.
 ///
 /// ```text
-/// Δt = clamp(1 / (N·|d lnρ_std/dh|·|ḣ|), Δt_min, Δt_max)
+/// k = |d lnρ_std/dh|,  Δlnρ(Δt) ≤ k·(|ḣ|·Δt + ½|ḧ|·Δt²) = 1/N
+/// Δt = clamp(2/(N·(k|ḣ| + sqrt((k|ḣ|)² + 2k|ḧ|/N))), Δt_min, Δt_max)
 /// ```
 ///
 /// The drag, the only force of the coast that is not Kepler's, varies as ρ(h(t)); its time
 /// scale is the density scale height over the climb rate, H/|ḣ| (≈ 14 s at the reference
-/// burnout: 2 s ≈ 1/7 of it, the old fixed step; Δt ≈ τ/4 there). Above the dense layers that time scale grows to
-/// minutes and the motion is nearly Keplerian (period ≈ 90 min), where RK4's error at 32 s is
-/// far below a metre; the step count becomes ≈ N·Δlnρ over the coast (≈ 40 instead of ≈ 300 at
-/// 2 s for the reference coast). The measured effect on the predicted and the flown apogee is
-/// in `docs/architecture.md` (processor-in-the-loop).
-pub fn coast_step_s(h_m: f64, h_dot_m_s: f64) -> f64 {
+/// burnout, where Δt ≈ 3.5 s; the old fixed step was 2 s), and the ḧ term keeps the step short
+/// where the climb rate is about to change (a level or descending start: ḣ ≈ 0 but γ̇ ≠ 0).
+/// Above the dense layers the time scale grows to minutes and the motion is nearly Keplerian
+/// (period ≈ 90 min), where RK4's error at 32 s is far below a metre. The measured effect on
+/// the flown apogee is in `docs/model.md` (coast predictor).
+pub fn coast_step_s(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64) -> f64 {
     let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
     let last = STD_LN_DENSITY.len() - 2;
     let i = if x.is_nan() || x < 0.0 {
@@ -178,9 +182,12 @@ pub fn coast_step_s(h_m: f64, h_dot_m_s: f64) -> f64 {
     };
     let lo = STD_LN_DENSITY.get(i).copied().unwrap_or(0.0);
     let hi = STD_LN_DENSITY.get(i + 1).copied().unwrap_or(lo);
-    // e-foldings per second along the coast.
-    let rate = (hi - lo).abs() / STD_PROFILE_STEP_M * h_dot_m_s.abs();
-    let dt = 1.0 / (COAST_STEPS_PER_E_FOLD * rate);
+    let k = (hi - lo).abs() / STD_PROFILE_STEP_M;
+    let n = COAST_STEPS_PER_E_FOLD;
+    // e-foldings per second along the coast, and per second² of the climb rate's change.
+    let b = k * h_dot_m_s.abs();
+    let a = k * h_ddot_m_s2.abs();
+    let dt = 2.0 / (n * (b + math::sqrt(b * b + 2.0 * a / n)));
     if dt.is_nan() || dt < COAST_STEP_S {
         COAST_STEP_S
     } else if dt > COAST_MAX_STEP_S {
@@ -307,8 +314,9 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             break;
         }
         let (k1, d1) = f(&y);
-        // The step from the climb rate of the first stage (no extra evaluation).
-        let dt = coast_step_s(y.h, k1.h);
+        // The step from the first stage (no extra evaluation): ḣ, and |ḧ| ≤ |V·γ̇| + |V̇|
+        // (ḧ = V̇·sinγ + V·cosγ·γ̇).
+        let dt = coast_step_s(y.h, k1.h, (y.v * k1.g).abs() + k1.v.abs());
         let (k2, d2) = f(&add(&y, &k1, 0.5 * dt));
         let (k3, d3) = f(&add(&y, &k2, 0.5 * dt));
         let (k4, d4) = f(&add(&y, &k3, dt));

@@ -96,9 +96,9 @@
 //! to every command) and raises [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK).
 
 use crate::math;
-use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
 #[cfg(any(doc, test))]
 use crate::model::rates;
+use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
 use nalgebra::{Matrix2, Vector2};
 
 /// Iteration bound of every Newton solve.
@@ -288,7 +288,15 @@ pub fn solve_alpha(
     limits: &Limits,
 ) -> Solution {
     let trig = GammaTrig::of(fc.gamma_rad);
-    solve_alpha_with(fc, fm, RateCommand::new(cmd), phi, alpha_guess_rad, limits, trig)
+    solve_alpha_with(
+        fc,
+        fm,
+        RateCommand::new(cmd),
+        phi,
+        alpha_guess_rad,
+        limits,
+        trig,
+    )
 }
 
 /// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
@@ -303,9 +311,8 @@ fn solve_alpha_with(
     limits: &Limits,
     trig: GammaTrig,
 ) -> Solution {
-    let rates = |fc: &FlightCondition, fm: &ForceModel, a: f64, phi: f64| {
-        rates_with(fc, fm, a, phi, trig)
-    };
+    let rates =
+        |fc: &FlightCondition, fm: &ForceModel, a: f64, phi: f64| rates_with(fc, fm, a, phi, trig);
     let lo = limits.alpha_min_rad;
     let hi = limits.alpha_max_rad;
     let mut a = clamp(alpha_guess_rad, lo, hi);
@@ -383,9 +390,8 @@ pub fn solve_alpha_phi(
         p = 0.5;
     }
     let trig = GammaTrig::of(fc.gamma_rad);
-    let rates = |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| {
-        rates_with(fc, fm, a, p, trig)
-    };
+    let rates =
+        |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
     let cmd = RateCommand::new(cmd);
     let mut iterations = 0;
     let mut converged = None;

@@ -38,7 +38,8 @@ fn a_missed_apogee_is_never_reported_as_orbit() {
         s.status, s.apogee_reached_km, s.burnout_altitude_m
     );
     // THR 30 lights the rocket early: the cut-off comes at ~50 km and ~27 kPa, too low to coast
-    // out at 400 km; the apogee is missed (about 522 km) and reported as such.
+    // out at 400 km; the apogee is missed (about 487 km with the issue-12 predictor step) and
+    // reported as such.
     assert_eq!(s.status, MissionStatus::ApogeeMissed);
     assert!(s.failure.is_none(), "{:?}", s.failure);
     assert!(

@@ -67,7 +67,9 @@ pub struct PilSection {
 }
 
 fn u(v: &Value, key: &str) -> Result<u64, String> {
-    v.get(key).and_then(Value::as_u64).ok_or_else(|| key.to_string())
+    v.get(key)
+        .and_then(Value::as_u64)
+        .ok_or_else(|| key.to_string())
 }
 
 fn row(name: &str, v: &Value) -> Result<InsnRow, String> {
@@ -101,8 +103,8 @@ impl PilSection {
         let ins = h
             .get("thumb2_instructions_per_step")
             .ok_or_else(|| pre("thumb2_instructions_per_step".into()))?;
-        let total = row("all steps", ins)
-            .map_err(|k| pre(format!("thumb2_instructions_per_step.{k}")))?;
+        let total =
+            row("all steps", ins).map_err(|k| pre(format!("thumb2_instructions_per_step.{k}")))?;
         let phases = h
             .get("thumb2_instructions_per_phase")
             .and_then(Value::as_array)
@@ -198,7 +200,10 @@ pub(super) fn pil_html(p: &PilSection) -> String {
         "<table>\n<tr><th>steps of</th><th>count</th><th>mean</th><th>median</th><th>p99</th>\
          <th>max</th><th>&gt; 64,000</th><th>mean ms (est.)</th><th>max ms (est.)</th></tr>\n",
     );
-    for (i, r) in core::iter::once(&p.total).chain(p.phases.iter()).enumerate() {
+    for (i, r) in core::iter::once(&p.total)
+        .chain(p.phases.iter())
+        .enumerate()
+    {
         let (mlo, mhi) = p.estimate_ms(r.mean);
         let (xlo, xhi) = p.estimate_ms(r.max);
         let name = if i == 0 {
@@ -219,9 +224,11 @@ pub(super) fn pil_html(p: &PilSection) -> String {
         ));
     }
     h.push_str("</table>\n");
-    let opt = |v: Option<u64>| v.map_or("not measured (no llvm-size)".to_string(), |b| {
-        format!("{} B", grouped(b as f64))
-    });
+    let opt = |v: Option<u64>| {
+        v.map_or("not measured (no llvm-size)".to_string(), |b| {
+            format!("{} B", grouped(b as f64))
+        })
+    };
     h.push_str(&format!(
         "<table>\n<tr><th>resource</th><th>measured</th><th>issue-12 budget</th></tr>\n\
          <tr><td>mean step</td>{}<td class=\"n\">≤ {} instructions</td></tr>\n\

@@ -242,6 +242,9 @@ fn pil_fixture() -> PilSection {
     assert_eq!(p.phases.len(), 2);
     assert_eq!(p.phases[1].name, "orbit insertion");
     assert_eq!((p.total.mean, p.total.max), (26_000, 2_800_000));
-    assert_eq!(PilSection::from_json(&serde_json::json!({"hil": {}})).unwrap_err(), "hil.thumb2_instructions_per_step");
+    assert_eq!(
+        PilSection::from_json(&serde_json::json!({"hil": {}})).unwrap_err(),
+        "hil.thumb2_instructions_per_step"
+    );
     p
 }

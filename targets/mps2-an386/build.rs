@@ -57,7 +57,10 @@ fn libgcc_objects(out: &Path) -> Result<Vec<PathBuf>, String> {
     // linker takes compiler_builtins' division for the then undefined `__aeabi_ddiv`.
     let muldiv = dir.join("_arm_muldivdf3.o");
     let st = Command::new("arm-none-eabi-objcopy")
-        .args(["--localize-symbol=__aeabi_ddiv", "--localize-symbol=__divdf3"])
+        .args([
+            "--localize-symbol=__aeabi_ddiv",
+            "--localize-symbol=__divdf3",
+        ])
         .arg(&muldiv)
         .status()
         .map_err(|e| format!("arm-none-eabi-objcopy: {e}"))?;

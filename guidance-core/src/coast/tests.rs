@@ -122,3 +122,37 @@ fn a_prediction_that_turns_nan_mid_coast_never_cuts_off() {
     assert!(!p.exit_reached && p.apogee_altitude_m.is_finite(), "{p:?}");
     assert!(!c.reached() && !c.confirmed(), "{p:?} {c:?}");
 }
+
+#[test]
+fn coast_step_follows_the_density_time_scale_and_is_total() {
+    // Reference-like burnout: 52.8 km, ḣ ≈ 7.3 km/s · sin(0.05): a few seconds.
+    let burnout = coast_step_s(52_800.0, 7_300.0 * 0.05, 0.0);
+    assert!(burnout > COAST_STEP_S && burnout < 8.0, "{burnout}");
+    // Faster climb, shorter step; a climb rate about to change, shorter; level flight that
+    // stays level, the longest.
+    assert!(coast_step_s(52_800.0, 2.0 * 7_300.0 * 0.05, 0.0) < burnout);
+    assert!(coast_step_s(52_800.0, 7_300.0 * 0.05, 5.0) < burnout);
+    assert!(coast_step_s(52_800.0, 0.0, 2.0) < COAST_MAX_STEP_S);
+    assert_eq!(coast_step_s(52_800.0, 0.0, 0.0), COAST_MAX_STEP_S);
+    assert_eq!(coast_step_s(52_800.0, 1e6, 0.0), COAST_STEP_S);
+    // Symmetric in the signs (a descending start); clamped outside the profile.
+    assert_eq!(
+        coast_step_s(60_000.0, -300.0, -1.0),
+        coast_step_s(60_000.0, 300.0, 1.0)
+    );
+    for (h, hd, hdd) in [
+        (f64::NAN, 300.0, 0.0),
+        (60_000.0, f64::NAN, 0.0),
+        (60_000.0, 300.0, f64::NAN),
+        (f64::INFINITY, 1.0, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::INFINITY, 0.0),
+        (-1e9, 300.0, 1.0),
+        (1e9, 300.0, 1.0),
+    ] {
+        let dt = coast_step_s(h, hd, hdd);
+        assert!(
+            (COAST_STEP_S..=COAST_MAX_STEP_S).contains(&dt),
+            "{h} {hd} {hdd}: {dt}"
+        );
+    }
+}

@@ -95,7 +95,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> GuidanceConfig {
         law: LawParameters {
             tau_q_s,
             q_dot_max_pa_s,
-           
+
             tau_gamma_s,
             gamma_q_max_rad,
             mach_switch,
