@@ -52,13 +52,13 @@ fn receive_kernel(uart: &mut Uart, blob: &mut [u8; CONFIG_BLOB_LEN]) -> Guidance
     }
 }
 
-fn send(uart: &mut Uart, a: &Action) -> bool {
+fn send(uart: &mut Uart, node: &Node, a: &Action) -> bool {
     match a {
         Action::Reply(f) => uart.write(f),
         Action::Nothing => {}
-        Action::Exit(frames) => {
-            for f in frames {
-                uart.write(f);
+        Action::Exit => {
+            for f in node.stats_frames() {
+                uart.write(&f);
             }
             return true;
         }
@@ -88,7 +88,7 @@ fn main() -> ! {
                 Scan::Skipped(n) => node.skipped(n),
                 Scan::NeedMore => break,
             };
-            if send(&mut uart, &action) {
+            if send(&mut uart, &node, &action) {
                 break 'serve;
             }
         }

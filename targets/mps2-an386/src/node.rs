@@ -32,8 +32,8 @@ pub enum Action {
     Reply([u8; CMD_FRAME_LEN]),
     /// Send nothing.
     Nothing,
-    /// Send these STATS frames (per phase, then the total) and stop.
-    Exit([[u8; STATS_FRAME_LEN]; PHASES + 1]),
+    /// Send the STATS frames ([`Node::stats_frames`]) and stop.
+    Exit,
 }
 
 /// The node's kernel and link state.
@@ -128,31 +128,7 @@ impl Node {
         };
         if frame.get(3) == Some(&KIND_BYE) {
             return match decode_bye(frame, session) {
-                Ok(_) => {
-                    // The stack mark first: nothing below the serve loop is live yet.
-                    let stack = meter::stack_high_water_bytes(self.stack_ref);
-                    let mut frames = [[0u8; STATS_FRAME_LEN]; PHASES + 1];
-                    let mut code = 0u8;
-                    for (i, f) in frames.iter_mut().enumerate() {
-                        let hs = if i < PHASES {
-                            code += 1;
-                            self.steps_hist.get(i..=i).unwrap_or_default()
-                        } else {
-                            code = 0;
-                            &self.steps_hist[..]
-                        };
-                        let mut st = self.stats(hs);
-                        if code == 0 {
-                            st.stack_high_water_bytes = stack;
-                        } else {
-                            st.corrupt_frames = 0;
-                            st.stale_frames = 0;
-                            st.foreign_frames = 0;
-                        }
-                        *f = encode_stats(session, u32::from(code), &st);
-                    }
-                    Action::Exit(frames)
-                }
+                Ok(_) => Action::Exit,
                 Err(LinkError::Session { .. }) => {
                     self.foreign += 1;
                     Action::Nothing
@@ -185,6 +161,35 @@ impl Node {
                 Action::Reply(reply)
             }
         }
+    }
+
+    /// The answer to BYE: one STATS frame per flight phase (sequence number = phase code,
+    /// frame counters 0), then the total (sequence number 0, with the stack mark).
+    pub fn stats_frames(&self) -> [[u8; STATS_FRAME_LEN]; PHASES + 1] {
+        // The stack mark first: nothing below the serve loop is live yet.
+        let stack = meter::stack_high_water_bytes(self.stack_ref);
+        let session = self.session.unwrap_or(0);
+        let mut frames = [[0u8; STATS_FRAME_LEN]; PHASES + 1];
+        let mut code = 0u8;
+        for (i, f) in frames.iter_mut().enumerate() {
+            let hs = if i < PHASES {
+                code += 1;
+                self.steps_hist.get(i..=i).unwrap_or_default()
+            } else {
+                code = 0;
+                &self.steps_hist[..]
+            };
+            let mut st = self.stats(hs);
+            if code == 0 {
+                st.stack_high_water_bytes = stack;
+            } else {
+                st.corrupt_frames = 0;
+                st.stale_frames = 0;
+                st.foreign_frames = 0;
+            }
+            *f = encode_stats(session, u32::from(code), &st);
+        }
+        frames
     }
 
     fn corrupt_frame(&mut self) -> Action {
