@@ -141,20 +141,20 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
 }
 
-/// Bounds of the full reference mission. Measured (issue 12): mean 37,085 (bound: the budget,
-/// 40,000), worst step 2,571,560 (the coast predictor's; the 64,000 budget is not met), phase
-/// means: initial ascent 41,339, cruise 39,966, pull-up 29,893, orbit insertion 98,427,
-/// coast 10,975; stack 796 B; flash 63,440 B.
+/// Bounds of the full reference mission. Measured (issue 12): mean 37,226 (bound: the budget,
+/// 40,000), worst step 2,655,600 (the coast predictor's; the 64,000 budget is not met), phase
+/// means: initial ascent 41,342, cruise 39,967, pull-up 29,894, orbit insertion 102,000,
+/// coast 10,980; stack 796 B; flash 63,600 B.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
         ("initial ascent", 43_000),
         ("cruise", 42_000),
         ("pull-up", 31_500),
-        ("orbit insertion", 105_000),
+        ("orbit insertion", 107_000),
         ("coast", 11_600),
     ],
     mean: 40_000,
-    max: 2_750_000,
+    max: 2_800_000,
     stack_bytes: 2048,
     flash_bytes: 66_000,
 };

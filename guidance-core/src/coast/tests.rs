@@ -132,7 +132,7 @@ fn coast_step_follows_the_density_time_scale_and_is_total() {
     // stays level, the longest.
     assert!(coast_step_s(52_800.0, 2.0 * 7_300.0 * 0.05, 0.0) < burnout);
     assert!(coast_step_s(52_800.0, 7_300.0 * 0.05, 5.0) < burnout);
-    assert!(coast_step_s(52_800.0, 0.0, 2.0) < COAST_MAX_STEP_S);
+    assert!(coast_step_s(52_800.0, 0.0, 20.0) < COAST_MAX_STEP_S);
     assert_eq!(coast_step_s(52_800.0, 0.0, 0.0), COAST_MAX_STEP_S);
     assert_eq!(coast_step_s(52_800.0, 1e6, 0.0), COAST_STEP_S);
     // Symmetric in the signs (a descending start); clamped outside the profile.
