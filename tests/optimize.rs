@@ -319,8 +319,9 @@ fn regress_failed_result_and_report_writes_leave_nothing_behind() {
 
 #[test]
 fn report_with_a_broken_pil_json_is_exit_2_naming_the_key() {
-    let (reference, _) = quick_runs();
+    // The PIL JSON is read before the run's result.json, so no optimize run is needed.
     let d = tmp("pil_json");
+    let reference = d.join("run");
     std::fs::create_dir_all(&d).unwrap();
     let bad = d.join("pil.json");
     std::fs::write(&bad, r#"{"trajectory_digest": "0", "hil": {}}"#).unwrap();
