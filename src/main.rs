@@ -196,6 +196,10 @@ enum Cmd {
         /// Where to write the report (default: DIR/report).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Add the processor-in-the-loop section: the JSON of `ssto pil --json`, or a directory
+        /// with it as pil.json (default: DIR/pil.json if it exists).
+        #[arg(long, value_name = "PATH")]
+        pil: Option<PathBuf>,
     },
     /// Monte Carlo dispersion campaign: N dispersed flights of the sized nominal design
     /// (docs/montecarlo.md); `merge DIR...` merges shards.
@@ -420,7 +424,7 @@ fn main() -> ExitCode {
                 Err(e) => fail(e, BAD_INPUT),
             }
         }
-        Cmd::Report { dir, out } if dir.join("campaign.json").is_file() => {
+        Cmd::Report { dir, out, .. } if dir.join("campaign.json").is_file() => {
             match ssto::run_montecarlo_report(&dir, out.as_deref()) {
                 Ok(p) => {
                     println!("report written to {}", p.display());
@@ -429,13 +433,15 @@ fn main() -> ExitCode {
                 Err(e) => fail(e, BAD_INPUT),
             }
         }
-        Cmd::Report { dir, out } => match ssto::run_report(&dir, out.as_deref()) {
-            Ok(p) => {
-                println!("report written to {}", p.display());
-                ExitCode::SUCCESS
+        Cmd::Report { dir, out, pil } => {
+            match ssto::run_report(&dir, out.as_deref(), pil.as_deref()) {
+                Ok(p) => {
+                    println!("report written to {}", p.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => fail(e, BAD_INPUT),
             }
-            Err(e) => fail(e, BAD_INPUT),
-        },
+        }
         Cmd::Sweep {
             param,
             mission,

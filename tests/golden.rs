@@ -20,18 +20,19 @@ use std::process::Command;
 const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // The paper's Table 1 design (reaches orbit).
     // moved (issue 9, second integration): (a) credible physics, (b) the handover cruise law
-    // (the ram/scramjet keeps the turboramjet's acceleration at the switch, φ rising), (c) the
-    // paper-fit calibration refitted for it (tables/reference_mission.toml), (d) the THR
-    // persistence rule also asks for the previous speed and mass near the input's, (e) the
-    // handover acceleration extrapolated to the switch Mach.
-    ("reference", &[], 24741, "ed3e389e9eeec3a5"),
+    // (the ram/scramjet keeps the turboramjet's acceleration at the switch), (c) the paper-fit
+    // calibration refitted for it (tables/reference_mission.toml), (d) the THR persistence rule
+    // also asks for the previous speed and mass near the input's, (e) the handover acceleration
+    // extrapolated to the switch Mach; then (issue 12) the coast predictor's density-adapted RK4
+    // step (apogee 399.999 -> 400.001 km).
+    ("reference", &[], 24741, "8f20032a99c01d21"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        // moved: as `reference` (a)-(e).
+        // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
         27018,
-        "e9851441ef33787a",
+        "c5750511fd832a73",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -27,8 +27,9 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         let (code, v, err, _) = hil(&["--transport", t, "--json"]);
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
-        // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit).
-        assert_eq!(v["trajectory_digest"], "ed3e389e9eeec3a5", "{t}");
+        // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit,
+        // issue 12 predictor step).
+        assert_eq!(v["trajectory_digest"], "8f20032a99c01d21", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24741);
