@@ -22,14 +22,17 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved (issue 9 integration): (a) credible physics, (b) effective-Isp cruise law, (c) burnout
     // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
     // calibration of tables/reference_mission.toml.
-    ("reference", &[], 19774, "1780fcd1b7d9e755"),
+    // moved (issue 11, wt-perf): the sizing loop's secant to 5e-10 (a different, tighter sized
+    // scale) and US76's pow as exp·ln (a few ulp).
+    ("reference", &[], 19769, "3d99bafaf51f463b"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration.
-        22120,
-        "b89ce6248236d3e3",
+        // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration; issue 11 as
+        // `reference` (the scale now bracketed at a step of the sizing residual).
+        22091,
+        "f533b5004fbc050d",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust
@@ -38,9 +41,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         "crash",
         &["turboramjet_inlet_area_m2=1.0"],
         // moved: (a) local-speed C_T and inlet spillage drag, and the paper-fit turboramjet C_T
-        // 1.55 -> 1.096: the crash comes sooner (44.6 s).
+        // 1.55 -> 1.096: the crash comes sooner (44.6 s). Issue 11: US76 exp·ln (a few ulp).
         223,
-        "df660f9d69603b85",
+        "b1226002b982513d",
     ),
 ];
 

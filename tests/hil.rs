@@ -28,10 +28,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 integration + paper fit).
-        assert_eq!(v["trajectory_digest"], "1780fcd1b7d9e755", "{t}");
+        // Issue 11: moved with it again (sizing secant, US76 exp·ln).
+        assert_eq!(v["trajectory_digest"], "3d99bafaf51f463b", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 19774);
+        assert_eq!(k["count"], 19769);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }
@@ -39,7 +40,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
 
 const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
 // moved with the `crash` golden of tests/golden.rs (issue 9 (a) + paper-fit turboramjet C_T).
-const CRASH_DIGEST: &str = "df660f9d69603b85";
+// Issue 11: moved with it again (US76 exp·ln).
+const CRASH_DIGEST: &str = "b1226002b982513d";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

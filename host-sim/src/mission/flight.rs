@@ -33,8 +33,8 @@
 //! the run as a [`Failure`] with its reason and time.
 
 use crate::mission::digest::Fnv1a64;
-use crate::physics::atmosphere::us76;
-use crate::physics::plant::{apogee_altitude_m, Plant, PlantState, TruthVehicle};
+use crate::physics::atmosphere::{us76, AirState};
+use crate::physics::plant::{apogee_altitude_m, AlphaTrig, Plant, PlantState, TruthVehicle};
 use guidance_core::coast;
 use guidance_core::model::OnboardTables;
 use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
@@ -330,7 +330,11 @@ fn empty_trajectory() -> Trajectory {
 
 /// The navigation input of plant state `y` at `tick` (perfect navigation, US76 air data).
 pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
-    let air = us76(y.altitude_m);
+    nav_from_air(y, tick, &us76(y.altitude_m))
+}
+
+/// [`nav_of`] with the air state at `y`'s altitude given (`us76(y.altitude_m)`).
+fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
     NavInput {
         tick,
         speed_m_s: y.speed_m_s,
@@ -349,6 +353,26 @@ pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
 /// software's configuration and tables.
 pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
     coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
+}
+
+/// `cutoff_at(setup, y).reached()`, with the vacuum apogee tested first: below the target the
+/// cut-off cannot hold ([`coast::Cutoff::reached`] needs it at or above the target), and the
+/// coast predictor, which [`coast::cutoff`] runs from the target less
+/// [`coast::CUTOFF_CONFIRM_BAND_M`] on, is skipped. The same answer at every state, bit for bit.
+fn cutoff_reached(setup: &FlightSetup, y: &PlantState) -> bool {
+    let planet = setup.guidance.planet;
+    let vac = guidance_core::orbit::apogee_radius_m(
+        y.speed_m_s,
+        y.gamma_rad,
+        planet.radius_m + y.altitude_m,
+        planet.omega_rad_s,
+        planet.mu_m3_s2,
+    ) - planet.radius_m;
+    // (NaN compares false: the full predicate decides then.)
+    if vac < setup.guidance.law.target_orbit_altitude_m {
+        return false;
+    }
+    cutoff_at(setup, y).reached()
 }
 
 /// `cmd` with every engine off (the plant's latched cut-off).
@@ -385,6 +409,61 @@ fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &Plan
 /// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link):
 /// take-off to burnout, then the atmospheric coast to the exit altitude (module docs).
 pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
+    fly_traced(setup, guidance, None)
+}
+
+/// The guidance inputs and commands of one flight, in order: the trajectory digest's input,
+/// kept so that the digest is computed only for the flight that reports it.
+#[derive(Debug, Clone, Default)]
+pub struct StepLog {
+    steps: Vec<(NavInput, Command)>,
+}
+
+impl StepLog {
+    /// The trajectory digest of the logged flight (the value [`fly_with`] computes as it flies).
+    pub fn digest(&self) -> Fnv1a64 {
+        let mut d = Fnv1a64::new();
+        for (nav, cmd) in &self.steps {
+            d.nav(nav);
+            d.command(cmd);
+        }
+        d
+    }
+    /// The logged (guidance input, command) pairs, in flight order.
+    pub fn steps(&self) -> &[(NavInput, Command)] {
+        &self.steps
+    }
+    /// Number of logged guidance steps.
+    pub fn len(&self) -> usize {
+        self.steps.len()
+    }
+    /// True if no step was logged.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+/// Fly with the kernel in this process (as [`fly`]), logging every guidance input and command
+/// instead of digesting it: the trajectory's `digest` is left at the FNV offset basis, and
+/// `log.digest()` is its value (bit for bit the one [`fly`] reports). A copy of two small structs per
+/// step costs far less than the byte-serial FNV of them, so a sizing loop digests only the flight
+/// it reports.
+pub fn fly_logged(setup: &FlightSetup) -> (Trajectory, StepLog) {
+    let mut log = StepLog::default();
+    let traj = match kernel_for(setup) {
+        Ok(mut k) => fly_traced(setup, &mut k, Some(&mut log)),
+        Err(_) => failed_trajectory(FailureReason::BadConfig),
+    };
+    (traj, log)
+}
+
+/// The flight loop of [`fly_with`]; each guidance input and command goes to `log` when given, to
+/// the trajectory digest otherwise.
+fn fly_traced(
+    setup: &FlightSetup,
+    guidance: &mut dyn GuidanceLink,
+    mut log: Option<&mut StepLog>,
+) -> Trajectory {
     let mut traj = empty_trajectory();
     let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet);
     let dt = setup.dt_s;
@@ -432,7 +511,8 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             traj.failure = Some(fail(FailureReason::Timeout));
             break;
         }
-        let nav = nav_of(&y, tick);
+        let air = us76(y.altitude_m);
+        let nav = nav_from_air(&y, tick, &air);
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
             Err(e) => {
@@ -441,8 +521,13 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
                 break;
             }
         };
-        traj.digest.nav(&nav);
-        traj.digest.command(&cmd);
+        match log.as_deref_mut() {
+            Some(l) => l.steps.push((nav, cmd)),
+            None => {
+                traj.digest.nav(&nav);
+                traj.digest.command(&cmd);
+            }
+        }
         traj.steps += 1;
         traj.faults_seen |= cmd.faults;
         if cmd.phase == Phase::Coast && !cut {
@@ -451,7 +536,9 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
             cut = true;
         }
         let cmd = if cut { engines_off(&cmd) } else { cmd };
-        let ev = plant.eval(&y, &cmd);
+        // The plant at y under cmd, once: the step's peaks and samples and RK4's first stage.
+        let trig = AlphaTrig::of(&cmd);
+        let ev = plant.eval_with(&y, &cmd, &air, trig);
         if cmd.phase != prev_phase {
             match cmd.phase {
                 Phase::PullUp => {
@@ -498,22 +585,22 @@ pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Traject
                 load_factor: ev.load_factor,
             });
         }
-        let mut y1 = plant.rk4(&y, &cmd, dt);
+        let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
-        if burning && cutoff_at(setup, &y1).reached() {
+        if burning && cutoff_reached(setup, &y1) {
             // Locate burnout within the step with the kernel's predicate.
             let (mut lo, mut hi) = (0.0f64, 1.0f64);
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
-                let ym = plant.rk4(&y, &cmd, mid * dt);
-                if cutoff_at(setup, &ym).reached() {
+                let ym = plant.rk4_from(&y, &cmd, mid * dt, &ev.rates, trig);
+                if cutoff_reached(setup, &ym) {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
-            let yb = plant.rk4(&y, &cmd, hi * dt);
+            let yb = plant.rk4_from(&y, &cmd, hi * dt, &ev.rates, trig);
             record_burnout(&mut traj, setup, t + hi * dt, &yb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
