@@ -131,6 +131,4 @@ library_benchmark_group!(
     benchmarks = trajectory, evaluation
 );
 
-fn main() {
-    main!(library_benchmark_groups = kernel_step, mission);
-}
+main!(library_benchmark_groups = kernel_step, mission);

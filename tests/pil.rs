@@ -95,7 +95,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
         "--inject",
         "late:0.01",
     ]);
-    check(&v, 501, "1f34477069304ce6");
+    // Issue 11: moved with the US76 exp·ln change (a few ulp).
+    check(&v, 501, "fd4569f783983605");
     let link = &v["hil"]["link"];
     for k in ["drop", "corrupt", "duplicate", "reorder", "late"] {
         assert!(
@@ -116,5 +117,6 @@ fn pil_reference_mission_matches_the_golden() {
         return;
     }
     let v = pil(&[]);
-    check(&v, 23534, "76fff6eb26a29dc1");
+    // Issue 11: the golden of tests/golden.rs `reference` (sizing secant, US76 exp·ln).
+    check(&v, 19769, "3d99bafaf51f463b");
 }
