@@ -23,8 +23,8 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
     // calibration of tables/reference_mission.toml.
     // moved (issue 11, wt-perf): the sizing loop's secant to 5e-10 (a different, tighter sized
-    // scale) and US76's pow as exp·ln (a few ulp).
-    ("reference", &[], 19769, "3d99bafaf51f463b"),
+    // scale), US76's pow as exp·ln (a few ulp), the burnout bracketed by Illinois (~1e-12 s).
+    ("reference", &[], 19769, "66d4f5cb6e6e064c"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -32,7 +32,7 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration; issue 11 as
         // `reference` (the scale now bracketed at a step of the sizing residual).
         22091,
-        "f533b5004fbc050d",
+        "60c8ba2e382d5660",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust

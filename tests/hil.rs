@@ -28,8 +28,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 integration + paper fit).
-        // Issue 11: moved with it again (sizing secant, US76 exp·ln).
-        assert_eq!(v["trajectory_digest"], "3d99bafaf51f463b", "{t}");
+        // Issue 11: moved with it again (sizing secant, US76 exp·ln, burnout bracket).
+        assert_eq!(v["trajectory_digest"], "66d4f5cb6e6e064c", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 19769);

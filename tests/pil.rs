@@ -117,6 +117,6 @@ fn pil_reference_mission_matches_the_golden() {
         return;
     }
     let v = pil(&[]);
-    // Issue 11: the golden of tests/golden.rs `reference` (sizing secant, US76 exp·ln).
-    check(&v, 19769, "3d99bafaf51f463b");
+    // Issue 11: the golden of tests/golden.rs `reference` (sizing secant, US76 exp·ln, burnout).
+    check(&v, 19769, "66d4f5cb6e6e064c");
 }

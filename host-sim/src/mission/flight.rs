@@ -12,8 +12,10 @@
 //! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
 //! the step with the kernel's own cut-off predicate, [`guidance_core::coast::cutoff`] (vacuum
 //! apogee and onboard post-drag coast prediction at or above the target): when it holds at the
-//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is found by 40 bisections
-//! (each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
+//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is bracketed to 2⁻⁴⁰ (what 40
+//! bisections give) by the Illinois method on the predicate's margin `min(h_a,vac, h_a,pred) −
+//! h_target` (bisection where a margin is not finite; at most 60 margins, typically about 10;
+//! each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
 //! good (the plant latches the cut-off: every later command is flown with zero throttles and the
 //! rocket off) and the rest of the step is coasted. The kernel confirms the cut-off on the next
 //! tick ([`guidance_core::coast::Cutoff::confirmed`]) and flies its coast attitude. A cut-off the
@@ -355,12 +357,15 @@ pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
     coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
 }
 
-/// `cutoff_at(setup, y).reached()`, with the vacuum apogee tested first: below the target the
-/// cut-off cannot hold ([`coast::Cutoff::reached`] needs it at or above the target), and the
-/// coast predictor, which [`coast::cutoff`] runs from the target less
-/// [`coast::CUTOFF_CONFIRM_BAND_M`] on, is skipped. The same answer at every state, bit for bit.
-fn cutoff_reached(setup: &FlightSetup, y: &PlantState) -> bool {
+/// The cut-off margin at plant state `y`, m: non-negative exactly where
+/// `cutoff_at(setup, y).reached()` holds ([`coast::Cutoff::reached`]: vacuum and predicted apogee at
+/// or above the target), `min(vacuum, predicted apogee) − target` there; below the target the
+/// vacuum apogee's own margin (the coast predictor, which [`coast::cutoff`] runs from the target
+/// less [`coast::CUTOFF_CONFIRM_BAND_M`] on, is not run: the cut-off cannot hold); −∞ for a coast
+/// that does not leave the atmosphere, NaN for a non-finite state (never reached).
+fn cutoff_margin(setup: &FlightSetup, y: &PlantState) -> f64 {
     let planet = setup.guidance.planet;
+    let target = setup.guidance.law.target_orbit_altitude_m;
     let vac = guidance_core::orbit::apogee_radius_m(
         y.speed_m_s,
         y.gamma_rad,
@@ -368,11 +373,67 @@ fn cutoff_reached(setup: &FlightSetup, y: &PlantState) -> bool {
         planet.omega_rad_s,
         planet.mu_m3_s2,
     ) - planet.radius_m;
-    // (NaN compares false: the full predicate decides then.)
-    if vac < setup.guidance.law.target_orbit_altitude_m {
-        return false;
+    if !(vac >= target) {
+        return vac - target;
     }
-    cutoff_at(setup, y).reached()
+    let c = cutoff_at(setup, y);
+    let (v, p) = (c.vacuum_apogee_altitude_m, c.predicted_apogee_altitude_m);
+    if v.is_nan() || p.is_nan() {
+        return f64::NAN;
+    }
+    (if p < v { p } else { v }) - target
+}
+
+/// Width of the burnout bracket in step fractions: 2⁻⁴⁰ (what 40 bisections of the step give).
+const BURNOUT_BRACKET: f64 = 1.0 / 1_099_511_627_776.0;
+/// Bound on the margin evaluations of one burnout location.
+const BURNOUT_MAX_EVALUATIONS: u32 = 60;
+
+/// The burnout fraction of a step: the upper end `hi` of a bracket `[lo, hi]` of width ≤
+/// [`BURNOUT_BRACKET`] with the cut-off not reached at `lo` and reached at `hi` (`margin(f) ≥ 0`),
+/// from `m0 = margin(0) < 0` (or NaN when unknown) and `m1 = margin(1) ≥ 0`. Illinois (modified
+/// regula falsi: the function value of an end kept twice in a row is halved, so both ends
+/// converge), with a bisection whenever an end's margin is not finite or the interpolated point is
+/// not inside the bracket; at most [`BURNOUT_MAX_EVALUATIONS`] margins, then the current `hi`.
+/// A fixed sequence of operations on the margins: deterministic.
+fn burnout_fraction(mut margin: impl FnMut(f64) -> f64, m0: f64, m1: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut m_lo, mut m_hi) = (m0, m1);
+    // Which end the previous point replaced: +1 hi, −1 lo, 0 none yet.
+    let mut last = 0i8;
+    for _ in 0..BURNOUT_MAX_EVALUATIONS {
+        if hi - lo <= BURNOUT_BRACKET {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let x = if m_lo.is_finite() && m_hi.is_finite() && m_hi > m_lo {
+            let x = lo + (hi - lo) * (-m_lo / (m_hi - m_lo));
+            if x > lo && x < hi {
+                x
+            } else {
+                mid
+            }
+        } else {
+            mid
+        };
+        let m = margin(x);
+        if m >= 0.0 {
+            hi = x;
+            m_hi = m;
+            if last == 1 {
+                m_lo *= 0.5;
+            }
+            last = 1;
+        } else {
+            lo = x;
+            m_lo = m;
+            if last == -1 {
+                m_hi *= 0.5;
+            }
+            last = -1;
+        }
+    }
+    hi
 }
 
 /// `cmd` with every engine off (the plant's latched cut-off).
@@ -473,6 +534,8 @@ fn fly_traced(
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
     let mut cut = false;
+    // The cut-off margin at y, when the previous step computed it (its end state is y).
+    let mut margin_at_y: Option<f64> = None;
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -588,24 +651,30 @@ fn fly_traced(
         let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
-        if burning && cutoff_reached(setup, &y1) {
-            // Locate burnout within the step with the kernel's predicate.
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                let ym = plant.rk4_from(&y, &cmd, mid * dt, &ev.rates, trig);
-                if cutoff_reached(setup, &ym) {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
+        let m1 = if burning {
+            cutoff_margin(setup, &y1)
+        } else {
+            f64::NAN
+        };
+        if burning && m1 >= 0.0 {
+            // Locate burnout within the step with the kernel's predicate (its margin at y is the
+            // previous step's end margin when that step was tested, else evaluated now).
+            let m0 = match margin_at_y {
+                Some(m) => m,
+                None => cutoff_margin(setup, &y),
+            };
+            let hi = burnout_fraction(
+                |f| cutoff_margin(setup, &plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig)),
+                m0,
+                m1,
+            );
             let yb = plant.rk4_from(&y, &cmd, hi * dt, &ev.rates, trig);
             record_burnout(&mut traj, setup, t + hi * dt, &yb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
+        margin_at_y = if burning && !cut { Some(m1) } else { None };
         y = y1;
         tick += 1;
     }
@@ -614,4 +683,44 @@ fn fly_traced(
     }
     traj.state = y;
     traj
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs `burnout_fraction` on `margin`, counting the evaluations.
+    fn locate(margin: impl Fn(f64) -> f64, m0: f64) -> (f64, u32) {
+        let mut n = 0;
+        let hi = burnout_fraction(
+            |f| {
+                n += 1;
+                margin(f)
+            },
+            m0,
+            margin(1.0),
+        );
+        (hi, n)
+    }
+
+    #[test]
+    fn burnout_fraction_brackets_a_smooth_root_to_2_pow_40_in_few_margins() {
+        // A curved margin with its root at f = 0.3 (h in m, as the apogee margins).
+        let m = |f: f64| 4_000.0 * (f - 0.3) + 900.0 * (f - 0.3) * (f + 0.2);
+        let (hi, n) = locate(m, m(0.0));
+        assert!(m(hi) >= 0.0 && hi >= 0.3 && hi - 0.3 <= 2.0 * BURNOUT_BRACKET, "{hi}");
+        assert!(n <= 25, "{n} margins (40 bisections before)");
+    }
+
+    #[test]
+    fn burnout_fraction_bisects_where_margins_are_not_finite() {
+        // No coast exit (−∞) below 0.6, a finite margin above; unknown margin at the start.
+        let m = |f: f64| if f < 0.6 { f64::NEG_INFINITY } else { f - 0.6 };
+        let (hi, n) = locate(m, f64::NAN);
+        assert!(hi >= 0.6 && hi - 0.6 <= 2.0 * BURNOUT_BRACKET, "{hi}");
+        assert!(n <= BURNOUT_MAX_EVALUATIONS);
+        // Reached at the start already: the bracket closes on 0 from above.
+        let (hi, _) = locate(|f| f + 1.0, 1.0);
+        assert!(hi > 0.0 && hi <= 2.0 * BURNOUT_BRACKET, "{hi}");
+    }
 }
