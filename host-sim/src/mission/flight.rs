@@ -373,7 +373,7 @@ fn cutoff_margin(setup: &FlightSetup, y: &PlantState) -> f64 {
         planet.omega_rad_s,
         planet.mu_m3_s2,
     ) - planet.radius_m;
-    if !(vac >= target) {
+    if vac < target || vac.is_nan() {
         return vac - target;
     }
     let c = cutoff_at(setup, y);
@@ -708,7 +708,10 @@ mod tests {
         // A curved margin with its root at f = 0.3 (h in m, as the apogee margins).
         let m = |f: f64| 4_000.0 * (f - 0.3) + 900.0 * (f - 0.3) * (f + 0.2);
         let (hi, n) = locate(m, m(0.0));
-        assert!(m(hi) >= 0.0 && hi >= 0.3 && hi - 0.3 <= 2.0 * BURNOUT_BRACKET, "{hi}");
+        assert!(
+            m(hi) >= 0.0 && hi >= 0.3 && hi - 0.3 <= 2.0 * BURNOUT_BRACKET,
+            "{hi}"
+        );
         assert!(n <= 25, "{n} margins (40 bisections before)");
     }
 
