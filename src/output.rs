@@ -243,10 +243,15 @@ impl Drop for Staging {
 
 /// The trajectory CSV text.
 pub fn trajectory_csv(ev: &Evaluation) -> String {
+    samples_csv(&ev.samples)
+}
+
+/// The trajectory CSV text of `samples` (the columns of `trajectory.csv`).
+pub fn samples_csv(samples: &[host_sim::mission::flight::Sample]) -> String {
     let mut s = String::from(
         "t_s,phase,h_m,v_m_s,mach,q_pa,gamma_deg,alpha_deg,phi,thrust_turboramjet_n,thrust_ramscramjet_n,thrust_rocket_n,mass_kg,load_factor\n",
     );
-    for x in &ev.samples {
+    for x in samples {
         s.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             x.t_s,
@@ -333,6 +338,11 @@ pub fn simulate_report(ev: &Evaluation) -> String {
         t(s.rocket_ignition_time_s),
         t(s.airbreathing_shutdown_time_s),
         s.scramjet_rocket_overlap_s
+    ));
+    out.push_str(&format!(
+        "ram/scramjet at full throttle in cruise: {} (paper: about {:.0} s, Fig. 8's third thrust maximum)\n",
+        t(s.scramjet_saturation_time_s),
+        host_sim::paper::SCRAMJET_SATURATION_TIME_S
     ));
     out.push_str(&format!(
         "peaks: q {:.0} Pa, load factor {:.2}, alpha {:.2} deg; circularization dv {:.1} m/s, perigee {:.1} km\n",

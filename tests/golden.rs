@@ -19,31 +19,32 @@ use std::process::Command;
 /// (name, `--set` overrides of the reference mission, steps, digest)
 const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // The paper's Table 1 design (reaches orbit).
-    // moved (issue 9 integration): (a) credible physics, (b) effective-Isp cruise law, (c) burnout
-    // in any rocket phase + atmospheric coast, the predictor/plant coast fix, and the paper-fit
-    // calibration of tables/reference_mission.toml.
-    // moved (issue 11, wt-perf): the sizing loop's secant to 5e-10 (a different, tighter sized
-    // scale), US76's pow as exp·ln (a few ulp), the burnout bracketed by Illinois (~1e-12 s).
-    ("reference", &[], 19769, "66d4f5cb6e6e064c"),
+    // moved (issue 9, second integration): (a) credible physics, (b) the handover cruise law
+    // (the ram/scramjet keeps the turboramjet's acceleration at the switch), (c) the paper-fit
+    // calibration refitted for it (tables/reference_mission.toml), (d) the THR persistence rule
+    // also asks for the previous speed and mass near the input's, (e) the handover acceleration
+    // extrapolated to the switch Mach; then (issue 12) the coast predictor's density-adapted RK4
+    // step (apogee 399.999 -> 400.001 km).
+    // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
+    // bracket); same steps.
+    ("reference", &[], 24741, "5788d2074be1568a"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
-        // moved: as `reference` (a)(b)(c), coast fix, paper-fit calibration; issue 11 as
-        // `reference` (the scale now bracketed at a step of the sizing residual).
-        22091,
-        "60c8ba2e382d5660",
+        // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
+        // moved: as `reference`, issue 11 merged.
+        27018,
+        "2f2cdf685f841a2e",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
-    // Moved by issue 9 (was 840, 58604cdafadb46aa): the apogee telemetry now uses the robust
-    // orbit form (same step count).
     (
         "crash",
         &["turboramjet_inlet_area_m2=1.0"],
-        // moved: (a) local-speed C_T and inlet spillage drag, and the paper-fit turboramjet C_T
-        // 1.55 -> 1.096: the crash comes sooner (44.6 s). Issue 11: US76 exp·ln (a few ulp).
-        223,
-        "b1226002b982513d",
+        // moved: the refitted turboramjet C_T (1.304): the crash comes at 49.4 s.
+        // moved: issue 11 merged (US76 exp·ln, a few ulp); same steps.
+        247,
+        "402ac76d9b8fde1f",
     ),
 ];
 

@@ -27,21 +27,22 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         let (code, v, err, _) = hil(&["--transport", t, "--json"]);
         assert_eq!(code, Some(0), "{t}: {err}");
         assert_eq!(v["status"], "orbit");
-        // The pinned golden of tests/golden.rs (moved with it: issue 9 integration + paper fit).
-        // Issue 11: moved with it again (sizing secant, US76 exp·ln, burnout bracket).
-        assert_eq!(v["trajectory_digest"], "66d4f5cb6e6e064c", "{t}");
+        // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit,
+        // issue 12 predictor step).
+        // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
+        assert_eq!(v["trajectory_digest"], "5788d2074be1568a", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 19769);
+        assert_eq!(k["count"], 24741);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }
 }
 
 const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
-// moved with the `crash` golden of tests/golden.rs (issue 9 (a) + paper-fit turboramjet C_T).
-// Issue 11: moved with it again (US76 exp·ln).
-const CRASH_DIGEST: &str = "b1226002b982513d";
+// moved with the `crash` golden of tests/golden.rs (issue 9 refit).
+// Moved with it again: issue 11 merged (US76 exp·ln).
+const CRASH_DIGEST: &str = "402ac76d9b8fde1f";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

@@ -11,9 +11,11 @@
 //! Unpowered point-mass equations ([`crate::model::rates`] with zero thrust, the onboard aero
 //! table at the coast α, its cd0 raised by the coast configuration's increment
 //! [`crate::VehicleModel::coast_cd0_increment`] — the host's coast drag beyond the aero table,
-//! zero with today's plant, which flies the aero table alone), mass constant, RK4 with the
-//! fixed step [`COAST_STEP_S`] for at most [`COAST_MAX_STEPS`] steps, from the navigation
-//! state. The atmosphere is the standard's
+//! zero with today's plant, which flies the aero table alone), mass constant, RK4 for at most
+//! [`COAST_MAX_STEPS`] steps from the navigation state, each step adapted to the density's time
+//! scale along the coast ([`coast_step_s`]: 2–32 s, ≈ 4 steps per density e-folding; issue 12 —
+//! the fixed 2-s step took ≈ 300 steps, 17–25 million Thumb-2 instructions per prediction on the
+//! M4F). The atmosphere is the standard's
 //! density profile anchored on the navigation air data at the start (ρ0 measured):
 //! [`STD_LN_DENSITY`], the US76 `ln ρ` every 1 km from 20 to 120 km, piecewise linear, clamped
 //! outside; the speed of sound likewise ([`STD_SPEED_OF_SOUND_M_S`]) for the Mach number of
@@ -71,13 +73,20 @@
 use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::math;
-use crate::model::{rates, AeroCoefficients, AeroTable, FlightCondition, ForceModel};
+use crate::model::{
+    rates_with, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig,
+};
 use crate::orbit;
 use crate::table::Cursor;
 
-/// Fixed integration step of the coast predictor, s.
+/// Shortest integration step of the coast predictor, s (the fixed step it had before the
+/// step adapted to the density, issue 12).
 pub const COAST_STEP_S: f64 = 2.0;
-/// Largest number of predictor steps (bound on the predicted coast: 1024 s).
+/// Longest integration step of the coast predictor, s.
+pub const COAST_MAX_STEP_S: f64 = 32.0;
+/// Steps per density e-folding along the predicted coast ([`coast_step_s`]).
+pub const COAST_STEPS_PER_E_FOLD: f64 = 4.0;
+/// Largest number of predictor steps (bound on the predicted coast: ≥ 1024 s).
 pub const COAST_MAX_STEPS: u32 = 512;
 /// Lowest altitude of the predictor's standard profiles, m.
 pub const STD_PROFILE_BASE_M: f64 = 20_000.0;
@@ -142,6 +151,50 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
     let lo = table.get(i).copied().unwrap_or(1.0);
     let hi = table.get(i + 1).copied().unwrap_or(lo);
     lo + (hi - lo) * (x - i as f64)
+}
+
+/// The predictor's step at altitude `h_m` (m), climb rate `h_dot_m_s` (m/s) and a bound
+/// `h_ddot_m_s2` (m/s²) on the climb rate's change: the time over which the density changes by
+/// 1/[`COAST_STEPS_PER_E_FOLD`] of an e-folding along the coast, clamped to
+/// [[`COAST_STEP_S`], [`COAST_MAX_STEP_S`]] (s); the shortest step for a NaN.
+///
+/// ```text
+/// k = |d lnρ_std/dh|,  Δlnρ(Δt) ≤ k·(|ḣ|·Δt + ½|ḧ|·Δt²) = 1/N
+/// Δt = clamp(2/(N·(k|ḣ| + sqrt((k|ḣ|)² + 2k|ḧ|/N))), Δt_min, Δt_max)
+/// ```
+///
+/// The drag, the only force of the coast that is not Kepler's, varies as ρ(h(t)); its time
+/// scale is the density scale height over the climb rate, H/|ḣ| (≈ 14 s at the reference
+/// burnout, where Δt ≈ 3.5 s; the old fixed step was 2 s), and the ḧ term keeps the step short
+/// where the climb rate is about to change (a level or descending start: ḣ ≈ 0 but γ̇ ≠ 0).
+/// Above the dense layers the time scale grows to minutes and the motion is nearly Keplerian
+/// (period ≈ 90 min), where RK4's error at 32 s is far below a metre. The measured effect on
+/// the flown apogee is in `docs/model.md` (coast predictor).
+pub fn coast_step_s(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64) -> f64 {
+    let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
+    let last = STD_LN_DENSITY.len() - 2;
+    let i = if x.is_nan() || x < 0.0 {
+        0
+    } else if x > last as f64 {
+        last
+    } else {
+        x as usize
+    };
+    let lo = STD_LN_DENSITY.get(i).copied().unwrap_or(0.0);
+    let hi = STD_LN_DENSITY.get(i + 1).copied().unwrap_or(lo);
+    let k = (hi - lo).abs() / STD_PROFILE_STEP_M;
+    let n = COAST_STEPS_PER_E_FOLD;
+    // e-foldings per second along the coast, and per second² of the climb rate's change.
+    let b = k * h_dot_m_s.abs();
+    let a = k * h_ddot_m_s2.abs();
+    let dt = 2.0 / (n * (b + math::sqrt(b * b + 2.0 * a / n)));
+    if dt.is_nan() || dt < COAST_STEP_S {
+        COAST_STEP_S
+    } else if dt > COAST_MAX_STEP_S {
+        COAST_MAX_STEP_S
+    } else {
+        dt
+    }
 }
 
 /// Dead band of the kernel's cut-off confirmation below the target apogee, m (module docs).
@@ -223,8 +276,10 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             ab_full_thrust_n: 0.0,
             rocket_thrust_n: 0.0,
         };
-        let r = rates(&fc, &fm, alpha, 0.0);
-        let h_dot = y.v * math::sin(y.g);
+        // sin γ once for the rates and ḣ (the same bits as computing it twice).
+        let trig = GammaTrig::of(y.g);
+        let r = rates_with(&fc, &fm, alpha, 0.0, trig);
+        let h_dot = y.v * trig.sin;
         let dy = Y {
             v: r.v_dot_m_s2,
             g: r.gamma_dot_rad_s,
@@ -237,7 +292,6 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         g: y.g + s * k.g,
         h: y.h + s * k.h,
     };
-    let dt = COAST_STEP_S;
     let mut y = Y {
         v: v0,
         g: nav.gamma_rad,
@@ -260,6 +314,9 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
             break;
         }
         let (k1, d1) = f(&y);
+        // The step from the first stage (no extra evaluation): ḣ, and |ḧ| ≤ |V·γ̇| + |V̇|
+        // (ḧ = V̇·sinγ + V·cosγ·γ̇).
+        let dt = coast_step_s(y.h, k1.h, (y.v * k1.g).abs() + k1.v.abs());
         let (k2, d2) = f(&add(&y, &k1, 0.5 * dt));
         let (k3, d3) = f(&add(&y, &k2, 0.5 * dt));
         let (k4, d4) = f(&add(&y, &k3, dt));
@@ -267,7 +324,7 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
         y = add(&y, &sum, dt / 6.0);
         loss += (dt / 6.0) * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
         n += 1;
-        time = f64::from(n) * dt;
+        time += dt;
         exit_reached = y.h >= exit;
     }
     let ra = orbit::apogee_radius_m(

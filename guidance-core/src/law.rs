@@ -16,9 +16,11 @@
 //!   `q̇_c = (q_cruise − q)/τ_q`, the commanded q̇ clamped to ±q̇_max.
 //! * **Initial ascent**: `γ̇_c = γ̇_ascent` (design parameter) and, from (1),
 //!   `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`. Both rates given → 2×2 solve for (α, φ).
-//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull): the throttle is the law's own
-//!   objective, not a commanded acceleration: φ maximizes the effective specific impulse
-//!   ([`cruise_throttle`], below); then q is held with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
+//! * **Cruise, ram/scramjet** (M ≥ M_switch until M_pull), two laws
+//!   ([`crate::config::CruiseThrottle`]): the handover (default) commands the acceleration the
+//!   turboramjet had at the switch and solves 2×2 for (α, φ), never above the effective-Isp
+//!   optimum; the fuel-optimal law takes φ maximizing the effective specific impulse
+//!   ([`cruise_throttle`], below) and holds q with α alone, `γ̇_c(α) = (γ_q(V̇(α, φ)) − γ)/τ_γ`
 //!   with V̇ the vehicle's own at the candidate α and `sinγ_q = H·(2·V̇/V − q̇_c/q)/V` (the
 //!   flight-path angle that makes (1) give q̇_c at that acceleration, clamped to ±γ_q,max):
 //!   1-D solve for α. Once φ reaches 1 it stays there (the paper: "as soon as it saturates at
@@ -96,7 +98,9 @@
 //! to every command) and raises [`Faults::SOLVE_FALLBACK`](crate::Faults::SOLVE_FALLBACK).
 
 use crate::math;
-use crate::model::{rates, FlightCondition, ForceModel, Rates};
+#[cfg(any(doc, test))]
+use crate::model::rates;
+use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
 use nalgebra::{Matrix2, Vector2};
 
 /// Iteration bound of every Newton solve.
@@ -141,9 +145,12 @@ pub struct QHold {
 impl QHold {
     /// Target flight-path angle γ_q for acceleration `v_dot` and its derivative dγ_q/dV̇.
     pub fn target(&self, v_dot_m_s2: f64) -> (f64, f64) {
+        self.target_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
+    }
+    /// [`QHold::target`] with `smax = sin(γ_max)` given (computed once per solve).
+    fn target_with(&self, v_dot_m_s2: f64, smax: f64) -> (f64, f64) {
         let v = self.speed_m_s;
         let s = self.scale_height_m * (2.0 * v_dot_m_s2 / v - self.q_dot_cmd_pa_s / self.q_pa) / v;
-        let smax = math::sin(self.gamma_max_rad);
         if s > smax {
             (self.gamma_max_rad, 0.0)
         } else if s < -smax {
@@ -156,7 +163,11 @@ impl QHold {
     }
     /// γ̇_c and ∂γ̇_c/∂V̇.
     pub fn command(&self, v_dot_m_s2: f64) -> (f64, f64) {
-        let (g, dg) = self.target(v_dot_m_s2);
+        self.command_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
+    }
+    /// [`QHold::command`] with `smax = sin(γ_max)` given.
+    fn command_with(&self, v_dot_m_s2: f64, smax: f64) -> (f64, f64) {
+        let (g, dg) = self.target_with(v_dot_m_s2, smax);
         (
             (g - self.gamma_rad) / self.tau_gamma_s,
             dg / self.tau_gamma_s,
@@ -164,11 +175,26 @@ impl QHold {
     }
 }
 
-impl GammaRateCommand {
+/// A [`GammaRateCommand`] ready for the many evaluations of one solve: `sin(γ_max)` of a q-hold
+/// computed once (the same bits as [`QHold::command`] computing it each time).
+#[derive(Clone, Copy)]
+struct RateCommand {
+    cmd: GammaRateCommand,
+    sin_gamma_max: f64,
+}
+
+impl RateCommand {
+    fn new(cmd: GammaRateCommand) -> Self {
+        let sin_gamma_max = match cmd {
+            GammaRateCommand::Fixed(_) => 0.0,
+            GammaRateCommand::QHold(q) => math::sin(q.gamma_max_rad),
+        };
+        Self { cmd, sin_gamma_max }
+    }
     fn eval(&self, v_dot_m_s2: f64) -> (f64, f64) {
-        match self {
-            GammaRateCommand::Fixed(g) => (*g, 0.0),
-            GammaRateCommand::QHold(q) => q.command(v_dot_m_s2),
+        match self.cmd {
+            GammaRateCommand::Fixed(g) => (g, 0.0),
+            GammaRateCommand::QHold(q) => q.command_with(v_dot_m_s2, self.sin_gamma_max),
         }
     }
 }
@@ -263,6 +289,32 @@ pub fn solve_alpha(
     alpha_guess_rad: f64,
     limits: &Limits,
 ) -> Solution {
+    let trig = GammaTrig::of(fc.gamma_rad);
+    solve_alpha_with(
+        fc,
+        fm,
+        RateCommand::new(cmd),
+        phi,
+        alpha_guess_rad,
+        limits,
+        trig,
+    )
+}
+
+/// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
+/// every [`rates`] evaluation is [`rates_with`] on `trig`, and the solution's rates are those
+/// of the converged iterate when it converged there (the same function of the same α).
+fn solve_alpha_with(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: RateCommand,
+    phi: f64,
+    alpha_guess_rad: f64,
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
+    let rates =
+        |fc: &FlightCondition, fm: &ForceModel, a: f64, phi: f64| rates_with(fc, fm, a, phi, trig);
     let lo = limits.alpha_min_rad;
     let hi = limits.alpha_max_rad;
     let mut a = clamp(alpha_guess_rad, lo, hi);
@@ -271,12 +323,14 @@ pub fn solve_alpha(
     }
     let mut iterations = 0;
     let mut status = SolveStatus::Fallback;
+    let mut at_root = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, phi);
         let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
             status = SolveStatus::Converged;
+            at_root = Some((r, gc));
             break;
         }
         iterations += 1;
@@ -303,8 +357,10 @@ pub fn solve_alpha(
             a = next;
         }
     }
-    let r = rates(fc, fm, a, phi);
-    let gc = cmd.eval(r.v_dot_m_s2).0;
+    let (r, gc) = at_root.unwrap_or_else(|| {
+        let r = rates(fc, fm, a, phi);
+        (r, cmd.eval(r.v_dot_m_s2).0)
+    });
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
     }
@@ -335,15 +391,20 @@ pub fn solve_alpha_phi(
     if !p.is_finite() {
         p = 0.5;
     }
+    let trig = GammaTrig::of(fc.gamma_rad);
+    let rates =
+        |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
+    let cmd = RateCommand::new(cmd);
     let mut iterations = 0;
-    let mut converged = false;
+    let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, p);
         let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
         let fg = r.gamma_dot_rad_s - gc;
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
         if fg.abs() <= TOL_GAMMA_DOT && fv.abs() <= TOL_V_DOT {
-            converged = true;
+            // The rates at the root, reused below (the same function of the same (α, φ)).
+            converged = Some((r, gc));
             break;
         }
         iterations += 1;
@@ -375,25 +436,24 @@ pub fn solve_alpha_phi(
         (p, SolveStatus::Converged)
     };
     let inside = a >= limits.alpha_min_rad && a <= limits.alpha_max_rad;
-    if converged && inside && sat == SolveStatus::Converged {
-        let r = rates(fc, fm, a, p);
+    if let (Some((r, gc)), true, SolveStatus::Converged) = (converged, inside, sat) {
         return Solution {
             alpha_rad: a,
             phi: p,
             status: SolveStatus::Converged,
             iterations,
             rates: r,
-            gamma_dot_cmd_rad_s: cmd.eval(r.v_dot_m_s2).0,
+            gamma_dot_cmd_rad_s: gc,
         };
     }
-    if !converged && sat == SolveStatus::Converged {
+    if converged.is_none() && sat == SolveStatus::Converged {
         // Not converged with φ in range: fallback on the clamped last iterate.
-        let mut s = solve_alpha(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits);
+        let mut s = solve_alpha_with(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits, trig);
         s.iterations += iterations;
         s.status = SolveStatus::Fallback;
         return s;
     }
-    let mut s = solve_alpha(fc, fm, cmd, phi_fixed, a, limits);
+    let mut s = solve_alpha_with(fc, fm, cmd, phi_fixed, a, limits, trig);
     s.iterations += iterations;
     if s.status == SolveStatus::Converged {
         s.status = if sat == SolveStatus::Converged {

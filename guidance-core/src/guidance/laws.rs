@@ -7,7 +7,7 @@
 //! bits are reproducible.
 
 use super::clamp;
-use crate::config::{DesignParameters, GuidanceConfig, LawParameters};
+use crate::config::{CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
@@ -124,7 +124,11 @@ pub(super) fn schedule(
     };
     let weight = nav.mass_kg * planet.g0_m_s2;
     let tw_pct = 100.0 * ab_full / weight;
-    let prev_pct = previous.map(|p| p.ab_thrust_to_weight_pct);
+    // Persistence: the previous estimate near THR, from a sample of nearly the same speed and
+    // mass (one outlying V or m cannot light the rocket; crate::phase::PERSIST_SPEED_MASS_FRAC).
+    let prev_pct = previous
+        .filter(|p| p.speed_and_mass_near(nav.speed_m_s, nav.mass_kg))
+        .map(|p| p.ab_thrust_to_weight_pct);
     let rocket_on = sched.thr_trigger(phase, tw_pct, prev_pct, design.thr);
     let rocket_thrust = if rocket_on {
         let f = cfg.vehicle.rocket_vacuum_thrust_n
@@ -214,51 +218,153 @@ pub(super) fn initial_ascent(
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
 
-/// Phase 2: q-hold with α alone, a 1-D solve for α with the model's own V̇ at the throttle φ.
-/// Turboramjet (and no air-breather): φ = 1. Ram/scramjet: φ maximizes the effective specific
-/// impulse, [`law::cruise_throttle`] with the drag at the current α (`guess.0`, the previous
-/// command's), until it reaches 1, which latches `sj_saturated` (φ = 1 from then on). Status:
-/// the 1-D solve's, reported as `PhiSaturated` / `PhiAtMinimum` when it converged with φ at 1 /
-/// at φ_min chosen by the objective on this tick. (`_law_p` is unused since the law lost its
-/// fixed cruise acceleration; kept so the call site does not change.)
+/// The turboramjet's last two cruise samples, for the handover acceleration (SI units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Handover {
+    /// (Mach [-], V̇ m/s²) of the step before the last turboramjet cruise step.
+    pub previous: (f64, f64),
+    /// (Mach [-], V̇ m/s²) of the last turboramjet cruise step.
+    pub last: (f64, f64),
+}
+
+impl Handover {
+    /// Record a turboramjet cruise step at `mach` with the model's `v_dot_m_s2` (non-finite
+    /// values are not recorded).
+    pub fn record(&mut self, mach: f64, v_dot_m_s2: f64) {
+        if mach.is_finite() && v_dot_m_s2.is_finite() {
+            self.previous = self.last;
+            self.last = (mach, v_dot_m_s2);
+        }
+    }
+
+    /// The acceleration at the switch Mach `mach_switch`, m/s²: the last two samples
+    /// extrapolated linearly in Mach, `a = a₁ + (a₁ − a₀)·r`, `r = (M_sw − M₁)/(M₁ − M₀)`
+    /// clamped to [0, 2] (the last sample, when the two do not bracket a usable slope). This
+    /// makes the handover independent of where the last guidance tick falls before the switch
+    /// (a tick-sampled value moved the payload in steps: docs/model.md, "The cruise throttle").
+    pub fn accel_at_switch_m_s2(&self, mach_switch: f64) -> f64 {
+        let ((m0, a0), (m1, a1)) = (self.previous, self.last);
+        let dm = m1 - m0;
+        if !(dm > 0.0) || !(m0 > 0.0) {
+            return a1;
+        }
+        let r = clamp((mach_switch - m1) / dm, 0.0, 2.0);
+        let a = a1 + (a1 - a0) * r;
+        if a.is_finite() {
+            a
+        } else {
+            a1
+        }
+    }
+}
+
+/// Phase 2: q-hold, the paper's cruise ("φ keeps increasing along the flight path until it
+/// saturates, then α alone holds q").
+///
+/// * Turboramjet (and no air-breather): φ = 1, a 1-D solve for α with the model's own V̇; that
+///   V̇ is recorded in `handover` every such step ([`Handover`]: the acceleration the vehicle
+///   has when the Mach-3 switch comes, extrapolated to the switch Mach).
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
+///   handover**. The new engine keeps the acceleration the turboramjet had at the switch,
+///   `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold. φ follows the thrust the vehicle needs
+///   for a_h (it rises as C_T(M) falls, dips where the drag falls faster); when it reaches 1 the
+///   law is saturated (the paper's third thrust maximum; α alone holds q from then on). The
+///   throttle never exceeds the effective-specific-impulse optimum φ* ([`law::cruise_throttle`],
+///   drag at the current α, `guess.0`) on any exit of the 2×2 solve: if φ* is lower, or the 2×2
+///   solve saturates while φ* < 1, φ = φ* with a 1-D solve for α. Without a usable handover
+///   acceleration (non-finite or ≤ 0: the switch did not happen in the cruise), φ = φ*. A
+///   small positive a_h flies a slow, fuel-hungry cruise (T ≈ D): the design pays for it, and the
+///   payload is continuous in a_h down to 0 but jumps there to the φ* law.
+/// * Ram/scramjet, not saturated, [`CruiseThrottle::MaxEffectiveIsp`]: φ = φ* on every step, a
+///   1-D solve for α (the fuel-optimal cruise at fixed q).
+///
+/// Saturation latches `sj_saturated` only when the law asks for φ = 1 on two consecutive
+/// accepted steps (`sat_pending` remembers the first): one outlying input cannot latch it (the
+/// persistence rule of [`crate::phase`]). Status: the solve's, reported as `PhiSaturated` when φ
+/// is 1 on this tick and `PhiAtMinimum` when φ* sits at φ_min.
 pub(super) fn cruise(
     s: &Scheduled,
-    _law_p: &LawParameters,
+    mach: f64,
+    law_p: &LawParameters,
     guess: (f64, f64),
     sj_saturated: &mut bool,
+    sat_pending: &mut bool,
+    handover: &mut Handover,
 ) -> LawOutput {
-    let phi = match s.engine {
-        AirBreather::RamScramjet if !*sj_saturated => {
-            let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
-            let cl = s.fm.aero.cl(a);
-            let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
-            law::cruise_throttle(
-                drag,
-                s.fm.ab_full_thrust_n,
-                s.heat_release_x1,
-                s.limits.phi_min,
-            )
+    if s.engine != AirBreather::RamScramjet || *sj_saturated {
+        let sol = law::solve_alpha(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            1.0,
+            guess.0,
+            &s.limits,
+        );
+        if s.engine == AirBreather::Turboramjet && sol.status == SolveStatus::Converged {
+            handover.record(mach, sol.rates.v_dot_m_s2);
         }
-        _ => 1.0,
-    };
-    let sol = law::solve_alpha(
-        &s.fc,
-        &s.fm,
-        GammaRateCommand::QHold(s.qhold),
-        phi,
-        guess.0,
-        &s.limits,
+        return LawOutput::from_solution(&sol, 1.0, sol.rates.v_dot_m_s2);
+    }
+    let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
+    let cl = s.fm.aero.cl(a);
+    let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
+    let phi_opt = law::cruise_throttle(
+        drag,
+        s.fm.ab_full_thrust_n,
+        s.heat_release_x1,
+        s.limits.phi_min,
     );
-    let mut out = LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2);
-    if s.engine == AirBreather::RamScramjet && !*sj_saturated {
-        if phi >= 1.0 {
-            *sj_saturated = true;
-            if sol.status == SolveStatus::Converged {
-                out.status = SolveStatus::PhiSaturated;
+    let a_h = handover.accel_at_switch_m_s2(law_p.mach_switch);
+    let mut held: Option<LawOutput> = None;
+    let mut saturating = false;
+    if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
+        let sol = law::solve_alpha_phi(
+            &s.fc,
+            &s.fm,
+            GammaRateCommand::QHold(s.qhold),
+            a_h,
+            guess,
+            &s.limits,
+        );
+        if sol.status == SolveStatus::PhiSaturated {
+            if phi_opt >= 1.0 {
+                held = Some(LawOutput::from_solution(&sol, 1.0, a_h));
+                saturating = true;
             }
-        } else if phi <= s.limits.phi_min && sol.status == SolveStatus::Converged {
-            out.status = SolveStatus::PhiAtMinimum;
+        } else if sol.phi <= phi_opt {
+            held = Some(LawOutput::from_solution(&sol, sol.phi, a_h));
         }
+    }
+    let out = match held {
+        Some(out) => out,
+        None => {
+            let sol = law::solve_alpha(
+                &s.fc,
+                &s.fm,
+                GammaRateCommand::QHold(s.qhold),
+                phi_opt,
+                guess.0,
+                &s.limits,
+            );
+            let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
+            if phi_opt >= 1.0 {
+                saturating = true;
+                if sol.status == SolveStatus::Converged {
+                    out.status = SolveStatus::PhiSaturated;
+                }
+            } else if phi_opt <= s.limits.phi_min && sol.status == SolveStatus::Converged {
+                out.status = SolveStatus::PhiAtMinimum;
+            }
+            out
+        }
+    };
+    if saturating {
+        if *sat_pending {
+            *sj_saturated = true;
+        }
+        *sat_pending = true;
+    } else {
+        *sat_pending = false;
     }
     out
 }

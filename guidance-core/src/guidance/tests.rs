@@ -37,6 +37,8 @@ fn seed_previous(g: &mut Guidance, n: &NavInput) {
         phi: 1.0,
         ab_thrust_to_weight_pct: 30.0,
         apogee_altitude_m: 400_000.0,
+        speed_m_s: n.speed_m_s,
+        mass_kg: n.mass_kg,
     });
 }
 
@@ -155,7 +157,16 @@ fn cruise_scramjet_saturates_when_drag_is_large_against_full_thrust_then_stays()
     let c = g.step(&n);
     assert_eq!(c.ramscramjet_throttle, 1.0);
     assert_eq!(c.telemetry.solve_status, 2);
-    assert!(g.state.sj_saturated, "latched");
+    assert!(!g.state.sj_saturated, "one step does not latch");
+    let r = replay(&mut g, &n, &c);
+    assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    let n = NavInput { tick: 2, ..n };
+    let c = g.step(&n);
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(
+        g.state.sj_saturated,
+        "two consecutive saturating steps latch"
+    );
     let r = replay(&mut g, &n, &c);
     assert!((r.gamma_dot_rad_s - c.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
     // latched: full throttle even where the objective alone would throttle back (α alone holds q)
@@ -468,4 +479,151 @@ fn parity_kernel_step_per_phase() {
         }
     }
     assert!(moved.is_empty(), "kernel step moved in: {moved:?}");
+}
+
+/// The handover cruise: the turboramjet's full-throttle V̇ is remembered; after the switch the
+/// ram/scramjet is throttled to keep it (2×2 solve), never above the effective-Isp optimum.
+#[test]
+fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 150.0; // turboramjet margin small, the 2×2 solve interior
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    // Mach 2.9 on the turboramjet: full throttle, its V̇ remembered.
+    let n0 = nav(1, 2.9 * 295.07, 0.0, 20_000.0, 300_000.0, 90_000.0);
+    seed_previous(&mut g, &n0);
+    let c0 = g.step(&n0);
+    assert_eq!(c0.turboramjet_throttle, 1.0);
+    assert_eq!(
+        g.state.handover.last,
+        (n0.mach, c0.telemetry.v_dot_cmd_m_s2)
+    );
+    // one sample only: the handover acceleration is that sample's
+    let a_h = g.state.handover.accel_at_switch_m_s2(3.0);
+    assert!(a_h > 0.0, "{a_h}");
+    assert_eq!(a_h, c0.telemetry.v_dot_cmd_m_s2);
+    // Mach 3.05: switched; the scramjet holds V̇ = a_h below full throttle.
+    let n1 = nav(2, 3.05 * 295.07, 0.0, 20_000.0, 300_000.0, 90_000.0);
+    let c1 = g.step(&n1);
+    assert_eq!(c1.turboramjet_throttle, 0.0, "switched at Mach 3");
+    let phi = c1.ramscramjet_throttle;
+    assert!(phi > 0.0 && phi < 1.0, "{phi}");
+    assert_eq!(c1.telemetry.v_dot_cmd_m_s2, a_h);
+    assert_eq!(c1.telemetry.solve_status, 1, "converged");
+    let r = replay(&mut g, &n1, &c1);
+    assert!(
+        (r.v_dot_m_s2 - a_h).abs() < 1e-7,
+        "{} vs {a_h}",
+        r.v_dot_m_s2
+    );
+    assert!((r.gamma_dot_rad_s - c1.telemetry.gamma_dot_cmd_rad_s).abs() < 1e-9);
+    assert!(phi <= expected_cruise_throttle(&mut g, &n1, c0.alpha_rad) + 1e-12);
+    assert!(!g.state.sj_saturated);
+    // The fuel-optimal law ignores the handover acceleration: φ = φ*.
+    let mut cfg2 = cfg;
+    cfg2.law.cruise_throttle = crate::config::CruiseThrottle::MaxEffectiveIsp;
+    let mut g2 = Guidance::with_reference_tables(cfg2).unwrap();
+    g2.state.phase = Phase::Cruise;
+    seed_previous(&mut g2, &n0);
+    g2.step(&n0);
+    assert_eq!(g2.state.handover.accel_at_switch_m_s2(3.0), a_h);
+    let alpha_prev = g2.state.last.alpha_rad;
+    let want = expected_cruise_throttle(&mut g2, &n1, alpha_prev);
+    let c2 = g2.step(&n1);
+    assert_eq!(c2.ramscramjet_throttle, want);
+}
+
+/// With a handover acceleration the scramjet cannot give, φ saturates and latches.
+#[test]
+fn cruise_handover_saturates_and_latches_when_the_scramjet_cannot_keep_up() {
+    let mut g = kernel();
+    g.state.phase = Phase::Cruise;
+    g.state.handover.record(2.99, 50.0);
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 300_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    let c = g.step(&n);
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(!g.state.sj_saturated);
+    let c = g.step(&NavInput { tick: 2, ..n });
+    assert_eq!(c.ramscramjet_throttle, 1.0);
+    assert!(g.state.sj_saturated);
+}
+
+/// Never above φ*: a handover acceleration the scramjet cannot give while lean burning pays
+/// (φ* < 1) flies φ*, not full throttle, and does not latch.
+#[test]
+fn cruise_handover_never_exceeds_the_effective_isp_optimum() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 60.0;
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    g.state.handover.record(2.99, 50.0);
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    let alpha_prev = g.state.last.alpha_rad;
+    let want = expected_cruise_throttle(&mut g, &n, alpha_prev);
+    assert!(want < 1.0, "{want}");
+    for t in 1..4 {
+        let nt = NavInput { tick: t, ..n };
+        let alpha_prev = g.state.last.alpha_rad;
+        let want = expected_cruise_throttle(&mut g, &nt, alpha_prev);
+        let c = g.step(&nt);
+        assert!(
+            c.ramscramjet_throttle <= want + 1e-12,
+            "{} > {want}",
+            c.ramscramjet_throttle
+        );
+    }
+    assert!(!g.state.sj_saturated);
+}
+
+/// One outlying input that makes φ* = 1 (a huge q) does not latch the saturation.
+#[test]
+fn one_outlier_does_not_latch_the_cruise_saturation() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 60.0;
+    let mut g = Guidance::with_reference_tables(cfg).unwrap();
+    g.state.phase = Phase::Cruise;
+    let n = nav(1, 4.0 * 295.07, 0.0, 25_000.0, 60_000.0, 90_000.0);
+    seed_previous(&mut g, &n);
+    g.step(&n);
+    assert!(!g.state.sj_saturated);
+    // S = 450 m² state for one step: force the saturating branch with a handover it can't give
+    g.state.handover.record(2.99, 50.0);
+    let heavy = nav(2, 4.0 * 295.07, 0.0, 25_000.0, 380_000.0, 90_000.0);
+    let mut g2 = g.clone();
+    g2.step(&heavy);
+    let _ = g2.step(&NavInput { tick: 3, ..n });
+    assert!(
+        !g2.state.sj_saturated,
+        "a lone saturating step does not latch"
+    );
+}
+
+/// The handover acceleration is the last two turboramjet samples extrapolated to the switch
+/// Mach, so it does not depend on where the last tick falls (smooth payload).
+#[test]
+fn handover_acceleration_is_extrapolated_to_the_switch_mach() {
+    let mut h = laws::Handover::default();
+    assert_eq!(h.accel_at_switch_m_s2(3.0), 0.0);
+    h.record(2.990, 1.10);
+    assert_eq!(h.accel_at_switch_m_s2(3.0), 1.10, "one sample");
+    h.record(2.995, 1.09);
+    // slope −2 per Mach: at Mach 3.0 the value is 1.08
+    assert!((h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12);
+    // the same line sampled at other ticks gives the same handover value
+    let line = |m: f64| 1.09 + (m - 2.995) * (-2.0);
+    let mut g = laws::Handover::default();
+    g.record(2.9925, line(2.9925));
+    g.record(2.9975, line(2.9975));
+    let a = g.accel_at_switch_m_s2(3.0);
+    assert!((a - 1.08).abs() < 1e-12, "{a}");
+    assert!((a - h.accel_at_switch_m_s2(3.0)).abs() < 1e-12);
+    h.record(f64::NAN, 3.0);
+    assert!(
+        (h.accel_at_switch_m_s2(3.0) - 1.08).abs() < 1e-12,
+        "NaN not recorded"
+    );
+    // a far extrapolation is clamped (r ≤ 2)
+    assert!((h.accel_at_switch_m_s2(10.0) - (1.09 - 0.01 * 2.0)).abs() < 1e-12);
 }

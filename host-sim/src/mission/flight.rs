@@ -31,12 +31,26 @@
 //! Kepler apogee drops below the exit altitude before it gets there; a descending burnout coasts on
 //! through perigee), the flight fails with [`FailureReason::CoastFellBack`] (or crashes).
 //!
+//! # Dispersed flights (Monte Carlo)
+//!
+//! [`fly_dispersed`] flies the same loop with a [`FlightDispersion`]: the plant flies the
+//! dispersed truth ([`crate::physics::truth`]); the kernel is handed navigation built from the
+//! truth air with [`NavErrors`] (bias + white noise per field) and its commands pass through the
+//! [`ActuatorResponse`] (first-order α lag, throttle bias, ram/scramjet ignition delay) before
+//! the plant flies them; with [`Tanks`] a flight whose loaded LH2 or LOX is used up before
+//! burnout ends with [`FailureReason::TankDry`] (checked at the start of each step, so the last
+//! step may overdraw by one step's flow). Burnout is located on the cut-off margin of the kernel's
+//! (dispersed) input, with the navigation errors of the step's tick. The kernel's configuration and tables are the nominal ones
+//! ([`FlightSetup::guidance`], [`FlightSetup::tables`]) and are never changed. With `None` the
+//! loop is exactly the nominal one.
+//!
 //! Crash (h < 0), stall (V < 30 m/s), non-finite state, propellant exhausted and time limit end
 //! the run as a [`Failure`] with its reason and time.
 
 use crate::mission::digest::Fnv1a64;
 use crate::physics::atmosphere::{us76, AirState};
 use crate::physics::plant::{apogee_altitude_m, AlphaTrig, Plant, PlantState, TruthVehicle};
+use crate::physics::truth::TruthDispersion;
 use guidance_core::coast;
 use guidance_core::model::OnboardTables;
 use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
@@ -97,6 +111,8 @@ pub enum FailureReason {
     BadTables,
     /// The link to an out-of-process guidance node was lost.
     LinkLost,
+    /// A propellant tank ran dry before burnout (dispersed flights with [`Tanks`] only).
+    TankDry,
 }
 
 impl FailureReason {
@@ -114,6 +130,7 @@ impl FailureReason {
             FailureReason::BadConfig => "guidance configuration rejected",
             FailureReason::BadTables => "compiled-in reference tables rejected",
             FailureReason::LinkLost => "link to the guidance node lost",
+            FailureReason::TankDry => "a propellant tank ran dry before burnout",
         }
     }
 }
@@ -227,6 +244,9 @@ pub struct Trajectory {
     pub switch_time_s: f64,
     /// Mach at the switch.
     pub switch_mach: f64,
+    /// First cruise step with the ram/scramjet at full throttle, s (NaN if never): the paper's
+    /// third thrust maximum (Fig. 8).
+    pub sj_saturation_s: f64,
     /// Mach at the end of cruise.
     pub cruise_end_mach: f64,
     /// Scramjet + rocket overlap duration, s.
@@ -318,6 +338,7 @@ fn empty_trajectory() -> Trajectory {
         rocket_ignition_s: f64::NAN,
         ab_shutdown_s: f64::NAN,
         pull_up_start_s: f64::NAN,
+        sj_saturation_s: f64::NAN,
         switch_time_s: f64::NAN,
         switch_mach: f64::NAN,
         cruise_end_mach: f64::NAN,
@@ -335,8 +356,8 @@ pub fn nav_of(y: &PlantState, tick: u64) -> NavInput {
     nav_from_air(y, tick, &us76(y.altitude_m))
 }
 
-/// [`nav_of`] with the air state at `y`'s altitude given (`us76(y.altitude_m)`).
-fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
+/// The navigation input of plant state `y` at `tick` with air data from `air`.
+pub fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
     NavInput {
         tick,
         speed_m_s: y.speed_m_s,
@@ -357,26 +378,218 @@ pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
     coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
 }
 
+/// The names of the [`NavInput`] fields navigation errors apply to, in [`NavErrors`] order.
+pub const NAV_FIELDS: [&str; 9] = [
+    "speed_m_s",
+    "gamma_rad",
+    "altitude_m",
+    "range_m",
+    "mass_kg",
+    "mach",
+    "q_pa",
+    "static_pressure_pa",
+    "density_scale_height_m",
+];
+
+/// Whether the error of each [`NAV_FIELDS`] entry is relative (true: `x·(1 + e)`) or absolute
+/// (false: `x + e`, in the field's unit).
+pub const NAV_RELATIVE: [bool; 9] = [false, false, false, false, true, true, true, true, true];
+
+/// Navigation errors: a bias and a white noise per [`NAV_FIELDS`] entry (absolute in the field's
+/// unit, or relative, [`NAV_RELATIVE`]); the noise of tick k is `σ·N(0, 1)` from the counter-based
+/// generator ([`crate::montecarlo::rng`]) at `(key, field, k)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NavErrors {
+    /// Bias per field.
+    pub bias: [f64; 9],
+    /// Noise 1σ per field.
+    pub noise_sigma: [f64; 9],
+    /// Generator key of the noise.
+    pub key: u64,
+}
+
+impl NavErrors {
+    /// `nav` with the errors of `counter` (the tick) applied.
+    pub fn apply(&self, nav: &NavInput, counter: u64) -> NavInput {
+        let mut v = [
+            nav.speed_m_s,
+            nav.gamma_rad,
+            nav.altitude_m,
+            nav.range_m,
+            nav.mass_kg,
+            nav.mach,
+            nav.q_pa,
+            nav.static_pressure_pa,
+            nav.density_scale_height_m,
+        ];
+        for (i, x) in v.iter_mut().enumerate() {
+            let mut e = self.bias[i];
+            if self.noise_sigma[i] != 0.0 {
+                let stream = crate::montecarlo::rng::stream_id(NAV_FIELDS[i]);
+                e +=
+                    self.noise_sigma[i] * crate::montecarlo::rng::normal(self.key, stream, counter);
+            }
+            if e != 0.0 {
+                *x = if NAV_RELATIVE[i] {
+                    *x * (1.0 + e)
+                } else {
+                    *x + e
+                };
+            }
+        }
+        let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, mach, q_pa, static_pressure_pa, density_scale_height_m] =
+            v;
+        NavInput {
+            tick: nav.tick,
+            speed_m_s,
+            gamma_rad,
+            altitude_m,
+            range_m,
+            mass_kg,
+            mach,
+            q_pa,
+            static_pressure_pa,
+            density_scale_height_m,
+        }
+    }
+}
+
+/// The actuators and engines as they respond to the commands (truth, not known to the kernel).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorResponse {
+    /// First-order angle-of-attack lag τ, s (0: α follows at once):
+    /// `α_k = α_{k−1} + (α_cmd − α_{k−1})·(1 − exp(−Δt/τ))`, held over the step.
+    pub alpha_lag_s: f64,
+    /// Throttle bias added to each lit air-breather's commanded throttle, clamped to [0, 1] [-].
+    pub throttle_bias: f64,
+    /// Ram/scramjet ignition delay after the kernel first commands it, s (rounded to ticks).
+    pub switch_delay_s: f64,
+}
+
+/// The propellant loaded in the tanks, kg: a tank that runs dry before burnout ends the flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tanks {
+    /// LH2 loaded, kg (air-breathers and rocket).
+    pub lh2_kg: f64,
+    /// LOX loaded, kg (rocket).
+    pub lox_kg: f64,
+}
+
+/// A dispersed flight: plant truth, navigation errors and actuator response (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FlightDispersion {
+    /// The plant's truth dispersions.
+    pub truth: TruthDispersion,
+    /// Navigation errors.
+    pub nav: NavErrors,
+    /// Actuator response.
+    pub actuator: ActuatorResponse,
+    /// The loaded propellant (None: unlimited, as the nominal sizing flights).
+    pub tanks: Option<Tanks>,
+}
+
+/// The kernel's input at state `y`: perfect US76 navigation (`None`), or truth air data with
+/// the navigation errors of tick `counter`.
+fn nav_at(disp: Option<&FlightDispersion>, y: &PlantState, tick: u64, counter: u64) -> NavInput {
+    match disp {
+        None => nav_of(y, tick),
+        Some(d) => d
+            .nav
+            .apply(&nav_from_air(y, tick, &d.truth.air(y.altitude_m)), counter),
+    }
+}
+
+/// The actuator state of a dispersed flight.
+#[derive(Debug, Clone, Copy, Default)]
+struct Actuators {
+    alpha_rad: Option<f64>,
+    sj_first_tick: Option<u64>,
+}
+
+impl Actuators {
+    /// The command the plant flies at `tick` for the kernel's `cmd`.
+    fn respond(&mut self, a: &ActuatorResponse, cmd: &Command, tick: u64, dt: f64) -> Command {
+        let alpha = match self.alpha_rad {
+            Some(prev) if a.alpha_lag_s > 0.0 => {
+                prev + (cmd.alpha_rad - prev) * (1.0 - crate::math::exp(-dt / a.alpha_lag_s))
+            }
+            _ => cmd.alpha_rad,
+        };
+        self.alpha_rad = Some(alpha);
+        let bias = |phi: f64| {
+            if phi > 0.0 {
+                (phi + a.throttle_bias).clamp(0.0, 1.0)
+            } else {
+                phi
+            }
+        };
+        let mut sj = bias(cmd.ramscramjet_throttle);
+        if cmd.ramscramjet_throttle > 0.0 {
+            let first = *self.sj_first_tick.get_or_insert(tick);
+            let delay = crate::math::round(a.switch_delay_s.max(0.0) / dt) as u64;
+            if tick < first + delay {
+                sj = 0.0;
+            }
+        }
+        Command {
+            alpha_rad: alpha,
+            turboramjet_throttle: bias(cmd.turboramjet_throttle),
+            ramscramjet_throttle: sj,
+            ..*cmd
+        }
+    }
+}
+
 /// The cut-off margin at plant state `y`, m: non-negative exactly where
 /// `cutoff_at(setup, y).reached()` holds ([`coast::Cutoff::reached`]: vacuum and predicted apogee at
 /// or above the target), `min(vacuum, predicted apogee) − target` there; below the target the
 /// vacuum apogee's own margin (the coast predictor, which [`coast::cutoff`] runs from the target
 /// less [`coast::CUTOFF_CONFIRM_BAND_M`] on, is not run: the cut-off cannot hold); −∞ for a coast
 /// that does not leave the atmosphere, NaN for a non-finite state (never reached).
-fn cutoff_margin(setup: &FlightSetup, y: &PlantState) -> f64 {
+///
+/// With dispersions the margin is the one of the kernel's input at `y` ([`nav_at`] with the
+/// navigation errors of tick `counter`), as the kernel would see it; `None` is exactly the
+/// margin of the perfect navigation [`cutoff_at`] uses.
+fn cutoff_margin(
+    setup: &FlightSetup,
+    disp: Option<&FlightDispersion>,
+    y: &PlantState,
+    counter: u64,
+) -> f64 {
+    match disp {
+        None => margin_of(setup, y.speed_m_s, y.gamma_rad, y.altitude_m, || {
+            nav_of(y, 0)
+        }),
+        Some(_) => {
+            let nav = nav_at(disp, y, 0, counter);
+            margin_of(setup, nav.speed_m_s, nav.gamma_rad, nav.altitude_m, || nav)
+        }
+    }
+}
+
+/// The cut-off margin ([`cutoff_margin`]) of the guidance input `nav()` whose speed, flight-path
+/// angle and altitude are `v_m_s`, `gamma_rad`, `h_m` (the input is built only when the vacuum
+/// apogee reaches the target).
+fn margin_of(
+    setup: &FlightSetup,
+    v_m_s: f64,
+    gamma_rad: f64,
+    h_m: f64,
+    nav: impl FnOnce() -> NavInput,
+) -> f64 {
     let planet = setup.guidance.planet;
     let target = setup.guidance.law.target_orbit_altitude_m;
     let vac = guidance_core::orbit::apogee_radius_m(
-        y.speed_m_s,
-        y.gamma_rad,
-        planet.radius_m + y.altitude_m,
+        v_m_s,
+        gamma_rad,
+        planet.radius_m + h_m,
         planet.omega_rad_s,
         planet.mu_m3_s2,
     ) - planet.radius_m;
     if vac < target || vac.is_nan() {
         return vac - target;
     }
-    let c = cutoff_at(setup, y);
+    let c = coast::cutoff(&nav(), &setup.guidance, &setup.tables.aero);
     let (v, p) = (c.vacuum_apogee_altitude_m, c.predicted_apogee_altitude_m);
     if v.is_nan() || p.is_nan() {
         return f64::NAN;
@@ -458,8 +671,14 @@ fn coast_command(cmd: &Command, setup: &FlightSetup) -> Command {
 }
 
 /// Record burnout at time `t_s` in state `y` (the plant latches its engines off).
-fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &PlantState) {
-    let nav = nav_of(y, 0);
+fn record_burnout(
+    traj: &mut Trajectory,
+    setup: &FlightSetup,
+    t_s: f64,
+    y: &PlantState,
+    nav: &NavInput,
+) {
+    let nav = *nav;
     traj.burnout_time_s = t_s;
     traj.burnout_state = *y;
     traj.burnout_q_pa = nav.q_pa;
@@ -470,7 +689,17 @@ fn record_burnout(traj: &mut Trajectory, setup: &FlightSetup, t_s: f64, y: &Plan
 /// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link):
 /// take-off to burnout, then the atmospheric coast to the exit altitude (module docs).
 pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
-    fly_traced(setup, guidance, None)
+    fly_traced(setup, guidance, None, None)
+}
+
+/// [`fly_with`] with the dispersions `disp` (module docs, "Dispersed flights"); `None` is
+/// exactly [`fly_with`].
+pub fn fly_dispersed(
+    setup: &FlightSetup,
+    guidance: &mut dyn GuidanceLink,
+    disp: Option<&FlightDispersion>,
+) -> Trajectory {
+    fly_traced(setup, guidance, disp, None)
 }
 
 /// The guidance inputs and commands of one flight, in order: the trajectory digest's input,
@@ -512,21 +741,24 @@ impl StepLog {
 pub fn fly_logged(setup: &FlightSetup) -> (Trajectory, StepLog) {
     let mut log = StepLog::default();
     let traj = match kernel_for(setup) {
-        Ok(mut k) => fly_traced(setup, &mut k, Some(&mut log)),
+        Ok(mut k) => fly_traced(setup, &mut k, None, Some(&mut log)),
         Err(_) => failed_trajectory(FailureReason::BadConfig),
     };
     (traj, log)
 }
 
-/// The flight loop of [`fly_with`]; each guidance input and command goes to `log` when given, to
-/// the trajectory digest otherwise.
+/// The flight loop of [`fly_with`] and [`fly_dispersed`] (dispersions `disp`); each guidance
+/// input and command goes to `log` when given, to the trajectory digest otherwise.
 fn fly_traced(
     setup: &FlightSetup,
     guidance: &mut dyn GuidanceLink,
+    disp: Option<&FlightDispersion>,
     mut log: Option<&mut StepLog>,
 ) -> Trajectory {
     let mut traj = empty_trajectory();
-    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet);
+    let mut plant =
+        Plant::new(&setup.vehicle, &setup.tables, &setup.planet).with_truth(disp.map(|d| &d.truth));
+    let mut actuators = Actuators::default();
     let dt = setup.dt_s;
     let exit_alt = setup.guidance.law.coast_exit_altitude_m;
     let mut y = PlantState::initial(setup.v0_m_s, setup.gamma0_rad, setup.h0_m, setup.togw_kg);
@@ -534,8 +766,11 @@ fn fly_traced(
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
     let mut cut = false;
-    // The cut-off margin at y, when the previous step computed it (its end state is y).
+    // The cut-off margin at y, when the previous step computed it (its end state is y). With
+    // navigation noise the kernel's input at y differs between that step's counter and this one,
+    // so the margin is not carried over then.
     let mut margin_at_y: Option<f64> = None;
+    let nav_noise = disp.is_some_and(|d| d.nav.noise_sigma.iter().any(|&s| s != 0.0));
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -559,6 +794,12 @@ fn fly_traced(
             traj.failure = Some(fail(FailureReason::PropellantExhausted));
             break;
         }
+        if let Some(t) = disp.and_then(|d| d.tanks) {
+            if !cut && (y.lh2_used_kg >= t.lh2_kg || y.lox_used_kg >= t.lox_kg) {
+                traj.failure = Some(fail(FailureReason::TankDry));
+                break;
+            }
+        }
         if cut {
             if y.altitude_m >= exit_alt {
                 traj.coast_exit_time_s = t;
@@ -574,8 +815,12 @@ fn fly_traced(
             traj.failure = Some(fail(FailureReason::Timeout));
             break;
         }
-        let air = us76(y.altitude_m);
-        let nav = nav_from_air(&y, tick, &air);
+        // The truth air at y, once: the kernel's air data and the plant's first RK4 stage.
+        let air = plant.air(y.altitude_m);
+        let nav = match disp {
+            None => nav_from_air(&y, tick, &air),
+            Some(d) => d.nav.apply(&nav_from_air(&y, tick, &air), tick),
+        };
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
             Err(e) => {
@@ -595,11 +840,17 @@ fn fly_traced(
         traj.faults_seen |= cmd.faults;
         if cmd.phase == Phase::Coast && !cut {
             // The kernel cut off at the start of this step.
-            record_burnout(&mut traj, setup, t, &y);
+            let nb = nav_at(disp, &y, 0, tick);
+            record_burnout(&mut traj, setup, t, &y, &nb);
             cut = true;
         }
         let cmd = if cut { engines_off(&cmd) } else { cmd };
-        // The plant at y under cmd, once: the step's peaks and samples and RK4's first stage.
+        let cmd = match disp {
+            Some(d) => actuators.respond(&d.actuator, &cmd, tick, dt),
+            None => cmd,
+        };
+        // The plant at y under the flown command, once: the step's peaks and samples and RK4's
+        // first stage.
         let trig = AlphaTrig::of(&cmd);
         let ev = plant.eval_with(&y, &cmd, &air, trig);
         if cmd.phase != prev_phase {
@@ -616,6 +867,12 @@ fn fly_traced(
         if traj.switch_time_s.is_nan() && cmd.ramscramjet_throttle > 0.0 {
             traj.switch_time_s = t;
             traj.switch_mach = nav.mach;
+        }
+        if traj.sj_saturation_s.is_nan()
+            && cmd.phase == Phase::Cruise
+            && cmd.ramscramjet_throttle >= 1.0
+        {
+            traj.sj_saturation_s = t;
         }
         if cmd.rocket_on && traj.rocket_ignition_s.is_nan() {
             traj.rocket_ignition_s = t;
@@ -652,7 +909,7 @@ fn fly_traced(
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
         let m1 = if burning {
-            cutoff_margin(setup, &y1)
+            cutoff_margin(setup, disp, &y1, tick)
         } else {
             f64::NAN
         };
@@ -661,20 +918,28 @@ fn fly_traced(
             // previous step's end margin when that step was tested, else evaluated now).
             let m0 = match margin_at_y {
                 Some(m) => m,
-                None => cutoff_margin(setup, &y),
+                None => cutoff_margin(setup, disp, &y, tick),
             };
             let hi = burnout_fraction(
-                |f| cutoff_margin(setup, &plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig)),
+                |f| {
+                    let yf = plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig);
+                    cutoff_margin(setup, disp, &yf, tick)
+                },
                 m0,
                 m1,
             );
             let yb = plant.rk4_from(&y, &cmd, hi * dt, &ev.rates, trig);
-            record_burnout(&mut traj, setup, t + hi * dt, &yb);
+            let nb = nav_at(disp, &yb, 0, tick);
+            record_burnout(&mut traj, setup, t + hi * dt, &yb, &nb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
-        margin_at_y = if burning && !cut { Some(m1) } else { None };
+        margin_at_y = if burning && !cut && !nav_noise {
+            Some(m1)
+        } else {
+            None
+        };
         y = y1;
         tick += 1;
     }

@@ -45,6 +45,7 @@ use crate::math;
 use crate::physics::atmosphere::{us76, AirState};
 use crate::physics::inlet::inlet_drag_coefficients;
 use crate::physics::rocket::RocketPerformance;
+use crate::physics::truth::TruthDispersion;
 use guidance_core::model::{
     heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates,
     stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, OnboardTables,
@@ -203,6 +204,7 @@ pub struct Plant<'a> {
     vehicle: &'a TruthVehicle,
     tables: &'a OnboardTables,
     planet: &'a Planet,
+    truth: Option<&'a TruthDispersion>,
     aero_cursor: Cursor,
     trj_cursor: Cursor,
     sj_cursor: Cursor,
@@ -215,20 +217,36 @@ impl<'a> Plant<'a> {
             vehicle,
             tables,
             planet,
+            truth: None,
             aero_cursor: Cursor::new(),
             trj_cursor: Cursor::new(),
             sj_cursor: Cursor::new(),
         }
     }
 
+    /// The same plant flying the dispersed truth `truth` ([`crate::physics::truth`]): air,
+    /// aerodynamics, engines and wind differ from the nominal models; `None` is the nominal plant.
+    pub fn with_truth(mut self, truth: Option<&'a TruthDispersion>) -> Self {
+        self.truth = truth;
+        self
+    }
+
+    /// The truth air at altitude `h_m`: US76, or its dispersed version.
+    pub fn air(&self, h_m: f64) -> AirState {
+        match self.truth {
+            Some(t) => t.air(h_m),
+            None => us76(h_m),
+        }
+    }
+
     /// Forces, flows and the state derivative at `y` under command `c` (module docs).
     pub fn eval(&mut self, y: &PlantState, c: &Command) -> PlantEval {
-        let air = us76(y.altitude_m);
+        let air = self.air(y.altitude_m);
         self.eval_with(y, c, &air, AlphaTrig::of(c))
     }
 
-    /// [`Plant::eval`] with the air state at `y`'s altitude (`us76(y.altitude_m)`, which the
-    /// caller already has) and the command's [`AlphaTrig`]: the same operations, bit for bit.
+    /// [`Plant::eval`] with the truth air state at `y`'s altitude ([`Plant::air`]`(y.altitude_m)`:
+    /// US76 or its dispersed version, which the caller already has) and the command's [`AlphaTrig`]: the same operations, bit for bit.
     pub fn eval_with(
         &mut self,
         y: &PlantState,
@@ -243,6 +261,14 @@ impl<'a> Plant<'a> {
         let mach = v / air.speed_of_sound_m_s;
         let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
         let mut aero = AeroCoefficients::from_row(a_row);
+        if let Some(t) = self.truth {
+            // Dispersed lift and drag (CL and CD scaled as wholes: cla0, cla; cd0, ckk).
+            let (kl, kd) = t.aero_factors(mach);
+            aero.cla0 *= kl;
+            aero.cla_per_rad *= kl;
+            aero.cd0 *= kd;
+            aero.ckk *= kd;
+        }
         // Inlet additive/spillage drag as a zero-lift drag increment on the reference area.
         let trj_on = c.turboramjet_throttle > 0.0;
         let sj_on = c.ramscramjet_throttle > 0.0;
@@ -261,8 +287,12 @@ impl<'a> Plant<'a> {
                 .turboramjet
                 .lookup(&mut self.trj_cursor, mach)
                 .values;
-            let t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
-            let isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            let mut t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
+            let mut isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
+            if let Some(d) = self.truth {
+                t *= d.turboramjet_thrust_factor;
+                isp *= d.turboramjet_isp_factor;
+            }
             (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
@@ -273,17 +303,27 @@ impl<'a> Plant<'a> {
                 .ramscramjet
                 .lookup(&mut self.sj_cursor, mach)
                 .values;
-            let t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
-            let isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            let mut t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
+            let mut isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
+            if let Some(d) = self.truth {
+                t *= d.ramscramjet_thrust_factor;
+                isp *= d.ramscramjet_isp_factor;
+            }
             (t, t / (p.g0_m_s2 * isp))
         } else {
             (0.0, 0.0)
         };
         let (t_rk, mdot_rk) = if c.rocket_on {
-            (
-                veh.rocket.thrust_n(air.pressure_pa),
-                veh.rocket.mass_flow_kg_s,
-            )
+            match self.truth {
+                Some(d) => (
+                    veh.rocket.thrust_n(air.pressure_pa) * d.rocket_thrust_factor,
+                    veh.rocket.mass_flow_kg_s * d.rocket_thrust_factor / d.rocket_isp_factor,
+                ),
+                None => (
+                    veh.rocket.thrust_n(air.pressure_pa),
+                    veh.rocket.mass_flow_kg_s,
+                ),
+            }
         } else {
             (0.0, 0.0)
         };
@@ -311,12 +351,24 @@ impl<'a> Plant<'a> {
         let (sa, ca) = (trig.sin, trig.cos);
         let (sg, cg) = (math::sin(gamma), math::cos(gamma));
         let mdot = mdot_trj + mdot_sj + mdot_rk;
+        let (mut v_dot, mut gamma_dot, mut range_dot) =
+            (eom.v_dot_m_s2, eom.gamma_dot_rad_s, v * cg * p.radius_m / r);
+        if let Some(d) = self.truth {
+            // Wind W(h) along track: the air-relative equations in a moving air mass.
+            let (w, dw_dh) = d.wind.value_slope(h);
+            if w != 0.0 || dw_dh != 0.0 {
+                let h_dot = v * sg;
+                v_dot -= dw_dh * h_dot * cg;
+                gamma_dot += dw_dh * h_dot * sg / v;
+                range_dot += w * p.radius_m / r;
+            }
+        }
         PlantEval {
             rates: PlantState {
-                speed_m_s: eom.v_dot_m_s2,
-                gamma_rad: eom.gamma_dot_rad_s,
+                speed_m_s: v_dot,
+                gamma_rad: gamma_dot,
                 altitude_m: v * sg,
-                range_m: v * cg * p.radius_m / r,
+                range_m: range_dot,
                 mass_kg: -mdot,
                 lh2_used_kg: mdot_trj + mdot_sj + mdot_rk / (1.0 + of),
                 lox_used_kg: mdot_rk * of / (1.0 + of),
@@ -335,7 +387,8 @@ impl<'a> Plant<'a> {
     /// One classical RK4 step of length `h` s from `y` with command `c` held (module docs).
     pub fn rk4(&mut self, y: &PlantState, c: &Command, h: f64) -> PlantState {
         let trig = AlphaTrig::of(c);
-        let k1 = self.eval_with(y, c, &us76(y.altitude_m), trig).rates;
+        let air = self.air(y.altitude_m);
+        let k1 = self.eval_with(y, c, &air, trig).rates;
         self.rk4_from(y, c, h, &k1, trig)
     }
 
@@ -353,11 +406,14 @@ impl<'a> Plant<'a> {
     ) -> PlantState {
         let k1 = *k1;
         let y2 = y.add_scaled(&k1, 0.5 * h);
-        let k2 = self.eval_with(&y2, c, &us76(y2.altitude_m), trig).rates;
+        let air = self.air(y2.altitude_m);
+        let k2 = self.eval_with(&y2, c, &air, trig).rates;
         let y3 = y.add_scaled(&k2, 0.5 * h);
-        let k3 = self.eval_with(&y3, c, &us76(y3.altitude_m), trig).rates;
+        let air = self.air(y3.altitude_m);
+        let k3 = self.eval_with(&y3, c, &air, trig).rates;
         let y4 = y.add_scaled(&k3, h);
-        let k4 = self.eval_with(&y4, c, &us76(y4.altitude_m), trig).rates;
+        let air = self.air(y4.altitude_m);
+        let k4 = self.eval_with(&y4, c, &air, trig).rates;
         // (k1 + 2·k2 + 2·k3 + k4), left to right, then y + (h/6)·sum.
         let sum = k1.add_scaled(&k2, 2.0).add_scaled(&k3, 2.0).add(&k4);
         y.add_scaled(&sum, h / 6.0)
