@@ -32,12 +32,14 @@ fn reference_coast_loses_drag_and_the_predictor_aims_at_the_target() {
 
 #[test]
 fn a_missed_apogee_is_never_reported_as_orbit() {
-    let s = evaluate(&mission(&["thr=30"]), false).summary;
+    // THR 31 (was 30: since the predictor's 4 steps per density e-fold, measured on i9 as on this
+    // merge, THR 30 reaches orbit at 400.81 km inside the band; THR 31 misses at 486.8 km).
+    let s = evaluate(&mission(&["thr=31"]), false).summary;
     println!(
         "status {} apogee {} km burnout {:?} m",
         s.status, s.apogee_reached_km, s.burnout_altitude_m
     );
-    // THR 30 lights the rocket early: the cut-off comes at ~50 km and ~31 kPa, too low to coast
+    // THR 31 lights the rocket early: the cut-off comes at ~49 km and ~37 kPa, too low to coast
     // out at 400 km; the apogee is missed and reported as such, outside the ±1 km band.
     assert_eq!(s.status, MissionStatus::ApogeeMissed);
     assert!(s.failure.is_none(), "{:?}", s.failure);
