@@ -968,6 +968,56 @@ mod tests {
         (hi, n)
     }
 
+    /// The reference mission's flight setup at scale 1.
+    fn reference_setup() -> FlightSetup {
+        use crate::mission::config::{Mission, REFERENCE_MISSION_TOML};
+        use crate::mission::evaluate::{calibrated_tables, flight_setup};
+        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "reference", &[]).unwrap();
+        let raw = guidance_core::reference::tables().unwrap();
+        flight_setup(&m, &calibrated_tables(&m, &raw), 1.0, false)
+    }
+
+    #[test]
+    fn cutoff_margin_is_the_kernels_predicate_on_its_dispersed_input() {
+        let setup = reference_setup();
+        // A speed bias and a noisy altitude: the kernel's input is not the plant's state.
+        let mut d = FlightDispersion::default();
+        d.nav.bias[0] = 5.0;
+        d.nav.noise_sigma[2] = 40.0;
+        d.nav.key = 7;
+        let (mut differ, mut reached, mut reached_nominal) = (0, 0, 0);
+        for i in 0..24 {
+            // Burnout-like states across the vacuum apogee's crossing of the 400 km target.
+            let v = 7_540.0 + f64::from(i);
+            let y = PlantState::initial(v, 0.02, 57_000.0, 60_000.0);
+            let k = 100 + i as u64;
+            let kernel = coast::cutoff(
+                &nav_at(Some(&d), &y, 0, k),
+                &setup.guidance,
+                &setup.tables.aero,
+            );
+            let m = cutoff_margin(&setup, Some(&d), &y, k);
+            assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");
+            reached += usize::from(kernel.reached());
+            let nominal = cutoff_margin(&setup, None, &y, k);
+            assert_eq!(nominal >= 0.0, cutoff_at(&setup, &y).reached(), "v {v}");
+            reached_nominal += usize::from(nominal >= 0.0);
+            differ += usize::from((m >= 0.0) != (nominal >= 0.0));
+            // None is the perfect-navigation margin, whatever the counter.
+            assert_eq!(
+                nominal.to_bits(),
+                cutoff_margin(&setup, None, &y, 0).to_bits()
+            );
+        }
+        // The sweep crosses the target (at about 7,558 m/s for perfect navigation, 7,553 with the bias).
+        assert!(reached > 0 && reached < 24, "{reached}");
+        assert!(
+            reached_nominal > 0 && reached_nominal < 24,
+            "{reached_nominal}"
+        );
+        assert!(differ > 0, "the bias moves the crossing");
+    }
+
     #[test]
     fn burnout_fraction_brackets_a_smooth_root_to_2_pow_40_in_few_margins() {
         // A curved margin with its root at f = 0.3 (h in m, as the apogee margins).
