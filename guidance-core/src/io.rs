@@ -71,6 +71,42 @@ pub struct NavInput {
     pub density_scale_height_m: f64,
 }
 
+impl NavInput {
+    /// The nine `f64` fields in declaration order (speed m/s, γ rad, h m, range m, mass kg,
+    /// Mach [-], q Pa, p Pa, H m), for checks and errors applied field by field.
+    pub fn fields(&self) -> [f64; 9] {
+        [
+            self.speed_m_s,
+            self.gamma_rad,
+            self.altitude_m,
+            self.range_m,
+            self.mass_kg,
+            self.mach,
+            self.q_pa,
+            self.static_pressure_pa,
+            self.density_scale_height_m,
+        ]
+    }
+
+    /// The input at `tick` with the nine fields `f` in the order of [`NavInput::fields`].
+    pub fn from_fields(tick: u64, f: [f64; 9]) -> Self {
+        let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, mach, q_pa, static_pressure_pa, density_scale_height_m] =
+            f;
+        NavInput {
+            tick,
+            speed_m_s,
+            gamma_rad,
+            altitude_m,
+            range_m,
+            mass_kg,
+            mach,
+            q_pa,
+            static_pressure_pa,
+            density_scale_height_m,
+        }
+    }
+}
+
 /// Values worth logging from one step (SI units; 0 where not applicable).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Telemetry {

@@ -122,17 +122,7 @@ pub const BANDS: Bands = Bands {
 
 /// Checks 1–3 (module docs): the reasons to reject `nav` whatever its tick (empty if none).
 pub fn sample_faults(nav: &NavInput) -> Faults {
-    let fields = [
-        nav.speed_m_s,
-        nav.gamma_rad,
-        nav.altitude_m,
-        nav.range_m,
-        nav.mass_kg,
-        nav.mach,
-        nav.q_pa,
-        nav.static_pressure_pa,
-        nav.density_scale_height_m,
-    ];
+    let fields = nav.fields();
     let mut bad = Faults::empty();
     if fields.iter().any(|x| !x.is_finite()) {
         bad |= Faults::NONFINITE_INPUT;

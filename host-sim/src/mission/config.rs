@@ -287,7 +287,8 @@ pub struct Mission {
     pub sizing: SizingSection,
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+/// The 1-based (line, column) of byte `offset` in `text` (for TOML error spans).
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let mut line = 1;
     let mut col = 1;
     for (i, ch) in text.char_indices() {

@@ -409,17 +409,7 @@ pub struct NavErrors {
 impl NavErrors {
     /// `nav` with the errors of `counter` (the tick) applied.
     pub fn apply(&self, nav: &NavInput, counter: u64) -> NavInput {
-        let mut v = [
-            nav.speed_m_s,
-            nav.gamma_rad,
-            nav.altitude_m,
-            nav.range_m,
-            nav.mass_kg,
-            nav.mach,
-            nav.q_pa,
-            nav.static_pressure_pa,
-            nav.density_scale_height_m,
-        ];
+        let mut v = nav.fields();
         for (i, x) in v.iter_mut().enumerate() {
             let mut e = self.bias[i];
             if self.noise_sigma[i] != 0.0 {
@@ -435,20 +425,7 @@ impl NavErrors {
                 };
             }
         }
-        let [speed_m_s, gamma_rad, altitude_m, range_m, mass_kg, mach, q_pa, static_pressure_pa, density_scale_height_m] =
-            v;
-        NavInput {
-            tick: nav.tick,
-            speed_m_s,
-            gamma_rad,
-            altitude_m,
-            range_m,
-            mass_kg,
-            mach,
-            q_pa,
-            static_pressure_pa,
-            density_scale_height_m,
-        }
+        NavInput::from_fields(nav.tick, v)
     }
 }
 

@@ -283,23 +283,6 @@ pub struct Dispersions {
     pub actuator: Actuator,
 }
 
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let mut line = 1;
-    let mut col = 1;
-    for (i, ch) in text.char_indices() {
-        if i >= offset {
-            break;
-        }
-        if ch == '\n' {
-            line += 1;
-            col = 1;
-        } else {
-            col += 1;
-        }
-    }
-    (line, col)
-}
-
 impl Dispersions {
     /// The embedded defaults.
     pub fn embedded() -> Result<Self, DispersionError> {
@@ -319,7 +302,10 @@ impl Dispersions {
     /// Parse and check dispersions text (named `file` in errors).
     pub fn from_toml_str(text: &str, file: &str) -> Result<Self, DispersionError> {
         let d: Dispersions = toml::from_str(text).map_err(|e: toml::de::Error| {
-            let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
+            let (line, column) = e
+                .span()
+                .map(|s| crate::mission::config::line_col(text, s.start))
+                .unwrap_or((0, 0));
             DispersionError::Parse {
                 file: file.to_string(),
                 line,
