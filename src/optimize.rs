@@ -226,6 +226,7 @@ pub fn run_optimize(
         "initial_design": design_json(&r.initial_design),
         "iterations": r.iterations,
         "evaluations": r.evaluations,
+        "incumbent_iteration": r.incumbent,
         "trace": r.trace,
         "mission_toml": m.to_toml_string()?,
     });

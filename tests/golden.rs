@@ -25,22 +25,26 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // also asks for the previous speed and mass near the input's, (e) the handover acceleration
     // extrapolated to the switch Mach; then (issue 12) the coast predictor's density-adapted RK4
     // step (apogee 399.999 -> 400.001 km).
-    ("reference", &[], 24741, "8f20032a99c01d21"),
+    // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
+    // bracket); same steps.
+    ("reference", &[], 24741, "5788d2074be1568a"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
         // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
+        // moved: as `reference`, issue 11 merged.
         27018,
-        "c5750511fd832a73",
+        "2f2cdf685f841a2e",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (
         "crash",
         &["turboramjet_inlet_area_m2=1.0"],
         // moved: the refitted turboramjet C_T (1.304): the crash comes at 49.4 s.
+        // moved: issue 11 merged (US76 exp·ln, a few ulp); same steps.
         247,
-        "e05ac3057270360b",
+        "402ac76d9b8fde1f",
     ),
 ];
 

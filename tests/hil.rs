@@ -29,7 +29,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         assert_eq!(v["status"], "orbit");
         // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit,
         // issue 12 predictor step).
-        assert_eq!(v["trajectory_digest"], "8f20032a99c01d21", "{t}");
+        // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
+        assert_eq!(v["trajectory_digest"], "5788d2074be1568a", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24741);
@@ -40,7 +41,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
 
 const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
 // moved with the `crash` golden of tests/golden.rs (issue 9 refit).
-const CRASH_DIGEST: &str = "e05ac3057270360b";
+// Moved with it again: issue 11 merged (US76 exp·ln).
+const CRASH_DIGEST: &str = "402ac76d9b8fde1f";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

@@ -404,8 +404,9 @@ fn regress_short_campaign_statistics_digest() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(
         (v["samples_digest"].as_str(), v["digest"].as_str()),
-        // moved at the merge with issue 9 (handover cruise law, refitted calibration)
-        (Some("9c4c4e1f90c7b324"), Some("5d0f72f66ccbe1b2"))
+        // moved at the merge with issue 9 (handover cruise law, refitted calibration); moved at
+        // the merge of issue 11 (US76 exp·ln: a few ulp in the truth air; no burnout in 100 s)
+        (Some("0875925798395564"), Some("572a1949f51de5bb"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

@@ -77,7 +77,7 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
 
 #[test]
 #[cfg_attr(debug_assertions, ignore = "optimizer iterations: run with --release")]
-fn regress_optimizer_bits_identical_for_1_and_2_threads() {
+fn regress_optimizer_bits_identical_for_1_2_and_3_threads() {
     use host_sim::design::optimize::{optimize, OptimizeOptions, INITIAL_DESIGN};
     let mut m = host_sim::mission::config::Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
@@ -94,13 +94,28 @@ fn regress_optimizer_bits_identical_for_1_and_2_threads() {
                 resume: false,
             };
             let r = optimize(&m, &o, &mut |_| {}).unwrap();
-            (r.design, r.optimum.summary.trajectory_digest, r.evaluations)
+            (
+                r.design,
+                r.optimum.summary.trajectory_digest,
+                r.evaluations,
+                r.optimum.summary.payload_kg.to_bits(),
+                r.trace
+                    .iter()
+                    .map(|(i, p)| (*i, p.to_bits()))
+                    .collect::<Vec<_>>(),
+            )
         })
     };
-    let (a, b) = (run(1), run(2));
-    assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0));
-    assert_eq!(a.1, b.1);
-    assert_eq!(a.2, b.2);
+    // 1, 2 and 3 worker threads (3 > the two cores of CI: more workers than the speculative
+    // line-search points and uneven stencil rounds).
+    let (a, b, c) = (run(1), run(2), run(3));
+    for other in [&b, &c] {
+        assert_eq!(format!("{:?}", a.0), format!("{:?}", other.0));
+        assert_eq!(a.1, other.1);
+        assert_eq!(a.2, other.2);
+        assert_eq!(a.3, other.3);
+        assert_eq!(a.4, other.4);
+    }
 }
 
 #[test]

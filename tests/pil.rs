@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24741 steps, `8f20032a99c01d21`) runs
+//! link fault kinds; the full reference mission (golden 24741 steps, `5788d2074be1568a`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -185,7 +185,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
         "late:0.01",
     ]);
     // Its own golden (moved by the issue-9 refit, not by issue 12: no coast in 100 s).
-    check(&v, 501, "ed26a8e3590045b2");
+    // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
+    check(&v, 501, "b6efbd95563c3cb3");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
     check_budget(
@@ -221,6 +222,7 @@ fn pil_reference_mission_matches_the_golden() {
     let v = pil(&[]);
     // The golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit, issue 12
     // predictor step).
-    check(&v, 24741, "8f20032a99c01d21");
+    // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
+    check(&v, 24741, "5788d2074be1568a");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -32,15 +32,15 @@ fn reference_coast_loses_drag_and_the_predictor_aims_at_the_target() {
 
 #[test]
 fn a_missed_apogee_is_never_reported_as_orbit() {
-    let s = evaluate(&mission(&["thr=32"]), false).summary;
+    let s = evaluate(&mission(&["thr=31"]), false).summary;
     println!(
         "status {} apogee {} km burnout {:?} m",
         s.status, s.apogee_reached_km, s.burnout_altitude_m
     );
-    // THR 32 lights the rocket early: the cut-off comes at ~48 km and ~43 kPa, where the onboard
-    // predictor (aiming at 400 km) over-predicts the drag loss; the apogee is missed (about
-    // 1,358 km) and reported as such, outside the ±1 km band. (THR 30 now reaches 400.8 km with
-    // the density-adapted predictor step of issue 12: inside the band.)
+    // THR 31 lights the rocket early: the cut-off comes at ~49 km and ~37 kPa, too low to coast
+    // out at 400 km; the apogee is missed (486.8 km) and reported as such, outside the ±1 km
+    // band. (Issue 11's merge: THR 32, the value before it, now ends in a failed flight; THR 30
+    // reaches 400.81 km, inside the band.)
     assert_eq!(s.status, MissionStatus::ApogeeMissed);
     assert!(s.failure.is_none(), "{:?}", s.failure);
     assert!(

@@ -1037,8 +1037,38 @@ fn the_iteration_callback_sees_every_iteration_and_can_stop() {
     assert_eq!(o.iterations, 3);
     let its: Vec<u32> = p.iterations_seen.iter().map(|s| s.0).collect();
     assert_eq!(its, vec![1, 2, 3]);
-    assert_eq!(p.iterations_seen[2].1, o.f);
+    // Iterate 3 of HS100 is infeasible: the outcome is the best feasible accepted iterate (the
+    // incumbent), whose objective the callback saw at its own iteration.
+    match o.incumbent {
+        None => assert_eq!(p.iterations_seen[2].1, o.f),
+        Some(k) => {
+            assert!((1..=2).contains(&k), "incumbent {k}");
+            assert_eq!(p.iterations_seen[k as usize - 1].1, o.f);
+            assert!(o.max_violation <= Options::default().constraint_tolerance);
+        }
+    }
     assert!(p.iterations_seen.iter().all(|s| s.2 > 0.0));
+}
+
+#[test]
+fn a_run_ending_infeasible_returns_its_best_feasible_iterate() {
+    // HS100 stopped at each of its first iterates: whenever the last accepted iterate violates
+    // a constraint and a feasible one came before, the outcome is that feasible one (lowest f).
+    let mut seen_incumbent = false;
+    for stop in 1..=8 {
+        let mut p = Wrapped::new(hs100_problem(), |_, e| e);
+        p.stop_at = Some(stop);
+        let o = p.run(&Options::default());
+        assert!(
+            o.max_violation <= Options::default().constraint_tolerance || o.incumbent.is_none(),
+            "stop {stop}: {o:?}"
+        );
+        if let Some(k) = o.incumbent {
+            seen_incumbent = true;
+            assert!(k < stop);
+        }
+    }
+    assert!(seen_incumbent, "no stop ended at an infeasible iterate");
 }
 
 #[test]

@@ -5,7 +5,9 @@
 //! the [`Memo`] (every evaluation once, keyed on the bits of x), the [`History`] file and the
 //! [`ProgressReporter`]. Cache look-ups and insertions and the history writes happen serially
 //! in the fixed point order, the simulations of one stencil in parallel (rayon), so the
-//! results are bit-identical for any number of worker threads.
+//! results are bit-identical for any number of worker threads. A line-search trial is simulated
+//! together with the first [`SPECULATIVE`] points of its own finite-difference stencil (needed when
+//! the trial is accepted; `docs/performance.md`).
 
 use super::history::{History, HistoryError};
 use super::memo::Memo;
@@ -115,21 +117,37 @@ pub struct OptimizeResult {
     pub optimum: Evaluation,
     /// Payload per iteration (iteration, kg).
     pub trace: Vec<(u32, f64)>,
+    /// `Some(k)`: the run ended at an infeasible iterate, and [`Self::design`] is the best
+    /// feasible accepted iterate instead, that of iteration `k` ([`sqp::Outcome::incumbent`]).
+    pub incumbent: Option<u32>,
 }
 
 impl OptimizeResult {
     /// What ended the run, in words.
     pub fn status_detail(&self) -> String {
-        match &self.sqp_status {
+        let what = match &self.sqp_status {
             SqpStatus::Converged => "SQP KKT test met".to_string(),
             SqpStatus::Stopped => {
                 format!("step below {STALL_STEP} (scaled) in two successive iterations")
             }
             SqpStatus::MaxIterations => "iteration bound reached".to_string(),
             SqpStatus::Failed(e) => e.to_string(),
+        };
+        match self.incumbent {
+            Some(k) => format!(
+                "{what}; the last iterate violated a constraint, so the result is the best \
+                 feasible iterate, that of iteration {k}"
+            ),
+            None => what,
         }
     }
 }
+
+/// Points of a line-search trial's finite-difference stencil simulated together with the trial
+/// ([`sqp::Problem::values`]): a fixed count, not the number of worker threads, so that the
+/// evaluations (and the history file) are the same for any thread count; the memo makes every
+/// result the same bits whether a point was simulated speculatively or when it was needed.
+pub const SPECULATIVE: usize = 1;
 
 /// The SQP's view of the design problem: problem, memo, history and progress together.
 struct Optimizer<'a> {
@@ -164,13 +182,6 @@ impl Optimizer<'_> {
             .map(|p| self.memo.get(p).unwrap_or(Record::FAILED))
             .collect()
     }
-    /// The record of one point.
-    fn record(&mut self, x: &[f64]) -> Record {
-        self.records(&[x.to_vec()])
-            .first()
-            .copied()
-            .unwrap_or(Record::FAILED)
-    }
 }
 
 impl sqp::Problem for Optimizer<'_> {
@@ -196,7 +207,16 @@ impl sqp::Problem for Optimizer<'_> {
         self.problem.assemble(x, &points, &recs)
     }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
-        let r = self.record(x);
+        // A line-search trial, with the first SPECULATIVE points of its finite-difference stencil
+        // simulated beside it: when the trial is accepted (the usual case), its gradient needs
+        // them next, and on two cores they cost no wall time next to the trial itself.
+        let mut points = self.problem.fd_points(x);
+        points.truncate(1 + SPECULATIVE);
+        let r = self
+            .records(&points)
+            .first()
+            .copied()
+            .unwrap_or(Record::FAILED);
         let (f, c) = self.problem.f_c(&r);
         Some((f, c.to_vec()))
     }
@@ -234,8 +254,14 @@ pub fn optimize(
         progress: ProgressReporter::new(progress, options.max_iterations),
         write_error: None,
     };
-    // Iteration 0: the initial design.
-    let r0 = opt.record(&x0);
+    // Iteration 0: the initial design, with its finite-difference stencil (the SQP's first call
+    // needs it: simulated together, in parallel).
+    let stencil = opt.problem.fd_points(&x0);
+    let r0 = opt
+        .records(&stencil)
+        .first()
+        .copied()
+        .unwrap_or(Record::FAILED);
     let (_, c0) = r0.f_c(mission);
     let v0 = c0.iter().fold(0.0f64, |a, c| a.max(-c));
     sqp::Problem::iteration(&mut opt, 0, &x0, r0.f_c(mission).0, v0, 0.0);
@@ -258,8 +284,8 @@ pub fn optimize(
     let design = unscale(&out.x, &initial_design);
     let mut m_opt = *mission;
     m_opt.design = design;
-    let optimum = evaluate(&m_opt, true);
-    let initial = evaluate(mission, true);
+    // The two recorded evaluations of the result, side by side.
+    let (optimum, initial) = rayon::join(|| evaluate(&m_opt, true), || evaluate(mission, true));
     Ok(OptimizeResult {
         status: OptimizeStatus::of(&out.status),
         sqp_status: out.status,
@@ -270,6 +296,7 @@ pub fn optimize(
         initial,
         optimum,
         trace: opt.progress.into_trace(),
+        incumbent: out.incumbent,
     })
 }
 

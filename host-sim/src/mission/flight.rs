@@ -12,8 +12,10 @@
 //! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
 //! the step with the kernel's own cut-off predicate, [`guidance_core::coast::cutoff`] (vacuum
 //! apogee and onboard post-drag coast prediction at or above the target): when it holds at the
-//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is found by 40 bisections
-//! (each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
+//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is bracketed to 2⁻⁴⁰ (what 40
+//! bisections give) by the Illinois method on the predicate's margin `min(h_a,vac, h_a,pred) −
+//! h_target` (bisection where a margin is not finite; at most 60 margins, typically about 10;
+//! each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
 //! good (the plant latches the cut-off: every later command is flown with zero throttles and the
 //! rocket off) and the rest of the step is coasted. The kernel confirms the cut-off on the next
 //! tick ([`guidance_core::coast::Cutoff::confirmed`]) and flies its coast attitude. A cut-off the
@@ -37,7 +39,8 @@
 //! [`ActuatorResponse`] (first-order α lag, throttle bias, ram/scramjet ignition delay) before
 //! the plant flies them; with [`Tanks`] a flight whose loaded LH2 or LOX is used up before
 //! burnout ends with [`FailureReason::TankDry`] (checked at the start of each step, so the last
-//! step may overdraw by one step's flow). The kernel's configuration and tables are the nominal ones
+//! step may overdraw by one step's flow). Burnout is located on the cut-off margin of the kernel's
+//! (dispersed) input, with the navigation errors of the step's tick. The kernel's configuration and tables are the nominal ones
 //! ([`FlightSetup::guidance`], [`FlightSetup::tables`]) and are never changed. With `None` the
 //! loop is exactly the nominal one.
 //!
@@ -45,9 +48,8 @@
 //! the run as a [`Failure`] with its reason and time.
 
 use crate::mission::digest::Fnv1a64;
-use crate::physics::atmosphere::us76;
-use crate::physics::atmosphere::AirState;
-use crate::physics::plant::{apogee_altitude_m, Plant, PlantState, TruthVehicle};
+use crate::physics::atmosphere::{us76, AirState};
+use crate::physics::plant::{apogee_altitude_m, AlphaTrig, Plant, PlantState, TruthVehicle};
 use crate::physics::truth::TruthDispersion;
 use guidance_core::coast;
 use guidance_core::model::OnboardTables;
@@ -474,20 +476,6 @@ fn nav_at(disp: Option<&FlightDispersion>, y: &PlantState, tick: u64, counter: u
     }
 }
 
-/// The cut-off predicate on the kernel's input at `y` (see [`cutoff_at`]).
-fn cutoff_with(
-    setup: &FlightSetup,
-    disp: Option<&FlightDispersion>,
-    y: &PlantState,
-    counter: u64,
-) -> coast::Cutoff {
-    coast::cutoff(
-        &nav_at(disp, y, 0, counter),
-        &setup.guidance,
-        &setup.tables.aero,
-    )
-}
-
 /// The actuator state of a dispersed flight.
 #[derive(Debug, Clone, Copy, Default)]
 struct Actuators {
@@ -527,6 +515,115 @@ impl Actuators {
             ..*cmd
         }
     }
+}
+
+/// The cut-off margin at plant state `y`, m: non-negative exactly where
+/// `cutoff_at(setup, y).reached()` holds ([`coast::Cutoff::reached`]: vacuum and predicted apogee at
+/// or above the target), `min(vacuum, predicted apogee) − target` there; below the target the
+/// vacuum apogee's own margin (the coast predictor, which [`coast::cutoff`] runs from the target
+/// less [`coast::CUTOFF_CONFIRM_BAND_M`] on, is not run: the cut-off cannot hold); −∞ for a coast
+/// that does not leave the atmosphere, NaN for a non-finite state (never reached).
+///
+/// With dispersions the margin is the one of the kernel's input at `y` ([`nav_at`] with the
+/// navigation errors of tick `counter`), as the kernel would see it; `None` is exactly the
+/// margin of the perfect navigation [`cutoff_at`] uses.
+fn cutoff_margin(
+    setup: &FlightSetup,
+    disp: Option<&FlightDispersion>,
+    y: &PlantState,
+    counter: u64,
+) -> f64 {
+    match disp {
+        None => margin_of(setup, y.speed_m_s, y.gamma_rad, y.altitude_m, || {
+            nav_of(y, 0)
+        }),
+        Some(_) => {
+            let nav = nav_at(disp, y, 0, counter);
+            margin_of(setup, nav.speed_m_s, nav.gamma_rad, nav.altitude_m, || nav)
+        }
+    }
+}
+
+/// The cut-off margin ([`cutoff_margin`]) of the guidance input `nav()` whose speed, flight-path
+/// angle and altitude are `v_m_s`, `gamma_rad`, `h_m` (the input is built only when the vacuum
+/// apogee reaches the target).
+fn margin_of(
+    setup: &FlightSetup,
+    v_m_s: f64,
+    gamma_rad: f64,
+    h_m: f64,
+    nav: impl FnOnce() -> NavInput,
+) -> f64 {
+    let planet = setup.guidance.planet;
+    let target = setup.guidance.law.target_orbit_altitude_m;
+    let vac = guidance_core::orbit::apogee_radius_m(
+        v_m_s,
+        gamma_rad,
+        planet.radius_m + h_m,
+        planet.omega_rad_s,
+        planet.mu_m3_s2,
+    ) - planet.radius_m;
+    if vac < target || vac.is_nan() {
+        return vac - target;
+    }
+    let c = coast::cutoff(&nav(), &setup.guidance, &setup.tables.aero);
+    let (v, p) = (c.vacuum_apogee_altitude_m, c.predicted_apogee_altitude_m);
+    if v.is_nan() || p.is_nan() {
+        return f64::NAN;
+    }
+    (if p < v { p } else { v }) - target
+}
+
+/// Width of the burnout bracket in step fractions: 2⁻⁴⁰ (what 40 bisections of the step give).
+const BURNOUT_BRACKET: f64 = 1.0 / 1_099_511_627_776.0;
+/// Bound on the margin evaluations of one burnout location.
+const BURNOUT_MAX_EVALUATIONS: u32 = 60;
+
+/// The burnout fraction of a step: the upper end `hi` of a bracket `[lo, hi]` of width ≤
+/// [`BURNOUT_BRACKET`] with the cut-off not reached at `lo` and reached at `hi` (`margin(f) ≥ 0`),
+/// from `m0 = margin(0) < 0` (or NaN when unknown) and `m1 = margin(1) ≥ 0`. Illinois (modified
+/// regula falsi: the function value of an end kept twice in a row is halved, so both ends
+/// converge), with a bisection whenever an end's margin is not finite or the interpolated point is
+/// not inside the bracket; at most [`BURNOUT_MAX_EVALUATIONS`] margins, then the current `hi`.
+/// A fixed sequence of operations on the margins: deterministic.
+fn burnout_fraction(mut margin: impl FnMut(f64) -> f64, m0: f64, m1: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    let (mut m_lo, mut m_hi) = (m0, m1);
+    // Which end the previous point replaced: +1 hi, −1 lo, 0 none yet.
+    let mut last = 0i8;
+    for _ in 0..BURNOUT_MAX_EVALUATIONS {
+        if hi - lo <= BURNOUT_BRACKET {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let x = if m_lo.is_finite() && m_hi.is_finite() && m_hi > m_lo {
+            let x = lo + (hi - lo) * (-m_lo / (m_hi - m_lo));
+            if x > lo && x < hi {
+                x
+            } else {
+                mid
+            }
+        } else {
+            mid
+        };
+        let m = margin(x);
+        if m >= 0.0 {
+            hi = x;
+            m_hi = m;
+            if last == 1 {
+                m_lo *= 0.5;
+            }
+            last = 1;
+        } else {
+            lo = x;
+            m_lo = m;
+            if last == -1 {
+                m_hi *= 0.5;
+            }
+            last = -1;
+        }
+    }
+    hi
 }
 
 /// `cmd` with every engine off (the plant's latched cut-off).
@@ -569,7 +666,7 @@ fn record_burnout(
 /// Fly the atmospheric trajectory with commands from `guidance` (in-process or over a link):
 /// take-off to burnout, then the atmospheric coast to the exit altitude (module docs).
 pub fn fly_with(setup: &FlightSetup, guidance: &mut dyn GuidanceLink) -> Trajectory {
-    fly_dispersed(setup, guidance, None)
+    fly_traced(setup, guidance, None, None)
 }
 
 /// [`fly_with`] with the dispersions `disp` (module docs, "Dispersed flights"); `None` is
@@ -578,6 +675,62 @@ pub fn fly_dispersed(
     setup: &FlightSetup,
     guidance: &mut dyn GuidanceLink,
     disp: Option<&FlightDispersion>,
+) -> Trajectory {
+    fly_traced(setup, guidance, disp, None)
+}
+
+/// The guidance inputs and commands of one flight, in order: the trajectory digest's input,
+/// kept so that the digest is computed only for the flight that reports it.
+#[derive(Debug, Clone, Default)]
+pub struct StepLog {
+    steps: Vec<(NavInput, Command)>,
+}
+
+impl StepLog {
+    /// The trajectory digest of the logged flight (the value [`fly_with`] computes as it flies).
+    pub fn digest(&self) -> Fnv1a64 {
+        let mut d = Fnv1a64::new();
+        for (nav, cmd) in &self.steps {
+            d.nav(nav);
+            d.command(cmd);
+        }
+        d
+    }
+    /// The logged (guidance input, command) pairs, in flight order.
+    pub fn steps(&self) -> &[(NavInput, Command)] {
+        &self.steps
+    }
+    /// Number of logged guidance steps.
+    pub fn len(&self) -> usize {
+        self.steps.len()
+    }
+    /// True if no step was logged.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+/// Fly with the kernel in this process (as [`fly`]), logging every guidance input and command
+/// instead of digesting it: the trajectory's `digest` is left at the FNV offset basis, and
+/// `log.digest()` is its value (bit for bit the one [`fly`] reports). A copy of two small structs per
+/// step costs far less than the byte-serial FNV of them, so a sizing loop digests only the flight
+/// it reports.
+pub fn fly_logged(setup: &FlightSetup) -> (Trajectory, StepLog) {
+    let mut log = StepLog::default();
+    let traj = match kernel_for(setup) {
+        Ok(mut k) => fly_traced(setup, &mut k, None, Some(&mut log)),
+        Err(_) => failed_trajectory(FailureReason::BadConfig),
+    };
+    (traj, log)
+}
+
+/// The flight loop of [`fly_with`] and [`fly_dispersed`] (dispersions `disp`); each guidance
+/// input and command goes to `log` when given, to the trajectory digest otherwise.
+fn fly_traced(
+    setup: &FlightSetup,
+    guidance: &mut dyn GuidanceLink,
+    disp: Option<&FlightDispersion>,
+    mut log: Option<&mut StepLog>,
 ) -> Trajectory {
     let mut traj = empty_trajectory();
     let mut plant =
@@ -590,6 +743,11 @@ pub fn fly_dispersed(
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
     let mut cut = false;
+    // The cut-off margin at y, when the previous step computed it (its end state is y). With
+    // navigation noise the kernel's input at y differs between that step's counter and this one,
+    // so the margin is not carried over then.
+    let mut margin_at_y: Option<f64> = None;
+    let nav_noise = disp.is_some_and(|d| d.nav.noise_sigma.iter().any(|&s| s != 0.0));
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -634,7 +792,12 @@ pub fn fly_dispersed(
             traj.failure = Some(fail(FailureReason::Timeout));
             break;
         }
-        let nav = nav_at(disp, &y, tick, tick);
+        // The truth air at y, once: the kernel's air data and the plant's first RK4 stage.
+        let air = plant.air(y.altitude_m);
+        let nav = match disp {
+            None => nav_from_air(&y, tick, &air),
+            Some(d) => d.nav.apply(&nav_from_air(&y, tick, &air), tick),
+        };
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
             Err(e) => {
@@ -643,8 +806,13 @@ pub fn fly_dispersed(
                 break;
             }
         };
-        traj.digest.nav(&nav);
-        traj.digest.command(&cmd);
+        match log.as_deref_mut() {
+            Some(l) => l.steps.push((nav, cmd)),
+            None => {
+                traj.digest.nav(&nav);
+                traj.digest.command(&cmd);
+            }
+        }
         traj.steps += 1;
         traj.faults_seen |= cmd.faults;
         if cmd.phase == Phase::Coast && !cut {
@@ -658,7 +826,10 @@ pub fn fly_dispersed(
             Some(d) => actuators.respond(&d.actuator, &cmd, tick, dt),
             None => cmd,
         };
-        let ev = plant.eval(&y, &cmd);
+        // The plant at y under the flown command, once: the step's peaks and samples and RK4's
+        // first stage.
+        let trig = AlphaTrig::of(&cmd);
+        let ev = plant.eval_with(&y, &cmd, &air, trig);
         if cmd.phase != prev_phase {
             match cmd.phase {
                 Phase::PullUp => {
@@ -711,28 +882,41 @@ pub fn fly_dispersed(
                 load_factor: ev.load_factor,
             });
         }
-        let mut y1 = plant.rk4(&y, &cmd, dt);
+        let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
-        if burning && cutoff_with(setup, disp, &y1, tick).reached() {
-            // Locate burnout within the step with the kernel's predicate.
-            let (mut lo, mut hi) = (0.0f64, 1.0f64);
-            for _ in 0..40 {
-                let mid = 0.5 * (lo + hi);
-                let ym = plant.rk4(&y, &cmd, mid * dt);
-                if cutoff_with(setup, disp, &ym, tick).reached() {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            let yb = plant.rk4(&y, &cmd, hi * dt);
+        let m1 = if burning {
+            cutoff_margin(setup, disp, &y1, tick)
+        } else {
+            f64::NAN
+        };
+        if burning && m1 >= 0.0 {
+            // Locate burnout within the step with the kernel's predicate (its margin at y is the
+            // previous step's end margin when that step was tested, else evaluated now).
+            let m0 = match margin_at_y {
+                Some(m) => m,
+                None => cutoff_margin(setup, disp, &y, tick),
+            };
+            let hi = burnout_fraction(
+                |f| {
+                    let yf = plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig);
+                    cutoff_margin(setup, disp, &yf, tick)
+                },
+                m0,
+                m1,
+            );
+            let yb = plant.rk4_from(&y, &cmd, hi * dt, &ev.rates, trig);
             let nb = nav_at(disp, &yb, 0, tick);
             record_burnout(&mut traj, setup, t + hi * dt, &yb, &nb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
+        margin_at_y = if burning && !cut && !nav_noise {
+            Some(m1)
+        } else {
+            None
+        };
         y = y1;
         tick += 1;
     }
@@ -741,4 +925,97 @@ pub fn fly_dispersed(
     }
     traj.state = y;
     traj
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Runs `burnout_fraction` on `margin`, counting the evaluations.
+    fn locate(margin: impl Fn(f64) -> f64, m0: f64) -> (f64, u32) {
+        let mut n = 0;
+        let hi = burnout_fraction(
+            |f| {
+                n += 1;
+                margin(f)
+            },
+            m0,
+            margin(1.0),
+        );
+        (hi, n)
+    }
+
+    /// The reference mission's flight setup at scale 1.
+    fn reference_setup() -> FlightSetup {
+        use crate::mission::config::{Mission, REFERENCE_MISSION_TOML};
+        use crate::mission::evaluate::{calibrated_tables, flight_setup};
+        let m = Mission::from_toml_str(REFERENCE_MISSION_TOML, "reference", &[]).unwrap();
+        let raw = guidance_core::reference::tables().unwrap();
+        flight_setup(&m, &calibrated_tables(&m, &raw), 1.0, false)
+    }
+
+    #[test]
+    fn cutoff_margin_is_the_kernels_predicate_on_its_dispersed_input() {
+        let setup = reference_setup();
+        // A speed bias and a noisy altitude: the kernel's input is not the plant's state.
+        let mut d = FlightDispersion::default();
+        d.nav.bias[0] = 5.0;
+        d.nav.noise_sigma[2] = 40.0;
+        d.nav.key = 7;
+        let (mut differ, mut reached, mut reached_nominal) = (0, 0, 0);
+        for i in 0..24 {
+            // Burnout-like states across the vacuum apogee's crossing of the 400 km target.
+            let v = 7_540.0 + f64::from(i);
+            let y = PlantState::initial(v, 0.02, 57_000.0, 60_000.0);
+            let k = 100 + i as u64;
+            let kernel = coast::cutoff(
+                &nav_at(Some(&d), &y, 0, k),
+                &setup.guidance,
+                &setup.tables.aero,
+            );
+            let m = cutoff_margin(&setup, Some(&d), &y, k);
+            assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");
+            reached += usize::from(kernel.reached());
+            let nominal = cutoff_margin(&setup, None, &y, k);
+            assert_eq!(nominal >= 0.0, cutoff_at(&setup, &y).reached(), "v {v}");
+            reached_nominal += usize::from(nominal >= 0.0);
+            differ += usize::from((m >= 0.0) != (nominal >= 0.0));
+            // None is the perfect-navigation margin, whatever the counter.
+            assert_eq!(
+                nominal.to_bits(),
+                cutoff_margin(&setup, None, &y, 0).to_bits()
+            );
+        }
+        // The sweep crosses the target (at about 7,558 m/s for perfect navigation, 7,553 with the bias).
+        assert!(reached > 0 && reached < 24, "{reached}");
+        assert!(
+            reached_nominal > 0 && reached_nominal < 24,
+            "{reached_nominal}"
+        );
+        assert!(differ > 0, "the bias moves the crossing");
+    }
+
+    #[test]
+    fn burnout_fraction_brackets_a_smooth_root_to_2_pow_40_in_few_margins() {
+        // A curved margin with its root at f = 0.3 (h in m, as the apogee margins).
+        let m = |f: f64| 4_000.0 * (f - 0.3) + 900.0 * (f - 0.3) * (f + 0.2);
+        let (hi, n) = locate(m, m(0.0));
+        assert!(
+            m(hi) >= 0.0 && hi >= 0.3 && hi - 0.3 <= 2.0 * BURNOUT_BRACKET,
+            "{hi}"
+        );
+        assert!(n <= 25, "{n} margins (40 bisections before)");
+    }
+
+    #[test]
+    fn burnout_fraction_bisects_where_margins_are_not_finite() {
+        // No coast exit (−∞) below 0.6, a finite margin above; unknown margin at the start.
+        let m = |f: f64| if f < 0.6 { f64::NEG_INFINITY } else { f - 0.6 };
+        let (hi, n) = locate(m, f64::NAN);
+        assert!(hi >= 0.6 && hi - 0.6 <= 2.0 * BURNOUT_BRACKET, "{hi}");
+        assert!(n <= BURNOUT_MAX_EVALUATIONS);
+        // Reached at the start already: the bracket closes on 0 from above.
+        let (hi, _) = locate(|f| f + 1.0, 1.0);
+        assert!(hi > 0.0 && hi <= 2.0 * BURNOUT_BRACKET, "{hi}");
+    }
 }

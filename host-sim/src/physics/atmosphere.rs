@@ -41,6 +41,7 @@
 //! | 6 | 71 000 | 214.650 | −0.0020 |
 //!
 //! * gradient layer (`L ≠ 0`): `T = Tb + L·(H − Hb)`, `p = pb·(Tb/T)^(g0·M0/(R*·L))`
+//!   (evaluated as `pb·exp((g0·M0/(R*·L))·ln(Tb/T))`)
 //! * isothermal layer (`L = 0`): `T = Tb`, `p = pb·exp(−g0·M0·(H − Hb)/(R*·Tb))`
 //! * density `ρ = p·M0/(R*·T)`, speed of sound `a = sqrt(γ·R*·T/M0)`.
 //!
@@ -176,15 +177,15 @@ const P1: f64 = 22_632.063_973_462_926;
 /// Base pressure of layer 2 (H = 20 000 m′), Pa.
 const P2: f64 = 5_474.888_669_677_779;
 /// Base pressure of layer 3 (H = 32 000 m′), Pa.
-const P3: f64 = 868.018_684_755_229;
+const P3: f64 = 868.018_684_755_228_8;
 /// Base pressure of layer 4 (H = 47 000 m′), Pa.
-const P4: f64 = 110.906_305_554_966_27;
+const P4: f64 = 110.906_305_554_966_22;
 /// Base pressure of layer 5 (H = 51 000 m′), Pa.
-const P5: f64 = 66.938_873_118_687_5;
+const P5: f64 = 66.938_873_118_687_48;
 /// Base pressure of layer 6 (H = 71 000 m′), Pa.
 const P6: f64 = 3.956_420_428_040_740_2;
 /// Pressure at the top of layer 6 (H = 84 852 m′), Pa.
-const P_TOP_PA: f64 = 0.373_383_589_976_216_9;
+const P_TOP_PA: f64 = 0.373_383_589_976_216_96;
 
 /// The topmost hydrostatic layer (layer 6).
 const TOP_LAYER: Layer = LAYERS[6];
@@ -283,7 +284,10 @@ fn layer_temperature_pressure(layer: &Layer, base_pressure_pa: f64, h_m: f64) ->
     } else {
         let t = layer.base_temperature_k + layer.lapse_rate_k_m * dh;
         let exponent = G0_M0_OVER_R_K_M / layer.lapse_rate_k_m;
-        let p = base_pressure_pa * math::pow(layer.base_temperature_k / t, exponent);
+        // (Tb/T)^e as exp(e·ln(Tb/T)): libm's pow costs about three times exp + ln here, and the
+        // two forms differ by a few ulp (|e·ln(Tb/T)| = |ln(p/pb)| < 3 on
+        // the hydrostatic layers).
+        let p = base_pressure_pa * math::exp(exponent * math::ln(layer.base_temperature_k / t));
         (t, p)
     }
 }

@@ -49,13 +49,17 @@ pub fn capture_ratio(mach: f64) -> f64 {
     CA_VALUE[CA_VALUE.len() - 1]
 }
 
+/// `sin θ` of the ramp angle (–): the value of `math::sin(RAMP_ANGLE_RAD)`, bit for bit (a unit
+/// test checks it), kept as a constant so that the plant's hot path does not recompute it.
+const SIN_RAMP_ANGLE: f64 = 0.173_648_177_666_930_33;
+
 /// Ramp pressure coefficient C_p,ramp(M) (–), module docs; 0 below Mach 1.
 pub fn ramp_pressure_coefficient(mach: f64) -> f64 {
     if mach.is_nan() || mach <= 1.0 {
         return 0.0;
     }
     let ramp_in = ((mach - 1.0) / 0.2).min(1.0);
-    let s = math::sin(RAMP_ANGLE_RAD);
+    let s = SIN_RAMP_ANGLE;
     let linear = 2.0 * RAMP_ANGLE_RAD / math::sqrt((mach * mach - 1.0).max(0.44));
     ramp_in * linear.max(2.0 * s * s)
 }
@@ -69,6 +73,24 @@ pub fn inlet_drag_coefficient(mach: f64, running: bool) -> f64 {
     } else {
         CLOSED_INLET_FRACTION * cp
     }
+}
+
+/// [`inlet_drag_coefficient`] of two inlets at one Mach number, `running[i]` for each: the same
+/// values bit for bit, with the ramp pressure coefficient and the capture ratio computed once.
+pub fn inlet_drag_coefficients(mach: f64, running: [bool; 2]) -> [f64; 2] {
+    let cp = ramp_pressure_coefficient(mach);
+    let spill = if running[0] || running[1] {
+        cp * (1.0 - capture_ratio(mach)).max(0.0)
+    } else {
+        0.0
+    };
+    running.map(|on| {
+        if on {
+            spill
+        } else {
+            CLOSED_INLET_FRACTION * cp
+        }
+    })
 }
 
 /// Mach number above which the ramp pressure coefficient is the Newtonian floor `2·sin²θ` (–):
@@ -92,6 +114,27 @@ pub fn closed_inlet_coast_coefficient() -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_ramp_constant_is_libm_bit_for_bit() {
+        assert_eq!(
+            SIN_RAMP_ANGLE.to_bits(),
+            math::sin(RAMP_ANGLE_RAD).to_bits()
+        );
+    }
+
+    #[test]
+    fn paired_coefficients_equal_single_ones() {
+        for k in 0..2_000 {
+            let mach = 0.01 * f64::from(k);
+            for running in [[false, false], [true, false], [false, true], [true, true]] {
+                let pair = inlet_drag_coefficients(mach, running);
+                for (c, on) in pair.iter().zip(running) {
+                    assert_eq!(c.to_bits(), inlet_drag_coefficient(mach, on).to_bits());
+                }
+            }
+        }
+    }
 
     #[test]
     fn capture_ratio_matches_ghame_and_clamps() {

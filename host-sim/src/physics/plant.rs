@@ -42,8 +42,8 @@
 //! operations in the same order on every platform).
 
 use crate::math;
-use crate::physics::atmosphere::us76;
-use crate::physics::inlet::inlet_drag_coefficient;
+use crate::physics::atmosphere::{us76, AirState};
+use crate::physics::inlet::inlet_drag_coefficients;
 use crate::physics::rocket::RocketPerformance;
 use crate::physics::truth::TruthDispersion;
 use guidance_core::model::{
@@ -178,6 +178,26 @@ pub struct PlantEval {
     pub load_factor: f64,
 }
 
+/// `sin α` and `cos α` of a command's angle of attack, computed once per command (the command is
+/// held over a step, so every RK4 stage shares them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlphaTrig {
+    /// sin α [-].
+    pub sin: f64,
+    /// cos α [-].
+    pub cos: f64,
+}
+
+impl AlphaTrig {
+    /// `(sin α, cos α)` of `c.alpha_rad` through [`crate::math`].
+    pub fn of(c: &Command) -> Self {
+        Self {
+            sin: math::sin(c.alpha_rad),
+            cos: math::cos(c.alpha_rad),
+        }
+    }
+}
+
 /// The plant: truth vehicle, truth tables (calibrated) and planet, with remembered table brackets.
 #[derive(Debug, Clone)]
 pub struct Plant<'a> {
@@ -212,7 +232,7 @@ impl<'a> Plant<'a> {
     }
 
     /// The truth air at altitude `h_m`: US76, or its dispersed version.
-    pub fn air(&self, h_m: f64) -> crate::physics::atmosphere::AirState {
+    pub fn air(&self, h_m: f64) -> AirState {
         match self.truth {
             Some(t) => t.air(h_m),
             None => us76(h_m),
@@ -221,10 +241,22 @@ impl<'a> Plant<'a> {
 
     /// Forces, flows and the state derivative at `y` under command `c` (module docs).
     pub fn eval(&mut self, y: &PlantState, c: &Command) -> PlantEval {
+        let air = self.air(y.altitude_m);
+        self.eval_with(y, c, &air, AlphaTrig::of(c))
+    }
+
+    /// [`Plant::eval`] with the truth air state at `y`'s altitude ([`Plant::air`]`(y.altitude_m)`:
+    /// US76 or its dispersed version, which the caller already has) and the command's [`AlphaTrig`]: the same operations, bit for bit.
+    pub fn eval_with(
+        &mut self,
+        y: &PlantState,
+        c: &Command,
+        air: &AirState,
+        trig: AlphaTrig,
+    ) -> PlantEval {
         let veh = self.vehicle;
         let p = self.planet;
         let (v, gamma, h, m) = (y.speed_m_s, y.gamma_rad, y.altitude_m, y.mass_kg);
-        let air = self.air(h);
         let q = 0.5 * air.density_kg_m3 * v * v;
         let mach = v / air.speed_of_sound_m_s;
         let a_row = self.tables.aero.lookup(&mut self.aero_cursor, mach).values;
@@ -242,8 +274,9 @@ impl<'a> Plant<'a> {
         let sj_on = c.ramscramjet_throttle > 0.0;
         // (A vehicle with no reference area carries no aerodynamic force at all.)
         if veh.reference_area_m2 > 0.0 {
-            aero.cd0 += (inlet_drag_coefficient(mach, trj_on) * veh.turboramjet_inlet_area_m2
-                + inlet_drag_coefficient(mach, sj_on) * veh.ramscramjet_inlet_area_m2)
+            let [cd_trj, cd_sj] = inlet_drag_coefficients(mach, [trj_on, sj_on]);
+            aero.cd0 += (cd_trj * veh.turboramjet_inlet_area_m2
+                + cd_sj * veh.ramscramjet_inlet_area_m2)
                 / veh.reference_area_m2;
         }
         let k_v = local_speed_factor(mach, v);
@@ -315,7 +348,7 @@ impl<'a> Plant<'a> {
         };
         let eom = rates(&fc, &fm, c.alpha_rad, 1.0);
         let (thrust, lift, drag) = (eom.thrust_n, eom.lift_n, eom.drag_n);
-        let (sa, ca) = (math::sin(c.alpha_rad), math::cos(c.alpha_rad));
+        let (sa, ca) = (trig.sin, trig.cos);
         let (sg, cg) = (math::sin(gamma), math::cos(gamma));
         let mdot = mdot_trj + mdot_sj + mdot_rk;
         let (mut v_dot, mut gamma_dot, mut range_dot) =
@@ -353,13 +386,34 @@ impl<'a> Plant<'a> {
 
     /// One classical RK4 step of length `h` s from `y` with command `c` held (module docs).
     pub fn rk4(&mut self, y: &PlantState, c: &Command, h: f64) -> PlantState {
-        let k1 = self.eval(y, c).rates;
+        let trig = AlphaTrig::of(c);
+        let air = self.air(y.altitude_m);
+        let k1 = self.eval_with(y, c, &air, trig).rates;
+        self.rk4_from(y, c, h, &k1, trig)
+    }
+
+    /// [`Plant::rk4`] with its first stage `k1` (the rates of [`Plant::eval`] at `y` under `c`)
+    /// and the command's [`AlphaTrig`] given: a caller that has evaluated the plant at `y`
+    /// already (the flight loop, every trial step of the burnout bisection from one `y`) saves one
+    /// evaluation per step; the result is bit for bit the one of [`Plant::rk4`].
+    pub fn rk4_from(
+        &mut self,
+        y: &PlantState,
+        c: &Command,
+        h: f64,
+        k1: &PlantState,
+        trig: AlphaTrig,
+    ) -> PlantState {
+        let k1 = *k1;
         let y2 = y.add_scaled(&k1, 0.5 * h);
-        let k2 = self.eval(&y2, c).rates;
+        let air = self.air(y2.altitude_m);
+        let k2 = self.eval_with(&y2, c, &air, trig).rates;
         let y3 = y.add_scaled(&k2, 0.5 * h);
-        let k3 = self.eval(&y3, c).rates;
+        let air = self.air(y3.altitude_m);
+        let k3 = self.eval_with(&y3, c, &air, trig).rates;
         let y4 = y.add_scaled(&k3, h);
-        let k4 = self.eval(&y4, c).rates;
+        let air = self.air(y4.altitude_m);
+        let k4 = self.eval_with(&y4, c, &air, trig).rates;
         // (k1 + 2·k2 + 2·k3 + k4), left to right, then y + (h/6)·sum.
         let sum = k1.add_scaled(&k2, 2.0).add_scaled(&k3, 2.0).add(&k4);
         y.add_scaled(&sum, h / 6.0)

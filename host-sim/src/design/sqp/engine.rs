@@ -195,6 +195,9 @@ pub(super) struct Engine<'a> {
     ev: Evaluator<'a>,
     ws: Workspace,
     cur: Point,
+    /// The best accepted iterate that was feasible (violation ≤ `ctol`), lowest objective; the
+    /// outcome when a run ends at an infeasible iterate ([`Outcome::incumbent`]).
+    best_feasible: Option<(u32, Point)>,
     it: u32,
     /// True right after the Hessian approximation was reset to recover from a failure; a
     /// second failure in a row is final.
@@ -214,6 +217,7 @@ fn failed(x: Vec<f64>, evaluations: u32, error: SqpError) -> Outcome {
         iterations: 0,
         evaluations,
         status: SqpStatus::Failed(error),
+        incumbent: None,
     }
 }
 
@@ -267,10 +271,13 @@ impl<'a> Engine<'a> {
             }
             Err(EvalError::Shape(e)) => return Err(failed(start, ev.evaluations, e.into())),
         };
+        let best_feasible =
+            (cur.viol <= options.constraint_tolerance.max(0.0)).then(|| (0, cur.clone()));
         Ok(Engine {
             ev,
             ws: Workspace::new(n, m),
             cur,
+            best_feasible,
             it: 0,
             just_reset: false,
             tol: options.tolerance.max(0.0),
@@ -280,15 +287,23 @@ impl<'a> Engine<'a> {
         })
     }
 
-    /// The outcome at the current iterate.
+    /// The outcome at the current iterate; or, when that iterate is infeasible (violation
+    /// above `ctol`, or NaN) and a feasible one was accepted before, at the best feasible
+    /// accepted iterate (the incumbent).
     pub(super) fn finish(self, status: SqpStatus) -> Outcome {
+        let feasible = self.cur.viol <= self.ctol;
+        let (point, incumbent) = match self.best_feasible {
+            Some((k, p)) if !feasible => (p, Some(k)),
+            _ => (self.cur, None),
+        };
         Outcome {
-            x: self.cur.x,
-            f: self.cur.f,
-            max_violation: self.cur.viol,
+            x: point.x,
+            f: point.f,
+            max_violation: point.viol,
             iterations: self.it,
             evaluations: self.ev.evaluations,
             status,
+            incumbent,
         }
     }
 
@@ -403,6 +418,14 @@ impl<'a> Engine<'a> {
         damped_bfgs(ws, n);
         self.it += 1;
         self.cur = next;
+        if self.cur.viol <= self.ctol
+            && self
+                .best_feasible
+                .as_ref()
+                .is_none_or(|(_, b)| self.cur.f < b.f)
+        {
+            self.best_feasible = Some((self.it, self.cur.clone()));
+        }
         let step_norm = dot(&ws.s, &ws.s).sqrt();
         let cur = &self.cur;
         if !self

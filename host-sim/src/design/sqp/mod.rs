@@ -305,7 +305,9 @@ pub enum SqpStatus {
     Failed(SqpError),
 }
 
-/// The result: the last accepted iterate (the best one in the merit-function sense).
+/// The result: the last accepted iterate (the best one in the merit-function sense), unless the
+/// run ended at an infeasible iterate after accepting a feasible one: then the best feasible
+/// accepted iterate (lowest objective), flagged by [`Outcome::incumbent`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
     /// Final point (units of x).
@@ -320,6 +322,10 @@ pub struct Outcome {
     pub evaluations: u32,
     /// Why the solver stopped.
     pub status: SqpStatus,
+    /// `Some(k)`: the run ended at an infeasible iterate, and `x` is the best feasible accepted
+    /// iterate instead, the one of major iteration `k` (0 = the start). `None`: `x` is the
+    /// last accepted iterate.
+    pub incumbent: Option<u32>,
 }
 
 /// Minimizes `problem` from `x0` within `lower <= x <= upper` (infinite bounds allowed).
