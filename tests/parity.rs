@@ -201,3 +201,57 @@ fn host_math_is_the_kernel_math() {
     same_item(k::floor, h::floor);
     same_item(k::round, h::round);
 }
+
+#[test]
+fn sin_cos_is_sin_and_cos_bit_for_bit() {
+    // One argument reduction for both (libm's sincos) must give the bits of sin and cos called
+    // apart, so that a hot path may switch to it without moving any golden. Inputs: the special
+    // values, every threshold of the two algorithms' branches (tiny, |x| ≤ π/4, the medium and
+    // large reductions) and a dense deterministic sweep over ±1e6 rad plus huge arguments.
+    let mut xs: Vec<f64> = vec![
+        0.0,
+        -0.0,
+        f64::MIN_POSITIVE,
+        5e-324,
+        f64::MAX,
+        -f64::MAX,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        core::f64::consts::FRAC_PI_4,
+        core::f64::consts::PI,
+        1e300,
+    ];
+    // Around the branch thresholds of sin/cos/sincos (high words 0x3e46a09e, 0x3e500000,
+    // 0x3fe921fb, 0x400f6a7a, 0x4012d97c, 0x413921fb).
+    for hw in [
+        0x3e46a09eu64,
+        0x3e500000,
+        0x3fe921fb,
+        0x400f6a7a,
+        0x4012d97c,
+        0x413921fb,
+    ] {
+        for lo in [0u64, 1, 0x7fff_ffff, 0xffff_ffff] {
+            for d in [-1i64, 0, 1] {
+                let b = ((hw << 32) | lo) as i64 + d;
+                xs.push(f64::from_bits(b as u64));
+                xs.push(-f64::from_bits(b as u64));
+            }
+        }
+    }
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    for i in 0..200_000u32 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+        let scale = [1e-9, 1.0, 10.0, 1e3, 1e6, 1e15][(i % 6) as usize];
+        xs.push((2.0 * u - 1.0) * scale);
+    }
+    for x in xs {
+        let (s, c) = k::sin_cos(x);
+        assert_eq!(s.to_bits(), k::sin(x).to_bits(), "sin({x:e})");
+        assert_eq!(c.to_bits(), k::cos(x).to_bits(), "cos({x:e})");
+    }
+}

@@ -16,6 +16,12 @@ pub fn sin(x_rad: f64) -> f64 {
 pub fn cos(x_rad: f64) -> f64 {
     libm::cos(x_rad)
 }
+/// Sine and cosine of `x_rad` (radians), one argument reduction for both: `(sin, cos)`, the same
+/// bits as [`sin`] and [`cos`] called apart (`tests/parity.rs` checks it).
+#[inline]
+pub fn sin_cos(x_rad: f64) -> (f64, f64) {
+    libm::sincos(x_rad)
+}
 /// Tangent of `x_rad` (radians).
 #[inline]
 pub fn tan(x_rad: f64) -> f64 {

@@ -61,10 +61,9 @@ impl Mode {
         }
         let k = 2.0 * core::f64::consts::PI / self.wavelength;
         let arg = k * x + self.phase_rad;
-        (
-            self.amplitude * math::cos(arg),
-            -self.amplitude * k * math::sin(arg),
-        )
+        // One argument reduction for both (the bits of cos and sin called apart).
+        let (sin, cos) = math::sin_cos(arg);
+        (self.amplitude * cos, -self.amplitude * k * sin)
     }
 }
 
@@ -132,6 +131,27 @@ impl AltitudeProfile {
         bias: 0.0,
         modes: Modes::ZERO,
     };
+
+    /// δ(h) [-] alone: the same bits as the first part of [`AltitudeProfile::value_slope`],
+    /// without the slope's sines.
+    pub fn value(&self, h_m: f64) -> f64 {
+        if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
+            return 0.0;
+        }
+        let top = if self.top_altitude_m > 0.0 {
+            self.top_altitude_m
+        } else {
+            1.0
+        };
+        let f = (h_m / top).clamp(0.0, 1.0);
+        let sigma = self.sigma_sea_level + (self.sigma_top - self.sigma_sea_level) * f;
+        let d = sigma * (self.bias + self.modes.value(h_m));
+        if d < -0.9 {
+            -0.9
+        } else {
+            d
+        }
+    }
 
     /// δ(h) [-] and dδ/dh [1/m], δ clamped to ≥ −0.9 (its slope then 0).
     pub fn value_slope(&self, h_m: f64) -> (f64, f64) {
@@ -244,7 +264,7 @@ impl TruthDispersion {
     pub fn air(&self, h_m: f64) -> AirState {
         let air = us76(h_m);
         let (dr, dr_dh) = self.density.value_slope(h_m);
-        let (dt, _) = self.temperature.value_slope(h_m);
+        let dt = self.temperature.value(h_m);
         let kr = 1.0 + dr;
         let kt = 1.0 + dt;
         let inv_h = 1.0 / air.density_scale_height_m - dr_dh / kr;
@@ -282,6 +302,45 @@ impl Default for TruthDispersion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn profile_value_is_the_value_of_value_slope() {
+        let mut p = AltitudeProfile {
+            sigma_sea_level: 0.05 / 3.0,
+            sigma_top: 0.2 / 3.0,
+            top_altitude_m: 50_000.0,
+            bias: 0.7,
+            modes: Modes {
+                modes: [
+                    Mode {
+                        amplitude: 1.1,
+                        wavelength: 12_000.0,
+                        phase_rad: 0.3,
+                    },
+                    Mode {
+                        amplitude: -0.6,
+                        wavelength: 31_000.0,
+                        phase_rad: 2.0,
+                    },
+                    Mode::default(),
+                    Mode {
+                        amplitude: 0.4,
+                        wavelength: 5_500.0,
+                        phase_rad: -1.0,
+                    },
+                ],
+            },
+        };
+        for bias in [0.7, -40.0] {
+            // -40σ: the clamp at -0.9 is hit.
+            p.bias = bias;
+            for i in 0..2_000 {
+                let h = -1_000.0 + 67.3 * f64::from(i);
+                assert_eq!(p.value(h).to_bits(), p.value_slope(h).0.to_bits(), "h {h}");
+            }
+        }
+        assert_eq!(AltitudeProfile::ZERO.value(1e4), 0.0);
+    }
 
     #[test]
     fn mode_value_is_the_value_of_value_slope() {
