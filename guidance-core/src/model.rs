@@ -278,6 +278,22 @@ pub fn rates_with(
     phi: f64,
     trig: GammaTrig,
 ) -> Rates {
+    let (sa, ca) = (math::sin(alpha_rad), math::cos(alpha_rad));
+    rates_with_trig(fc, fm, alpha_rad, phi, trig, sa, ca)
+}
+
+/// [`rates_with`] with `sin α` = `sin_alpha`, `cos α` = `cos_alpha` of `alpha_rad` given too
+/// (computed once by a caller that holds α over several evaluations, e.g. the host plant's RK4
+/// stages; from [`crate::math`], the same bits as [`rates_with`]).
+pub fn rates_with_trig(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    alpha_rad: f64,
+    phi: f64,
+    trig: GammaTrig,
+    sin_alpha: f64,
+    cos_alpha: f64,
+) -> Rates {
     let qs = fc.q_pa * fm.reference_area_m2;
     let cl = fm.aero.cl(alpha_rad);
     let lift = qs * cl;
@@ -285,7 +301,7 @@ pub fn rates_with(
     let dlift_da = qs * fm.aero.cla_per_rad;
     let ddrag_da = qs * 2.0 * fm.aero.ckk * (cl - fm.aero.cl0) * fm.aero.cla_per_rad;
     let thrust = phi * fm.ab_full_thrust_n + fm.rocket_thrust_n;
-    let (sa, ca) = (math::sin(alpha_rad), math::cos(alpha_rad));
+    let (sa, ca) = (sin_alpha, cos_alpha);
     let (sg, cg) = (trig.sin, trig.cos);
     let r = fc.radius_m;
     let g = fc.mu_m3_s2 / (r * r);

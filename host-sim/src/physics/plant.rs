@@ -47,8 +47,9 @@ use crate::physics::inlet::inlet_drag_coefficients;
 use crate::physics::rocket::RocketPerformance;
 use crate::physics::truth::TruthDispersion;
 use guidance_core::model::{
-    heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates,
-    stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, OnboardTables,
+    heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates_with_trig,
+    stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, GammaTrig,
+    OnboardTables,
 };
 use guidance_core::table::Cursor;
 use guidance_core::{Command, Planet};
@@ -346,10 +347,13 @@ impl<'a> Plant<'a> {
             ab_full_thrust_n: t_trj + t_sj,
             rocket_thrust_n: t_rk,
         };
-        let eom = rates(&fc, &fm, c.alpha_rad, 1.0);
+        // sin/cos of γ once for the rates and ḣ, sin/cos of α from the step's command (the same
+        // libm calls on the same angles: the bits of `rates`).
+        let gt = GammaTrig::of(gamma);
+        let eom = rates_with_trig(&fc, &fm, c.alpha_rad, 1.0, gt, trig.sin, trig.cos);
         let (thrust, lift, drag) = (eom.thrust_n, eom.lift_n, eom.drag_n);
         let (sa, ca) = (trig.sin, trig.cos);
-        let (sg, cg) = (math::sin(gamma), math::cos(gamma));
+        let (sg, cg) = (gt.sin, gt.cos);
         let mdot = mdot_trj + mdot_sj + mdot_rk;
         let (mut v_dot, mut gamma_dot, mut range_dot) =
             (eom.v_dot_m_s2, eom.gamma_dot_rad_s, v * cg * p.radius_m / r);
