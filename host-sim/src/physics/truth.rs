@@ -132,20 +132,27 @@ impl AltitudeProfile {
         modes: Modes::ZERO,
     };
 
-    /// δ(h) [-] alone: the same bits as the first part of [`AltitudeProfile::value_slope`],
-    /// without the slope's sines.
-    pub fn value(&self, h_m: f64) -> f64 {
-        if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
-            return 0.0;
-        }
+    /// σ(h) [-] and the altitude where it reaches σ_top (m; a non-positive one taken as 1 m).
+    fn sigma(&self, h_m: f64) -> (f64, f64) {
         let top = if self.top_altitude_m > 0.0 {
             self.top_altitude_m
         } else {
             1.0
         };
         let f = (h_m / top).clamp(0.0, 1.0);
-        let sigma = self.sigma_sea_level + (self.sigma_top - self.sigma_sea_level) * f;
-        let d = sigma * (self.bias + self.modes.value(h_m));
+        (
+            self.sigma_sea_level + (self.sigma_top - self.sigma_sea_level) * f,
+            top,
+        )
+    }
+
+    /// δ(h) [-] alone: the same bits as the first part of [`AltitudeProfile::value_slope`],
+    /// without the slope's sines.
+    pub fn value(&self, h_m: f64) -> f64 {
+        if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
+            return 0.0;
+        }
+        let d = self.sigma(h_m).0 * (self.bias + self.modes.value(h_m));
         if d < -0.9 {
             -0.9
         } else {
@@ -158,13 +165,7 @@ impl AltitudeProfile {
         if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
             return (0.0, 0.0);
         }
-        let top = if self.top_altitude_m > 0.0 {
-            self.top_altitude_m
-        } else {
-            1.0
-        };
-        let f = (h_m / top).clamp(0.0, 1.0);
-        let sigma = self.sigma_sea_level + (self.sigma_top - self.sigma_sea_level) * f;
+        let (sigma, top) = self.sigma(h_m);
         let dsigma = if h_m > 0.0 && h_m < top {
             (self.sigma_top - self.sigma_sea_level) / top
         } else {
