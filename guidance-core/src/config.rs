@@ -9,8 +9,8 @@
 //!
 //! * strictly positive: q_cruise, γ̇_ascent + 1, M_pull, THR, ε, throat and inlet areas, S,
 //!   F_vac, both C_T factors, τ_q, q̇_max, τ_γ, γ_q,max, M_switch, M_ab,max, target orbit
-//!   altitude, R_E, μ, g0;
-//! * non-negative: γ̇_pull + 1, rocket exit area, q_ab,min, φ_min, ω;
+//!   altitude, coast exit altitude, guidance period, R_E, μ, g0;
+//! * non-negative: γ̇_pull + 1, rocket exit area, q_ab,min, φ_min, τ_γ,track, ω;
 //! * `alpha_min_rad < alpha_max_rad` and `phi_min < 1`.
 //!
 //! The design parameters are those of the seed paper's Table 1; the law parameters are
@@ -156,6 +156,15 @@ pub struct LawParameters {
     /// Top of the sensible atmosphere, m: the onboard coast predictor ([`crate::coast`])
     /// integrates the unpowered flight with drag up to it, Kepler takes over above.
     pub coast_exit_altitude_m: f64,
+    /// Guidance period (one tick of [`crate::NavInput::tick`]), s: the time base of the
+    /// flight-path-angle reference of the γ tracking (`tau_gamma_track_s`).
+    pub guidance_period_s: f64,
+    /// Time constant of the flight-path-angle **tracking** in the initial ascent and the pull-up,
+    /// s; 0 = the paper's open-loop laws. With τ > 0 those phases command
+    /// `γ̇_c = γ̇_design + clamp((γ_ref − γ)/τ, ±γ_q,max/τ)`, `γ_ref = γ_entry + γ̇_design·(k −
+    /// k_entry)·Δt` latched on the phase's first accepted input ([`crate::guidance`] module docs;
+    /// docs/model.md, "Flight-path tracking").
+    pub tau_gamma_track_s: f64,
 }
 
 impl LawParameters {
@@ -165,7 +174,8 @@ impl LawParameters {
     /// q̇_max = 300 Pa/s, γ_q,max = 20° and q_ab,min = 60 kPa, where this
     /// fixture has τ_q = 60 s, q̇_max = 1000 Pa/s, γ_q,max = 0.35 rad and
     /// q_ab,min = 10 kPa (τ_γ, M_switch, M_ab,max, the α limits −5°/15°, φ_min and the 400 km
-    /// target agree). The pinned kernel tests depend on these values; do not change them.
+    /// target agree; the fixture keeps the open-loop laws, τ_γ,track = 0, where the mission tracks
+    /// γ). The pinned kernel tests depend on these values; do not change them.
     pub const REFERENCE: LawParameters = LawParameters {
         tau_q_s: 60.0,
         q_dot_max_pa_s: 1_000.0,
@@ -180,6 +190,8 @@ impl LawParameters {
         cruise_throttle: CruiseThrottle::Handover,
         target_orbit_altitude_m: 400_000.0,
         coast_exit_altitude_m: 120_000.0,
+        guidance_period_s: 0.2,
+        tau_gamma_track_s: 0.0,
     };
 }
 
@@ -248,7 +260,7 @@ impl GuidanceConfig {
         let v = &self.vehicle;
         let l = &self.law;
         let p = &self.planet;
-        let pos: [(&'static str, f64); 23] = [
+        let pos: [(&'static str, f64); 24] = [
             ("q_cruise_pa", d.q_cruise_pa),
             ("ascent_gamma_rate_rad_s", d.ascent_gamma_rate_rad_s + 1.0),
             ("mach_pull", d.mach_pull),
@@ -269,6 +281,7 @@ impl GuidanceConfig {
             ("mach_ab_max", l.mach_ab_max),
             ("target_orbit_altitude_m", l.target_orbit_altitude_m),
             ("coast_exit_altitude_m", l.coast_exit_altitude_m),
+            ("guidance_period_s", l.guidance_period_s),
             ("radius_m", p.radius_m),
             ("mu_m3_s2", p.mu_m3_s2),
             ("g0_m_s2", p.g0_m_s2),
@@ -281,12 +294,13 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 6] = [
+        let nonneg: [(&'static str, f64); 7] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
             ("coast_cd0_increment", v.coast_cd0_increment),
             ("q_ab_min_pa", l.q_ab_min_pa),
             ("phi_min", l.phi_min),
+            ("tau_gamma_track_s", l.tau_gamma_track_s),
             ("omega_rad_s", p.omega_rad_s),
         ];
         for (field, value) in nonneg {

@@ -82,6 +82,9 @@ pub struct GuidanceState {
     pitch_hold_rad: f64,
     /// Throttle guess for the next 2×2 solve (last throttle of phases 1–2) [-].
     phi_guess: f64,
+    /// The flight-path-angle reference of the γ tracking (initial ascent and pull-up), latched
+    /// on the phase's first accepted input ([`laws::GammaTrack`]).
+    gamma_track: laws::GammaTrack,
 }
 
 impl GuidanceState {
@@ -108,6 +111,7 @@ impl GuidanceState {
             handover: laws::Handover::default(),
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
+            gamma_track: laws::GammaTrack::default(),
         }
     }
 
@@ -254,8 +258,22 @@ impl Guidance {
         }
         let alpha_prev = st.last.alpha_rad;
         let guess = (alpha_prev, st.phi_guess);
+        let gamma_dot_ascent = st.gamma_track.rate_command_rad_s(
+            phase,
+            Phase::InitialAscent,
+            design.ascent_gamma_rate_rad_s,
+            nav,
+            &law_p,
+        );
+        let gamma_dot_pull = st.gamma_track.rate_command_rad_s(
+            phase,
+            Phase::PullUp,
+            design.pullup_gamma_rate_rad_s,
+            nav,
+            &law_p,
+        );
         let out = match phase {
-            Phase::InitialAscent => initial_ascent(&s, nav, &design, guess),
+            Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),
             Phase::Cruise => cruise(
                 &s,
                 nav.mach,
@@ -265,7 +283,7 @@ impl Guidance {
                 &mut st.sat_pending,
                 &mut st.handover,
             ),
-            Phase::PullUp => pull_up(&s, &design, alpha_prev),
+            Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev),
             Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),
             Phase::Coast => coast(&law_p),
         };

@@ -7,7 +7,7 @@
 //! bits are reproducible.
 
 use super::clamp;
-use crate::config::{CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters};
+use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
@@ -194,11 +194,70 @@ pub(super) fn schedule(
     }
 }
 
-/// Phase 1: γ̇_c = γ̇_ascent and `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
+/// The flight-path-angle reference of the γ tracking in the initial ascent and the pull-up
+/// ([`LawParameters::tau_gamma_track_s`]; SI units, ticks as the kernel's integer time).
+///
+/// On the first accepted input of a tracked phase the reference is latched at the measured γ,
+/// `γ_ref(k) = γ_entry + γ̇_design·(k − k_entry)·Δt`, and the phase law commands
+/// `γ̇_c = γ̇_design + clamp((γ_ref − γ)/τ, ±γ_q,max/τ)`. The open-loop laws integrate the
+/// model's γ̇ only: a lift or mass error of a few per cent makes the real γ̇ differ from
+/// γ̇_design by more than γ̇_design itself (−4.5 % lift at 250 m/s: −1.8e-3 rad/s against
+/// +1.18e-3 rad/s commanded, the initial ascent sinks; +1.6 % lift in the pull-up: +2.4e-5 rad/s
+/// against +1.02e-5, the vehicle climbs out of the air-breathing corridor). With the feedback
+/// the error is bounded by `τ·Δγ̇_model`. `τ = 0` keeps the open-loop law bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GammaTrack {
+    /// Phase code the reference belongs to (0: none latched yet).
+    phase_code: u8,
+    /// Tick of the phase's first accepted input.
+    tick0: u64,
+    /// Measured γ at that input, rad.
+    gamma0_rad: f64,
+}
+
+impl GammaTrack {
+    /// The commanded γ̇ of `tracked` when the step's `phase` is that phase, rad/s: `rate_rad_s`
+    /// plus the tracking correction (module docs of [`GammaTrack`]); `rate_rad_s` itself when
+    /// tracking is off (τ = 0) or the phase is another one. Latches the reference on the
+    /// phase's first input. Non-finite intermediate values give the design rate.
+    pub fn rate_command_rad_s(
+        &mut self,
+        phase: Phase,
+        tracked: Phase,
+        rate_rad_s: f64,
+        nav: &NavInput,
+        law: &LawParameters,
+    ) -> f64 {
+        let tau = law.tau_gamma_track_s;
+        if phase != tracked || !(tau > 0.0) {
+            return rate_rad_s;
+        }
+        if self.phase_code != tracked.code() {
+            *self = Self {
+                phase_code: tracked.code(),
+                tick0: nav.tick,
+                gamma0_rad: nav.gamma_rad,
+            };
+        }
+        let dt = nav.tick.saturating_sub(self.tick0) as f64 * law.guidance_period_s;
+        let gamma_ref = self.gamma0_rad + rate_rad_s * dt;
+        let bound = law.gamma_q_max_rad / tau;
+        let correction = clamp((gamma_ref - nav.gamma_rad) / tau, -bound, bound);
+        let c = rate_rad_s + correction;
+        if c.is_finite() {
+            c
+        } else {
+            rate_rad_s
+        }
+    }
+}
+
+/// Phase 1: γ̇_c = γ̇_ascent (with the γ tracking of [`GammaTrack`] when on) and
+/// `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
 pub(super) fn initial_ascent(
     s: &Scheduled,
     nav: &NavInput,
-    design: &DesignParameters,
+    gamma_dot_cmd_rad_s: f64,
     guess: (f64, f64),
 ) -> LawOutput {
     let q_dot_cmd = s.q_dot_cmd_pa_s;
@@ -210,7 +269,7 @@ pub(super) fn initial_ascent(
     let sol = law::solve_alpha_phi(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(design.ascent_gamma_rate_rad_s),
+        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         v_dot_cmd,
         guess,
         &s.limits,
@@ -369,8 +428,9 @@ pub(super) fn cruise(
     out
 }
 
-/// Phase 3: γ̇_c = γ̇_pull at full throttle (φ = 0 once the air-breather is off), 1-D solve for α.
-pub(super) fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: f64) -> LawOutput {
+/// Phase 3: γ̇_c = γ̇_pull (with the γ tracking of [`GammaTrack`] when on) at full throttle
+/// (φ = 0 once the air-breather is off), 1-D solve for α.
+pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f64) -> LawOutput {
     let phi = if s.engine == AirBreather::Off {
         0.0
     } else {
@@ -379,7 +439,7 @@ pub(super) fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: 
     let sol = law::solve_alpha(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(design.pullup_gamma_rate_rad_s),
+        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         phi,
         alpha_prev_rad,
         &s.limits,

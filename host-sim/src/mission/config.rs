@@ -137,6 +137,11 @@ pub struct LawSection {
     /// `"max_effective_isp"` (fuel-optimal); docs/model.md, "The cruise throttle".
     #[serde(default)]
     pub cruise_throttle: CruiseThrottle,
+    /// Time constant of the flight-path-angle tracking in the initial ascent and the pull-up,
+    /// s; 0 (the default when the key is absent) flies the paper's open-loop laws
+    /// (docs/model.md, "Flight-path tracking").
+    #[serde(default)]
+    pub tau_gamma_track_s: f64,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -524,7 +529,7 @@ impl Mission {
                 "a finite number >= 0",
             ));
         }
-        let ranges: [(&str, f64, f64, f64); 14] = [
+        let ranges: [(&str, f64, f64, f64); 15] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -554,6 +559,7 @@ impl Mission {
             ("law.alpha_min_deg", l.alpha_min_deg, -30.0, 0.0),
             ("law.alpha_max_deg", l.alpha_max_deg, 0.0, 45.0),
             ("law.phi_min", l.phi_min, 0.0, 0.99),
+            ("law.tau_gamma_track_s", l.tau_gamma_track_s, 0.0, 1e5),
             ("vehicle.tps_area_fraction", v.tps_area_fraction, 0.0, 1.0),
             ("rocket.gamma", r.gamma, 1.01, 1.67),
             ("propellant.ullage_fraction", p.ullage_fraction, 0.0, 0.5),
@@ -608,6 +614,8 @@ impl Mission {
             cruise_throttle: l.cruise_throttle,
             target_orbit_altitude_m: self.mission.target_orbit_altitude_m,
             coast_exit_altitude_m: self.mission.coast_exit_altitude_m,
+            guidance_period_s: self.mission.guidance_period_s,
+            tau_gamma_track_s: l.tau_gamma_track_s,
         }
     }
 
