@@ -10,7 +10,7 @@
 //! * strictly positive: q_cruise, γ̇_ascent + 1, M_pull, THR, ε, throat and inlet areas, S,
 //!   F_vac, both C_T factors, τ_q, q̇_max, τ_γ, γ_q,max, M_switch, M_ab,max, target orbit
 //!   altitude, coast exit altitude, guidance period, R_E, μ, g0;
-//! * non-negative: γ̇_pull + 1, rocket exit area, q_ab,min, φ_min, τ_γ,track, ω;
+//! * non-negative: γ̇_pull + 1, rocket exit area, q_ab,min, φ_min, τ_γ,track, τ_δ, ω;
 //! * `alpha_min_rad < alpha_max_rad` and `phi_min < 1`.
 //!
 //! The design parameters are those of the seed paper's Table 1; the law parameters are
@@ -165,6 +165,12 @@ pub struct LawParameters {
     /// k_entry)·Δt` latched on the phase's first accepted input ([`crate::guidance`] module docs;
     /// docs/model.md, "Flight-path tracking").
     pub tau_gamma_track_s: f64,
+    /// Time constant of the onboard estimate δ̂ of the model's γ̇ error in phases 1–3, s; 0 = no
+    /// estimate (the paper's laws). With τ_δ > 0 every step updates
+    /// `δ̂ ← δ̂ + min(Δt/τ_δ, 1)·((γ_k − γ_{k−1})/Δt − γ̇_model,k−1 − δ̂)` (γ̇_model,k−1 the model's
+    /// γ̇ at the previous command), bounded by ±γ_q,max/τ_γ, and the laws command the model
+    /// `γ̇_desired − δ̂` ([`crate::guidance`] module docs; docs/model.md, "Flight-path tracking").
+    pub tau_gamma_dot_bias_s: f64,
 }
 
 impl LawParameters {
@@ -174,8 +180,8 @@ impl LawParameters {
     /// q̇_max = 300 Pa/s, γ_q,max = 20° and q_ab,min = 60 kPa, where this
     /// fixture has τ_q = 60 s, q̇_max = 1000 Pa/s, γ_q,max = 0.35 rad and
     /// q_ab,min = 10 kPa (τ_γ, M_switch, M_ab,max, the α limits −5°/15°, φ_min and the 400 km
-    /// target agree; the fixture keeps the open-loop laws, τ_γ,track = 0, where the mission tracks
-    /// γ). The pinned kernel tests depend on these values; do not change them.
+    /// target agree; the fixture keeps the open-loop laws, τ_γ,track = 0 and τ_δ = 0, where the
+    /// mission tracks γ and estimates the γ̇ error). The pinned kernel tests depend on these values; do not change them.
     pub const REFERENCE: LawParameters = LawParameters {
         tau_q_s: 60.0,
         q_dot_max_pa_s: 1_000.0,
@@ -192,6 +198,7 @@ impl LawParameters {
         coast_exit_altitude_m: 120_000.0,
         guidance_period_s: 0.2,
         tau_gamma_track_s: 0.0,
+        tau_gamma_dot_bias_s: 0.0,
     };
 }
 
@@ -294,13 +301,14 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 7] = [
+        let nonneg: [(&'static str, f64); 8] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
             ("coast_cd0_increment", v.coast_cd0_increment),
             ("q_ab_min_pa", l.q_ab_min_pa),
             ("phi_min", l.phi_min),
             ("tau_gamma_track_s", l.tau_gamma_track_s),
+            ("tau_gamma_dot_bias_s", l.tau_gamma_dot_bias_s),
             ("omega_rad_s", p.omega_rad_s),
         ];
         for (field, value) in nonneg {

@@ -85,6 +85,8 @@ pub struct GuidanceState {
     /// The flight-path-angle reference of the γ tracking (initial ascent and pull-up), latched
     /// on the phase's first accepted input ([`laws::GammaTrack`]).
     gamma_track: laws::GammaTrack,
+    /// The onboard estimate of the model's γ̇ error in phases 1–3 ([`laws::GammaDotBias`]).
+    gamma_dot_bias: laws::GammaDotBias,
 }
 
 impl GuidanceState {
@@ -112,6 +114,7 @@ impl GuidanceState {
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
             gamma_track: laws::GammaTrack::default(),
+            gamma_dot_bias: laws::GammaDotBias::default(),
         }
     }
 
@@ -244,7 +247,8 @@ impl Guidance {
         let st = &mut self.state;
         let phase = st.phase;
         let previous = st.previous;
-        let s = schedule(
+        let bias = st.gamma_dot_bias.update(phase, nav, &law_p);
+        let mut s = schedule(
             &cfg,
             &mut self.tables,
             &mut st.schedule,
@@ -252,26 +256,30 @@ impl Guidance {
             nav,
             previous,
         );
+        s.qhold.gamma_dot_bias_rad_s = bias;
         let mut flags = Faults::empty();
         if s.table_out_of_range {
             flags |= Faults::TABLE_OUT_OF_RANGE;
         }
         let alpha_prev = st.last.alpha_rad;
         let guess = (alpha_prev, st.phi_guess);
-        let gamma_dot_ascent = st.gamma_track.rate_command_rad_s(
+        // The model is asked for the desired γ̇ minus the estimated model error (exactly the
+        // desired rate when there is no estimate).
+        let unbias = |rate: f64| if bias == 0.0 { rate } else { rate - bias };
+        let gamma_dot_ascent = unbias(st.gamma_track.rate_command_rad_s(
             phase,
             Phase::InitialAscent,
             design.ascent_gamma_rate_rad_s,
             nav,
             &law_p,
-        );
-        let gamma_dot_pull = st.gamma_track.rate_command_rad_s(
+        ));
+        let gamma_dot_pull = unbias(st.gamma_track.rate_command_rad_s(
             phase,
             Phase::PullUp,
             design.pullup_gamma_rate_rad_s,
             nav,
             &law_p,
-        );
+        ));
         let out = match phase {
             Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),
             Phase::Cruise => cruise(
@@ -383,6 +391,8 @@ impl Guidance {
         if let Some(p) = t.pitch_hold_rad {
             st.pitch_hold_rad = p;
         }
+        st.gamma_dot_bias
+            .record(cmd_phase, nav, out.gamma_dot_model_rad_s);
         st.phase = t.next;
         st.previous = Some(Previous {
             q_pa: nav.q_pa,

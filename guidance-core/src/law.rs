@@ -119,7 +119,8 @@ pub const ALPHA_SEARCH_RAD: f64 = 0.698_131_700_797_731_8;
 pub enum GammaRateCommand {
     /// Constant γ̇_c, rad/s.
     Fixed(f64),
-    /// `γ̇_c = (γ_q(V̇) − γ)/τ_γ` with `sinγ_q = H·(2V̇/V − q̇_c/q)/V`.
+    /// `γ̇_c = (γ_q(V̇) − γ)/τ_γ − δ̂` with `sinγ_q = H·(2V̇/V − q̇_c/q)/V` (δ̂ the estimated
+    /// model γ̇ error, [`QHold::gamma_dot_bias_rad_s`]).
     QHold(QHold),
 }
 
@@ -140,6 +141,10 @@ pub struct QHold {
     pub tau_gamma_s: f64,
     /// Largest |γ_q|, rad.
     pub gamma_max_rad: f64,
+    /// Onboard estimate of the model's γ̇ error, rad/s (the real γ̇ minus the model's at the
+    /// same controls; 0 without the estimator, [`crate::config::LawParameters::tau_gamma_dot_bias_s`]):
+    /// subtracted from the command so that the *real* γ̇ follows the steering law.
+    pub gamma_dot_bias_rad_s: f64,
 }
 
 impl QHold {
@@ -168,10 +173,14 @@ impl QHold {
     /// [`QHold::command`] with `smax = sin(γ_max)` given.
     fn command_with(&self, v_dot_m_s2: f64, smax: f64) -> (f64, f64) {
         let (g, dg) = self.target_with(v_dot_m_s2, smax);
-        (
-            (g - self.gamma_rad) / self.tau_gamma_s,
-            dg / self.tau_gamma_s,
-        )
+        let c = (g - self.gamma_rad) / self.tau_gamma_s;
+        // Exactly the open-loop law's bits when there is no estimate.
+        let c = if self.gamma_dot_bias_rad_s == 0.0 {
+            c
+        } else {
+            c - self.gamma_dot_bias_rad_s
+        };
+        (c, dg / self.tau_gamma_s)
     }
 }
 

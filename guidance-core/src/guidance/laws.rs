@@ -64,6 +64,9 @@ pub(super) struct LawOutput {
     /// V̇ reported in telemetry, m/s²: the commanded V̇_c of a 2×2 solve (even when it saturates
     /// φ), the model's V̇ at the returned α of a 1-D solve, 0 for the open-loop laws.
     pub(super) v_dot_cmd_m_s2: f64,
+    /// The model's γ̇ at the returned controls, rad/s (0 for the open-loop laws): what the
+    /// γ̇-error estimate ([`GammaDotBias`]) compares the next measured γ̇ with.
+    pub(super) gamma_dot_model_rad_s: f64,
 }
 
 impl LawOutput {
@@ -76,6 +79,7 @@ impl LawOutput {
             iterations: 0,
             gamma_dot_cmd_rad_s: 0.0,
             v_dot_cmd_m_s2: 0.0,
+            gamma_dot_model_rad_s: 0.0,
         }
     }
 
@@ -87,6 +91,7 @@ impl LawOutput {
             iterations: s.iterations,
             gamma_dot_cmd_rad_s: s.gamma_dot_cmd_rad_s,
             v_dot_cmd_m_s2,
+            gamma_dot_model_rad_s: s.rates.gamma_dot_rad_s,
         }
     }
 }
@@ -189,6 +194,7 @@ pub(super) fn schedule(
             gamma_rad: nav.gamma_rad,
             tau_gamma_s: law.tau_gamma_s,
             gamma_max_rad: law.gamma_q_max_rad,
+            gamma_dot_bias_rad_s: 0.0,
         },
         heat_release_x1: x1,
     }
@@ -248,6 +254,65 @@ impl GammaTrack {
             c
         } else {
             rate_rad_s
+        }
+    }
+}
+
+/// The onboard estimate δ̂ of the model's γ̇ error in phases 1–3
+/// ([`LawParameters::tau_gamma_dot_bias_s`]; SI units).
+///
+/// ```text
+/// γ̇_meas = (γ_k − γ_{k−1})/Δt,   Δt = (k − k_prev)·Δt_tick
+/// δ̂ ← clamp(δ̂ + min(Δt/τ_δ, 1)·(γ̇_meas − γ̇_model,k−1 − δ̂), ±γ_q,max/τ_γ)
+/// ```
+///
+/// with γ̇_model,k−1 the model's γ̇ at the previous accepted step's controls. The laws then ask
+/// the model for `γ̇_desired − δ̂`, so the *real* γ̇ follows the law: an integral action on the
+/// flight-path rate that removes the steady error a lift (or mass) mismatch leaves in the
+/// P-type q-hold (−5 % lift at Mach 3: a 0.6° γ lag, q 13–25 kPa above q_cruise). The
+/// filter's time constant averages the differenced navigation noise. The estimate is frozen
+/// outside phases 1–3 and on the first input of the flight; `τ_δ = 0` keeps δ̂ = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GammaDotBias {
+    /// The previous accepted step of phases 1–3: (tick, γ rad, model γ̇ rad/s).
+    previous: Option<(u64, f64, f64)>,
+    /// The estimate δ̂, rad/s.
+    estimate_rad_s: f64,
+}
+
+impl GammaDotBias {
+    /// Update δ̂ with the step's input (phases 1–3 only) and return the δ̂ to use this step,
+    /// rad/s (0 when the estimator is off).
+    pub fn update(&mut self, phase: Phase, nav: &NavInput, law: &LawParameters) -> f64 {
+        let tau = law.tau_gamma_dot_bias_s;
+        if !(tau > 0.0) || phase > Phase::PullUp {
+            return 0.0;
+        }
+        if let Some((tick0, gamma0, model0)) = self.previous {
+            let dt = nav.tick.saturating_sub(tick0) as f64 * law.guidance_period_s;
+            if dt > 0.0 {
+                let measured = (nav.gamma_rad - gamma0) / dt;
+                let gain = clamp(dt / tau, 0.0, 1.0);
+                let bound = law.gamma_q_max_rad / law.tau_gamma_s;
+                let next = clamp(
+                    self.estimate_rad_s + gain * (measured - model0 - self.estimate_rad_s),
+                    -bound,
+                    bound,
+                );
+                if next.is_finite() {
+                    self.estimate_rad_s = next;
+                }
+            }
+        }
+        self.estimate_rad_s
+    }
+
+    /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only).
+    pub fn record(&mut self, phase: Phase, nav: &NavInput, gamma_dot_model_rad_s: f64) {
+        if phase <= Phase::PullUp && gamma_dot_model_rad_s.is_finite() {
+            self.previous = Some((nav.tick, nav.gamma_rad, gamma_dot_model_rad_s));
+        } else {
+            self.previous = None;
         }
     }
 }

@@ -137,6 +137,7 @@ fn saturation_clamps_phi_and_keeps_gamma_rate() {
 #[test]
 fn q_hold_reproduces_its_own_command() {
     let qh = QHold {
+        gamma_dot_bias_rad_s: 0.0,
         q_dot_cmd_pa_s: 100.0,
         q_pa: 85_000.0,
         scale_height_m: 6500.0,

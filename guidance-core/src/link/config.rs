@@ -3,17 +3,17 @@
 //! node that has no mission file of its own (the processor-in-the-loop firmware,
 //! `targets/mps2-an386`), before the session's HELLO.
 //!
-//! Layout ([`CONFIG_BLOB_LEN`] = 1,819 bytes, little-endian, every `f64` as its bit pattern so the
+//! Layout ([`CONFIG_BLOB_LEN`] = 1,827 bytes, little-endian, every `f64` as its bit pattern so the
 //! node's kernel is configured bit for bit like the host's):
 //!
 //! | offset | size | field |
 //! |---:|---:|---|
 //! | 0 | 4 | magic [`CONFIG_MAGIC`] = `b"SGCF"` |
-//! | 4 | 272 | the 34 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
-//! | 276 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
-//! | 1045 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
-//! | 1430 | 1 + 384 | ram/scramjet table: same |
-//! | 1815 | 4 | CRC-32 of bytes 0..1815 ([`crc32`]) |
+//! | 4 | 280 | the 35 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
+//! | 284 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
+//! | 1053 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
+//! | 1438 | 1 + 384 | ram/scramjet table: same |
+//! | 1823 | 4 | CRC-32 of bytes 0..1823 ([`crc32`]) |
 //!
 //! Decoding is bounded and panic-free; a bad magic, CRC, table or cruise-law code (the one
 //! `f64` that is an enum: [`CruiseThrottle::code`], 0 or 1) is a typed [`LinkError`].
@@ -28,12 +28,12 @@ use crate::table::Table1;
 /// First four bytes of a configuration blob.
 pub const CONFIG_MAGIC: [u8; 4] = *b"SGCF";
 /// Number of `f64` fields of [`GuidanceConfig`], count.
-const CONFIG_F64S: usize = 34;
+const CONFIG_F64S: usize = 35;
 /// Length of a configuration blob, bytes.
 pub const CONFIG_BLOB_LEN: usize =
     4 + CONFIG_F64S * 8 + (1 + TABLE_CAPACITY * 6 * 8) + 2 * (1 + TABLE_CAPACITY * 3 * 8) + 4;
 
-const _: () = assert!(CONFIG_BLOB_LEN == 1819);
+const _: () = assert!(CONFIG_BLOB_LEN == 1827);
 
 fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
     let (d, v, l, p) = (&c.design, &c.vehicle, &c.law, &c.planet);
@@ -68,6 +68,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
         l.coast_exit_altitude_m,
         l.guidance_period_s,
         l.tau_gamma_track_s,
+        l.tau_gamma_dot_bias_s,
         p.radius_m,
         p.mu_m3_s2,
         p.omega_rad_s,
@@ -76,7 +77,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
 }
 
 fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
-    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
+    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, tau_gamma_dot_bias_s, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
         *f;
     Some(GuidanceConfig {
         design: DesignParameters {
@@ -115,6 +116,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
             coast_exit_altitude_m,
             guidance_period_s,
             tau_gamma_track_s,
+            tau_gamma_dot_bias_s,
         },
         planet: Planet {
             radius_m,

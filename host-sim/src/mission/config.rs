@@ -142,6 +142,10 @@ pub struct LawSection {
     /// (docs/model.md, "Flight-path tracking").
     #[serde(default)]
     pub tau_gamma_track_s: f64,
+    /// Time constant of the onboard estimate of the model's γ̇ error (phases 1–3), s; 0 (the
+    /// default when the key is absent) = no estimate (docs/model.md, "Flight-path tracking").
+    #[serde(default)]
+    pub tau_gamma_dot_bias_s: f64,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -529,7 +533,7 @@ impl Mission {
                 "a finite number >= 0",
             ));
         }
-        let ranges: [(&str, f64, f64, f64); 15] = [
+        let ranges: [(&str, f64, f64, f64); 16] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -560,6 +564,7 @@ impl Mission {
             ("law.alpha_max_deg", l.alpha_max_deg, 0.0, 45.0),
             ("law.phi_min", l.phi_min, 0.0, 0.99),
             ("law.tau_gamma_track_s", l.tau_gamma_track_s, 0.0, 1e5),
+            ("law.tau_gamma_dot_bias_s", l.tau_gamma_dot_bias_s, 0.0, 1e5),
             ("vehicle.tps_area_fraction", v.tps_area_fraction, 0.0, 1.0),
             ("rocket.gamma", r.gamma, 1.01, 1.67),
             ("propellant.ullage_fraction", p.ullage_fraction, 0.0, 0.5),
@@ -616,6 +621,7 @@ impl Mission {
             coast_exit_altitude_m: self.mission.coast_exit_altitude_m,
             guidance_period_s: self.mission.guidance_period_s,
             tau_gamma_track_s: l.tau_gamma_track_s,
+            tau_gamma_dot_bias_s: l.tau_gamma_dot_bias_s,
         }
     }
 

@@ -53,6 +53,7 @@ fn kernel_field_key(field: &str) -> &'static str {
         "alpha_max_rad" => "law.alpha_max_deg",
         "phi_min" => "law.phi_min",
         "tau_gamma_track_s" => "law.tau_gamma_track_s",
+        "tau_gamma_dot_bias_s" => "law.tau_gamma_dot_bias_s",
         "guidance_period_s" => "mission.guidance_period_s",
         "target_orbit_altitude_m" => "mission.target_orbit_altitude_m",
         _ => "mission",
