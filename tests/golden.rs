@@ -27,15 +27,17 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // step (apogee 399.999 -> 400.001 km).
     // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
     // bracket); same steps.
-    ("reference", &[], 24741, "5788d2074be1568a"),
+    // moved (issue 13 item 7): γ tracking and the γ̇-error estimate in the reference mission.
+    ("reference", &[], 24774, "dcb7ee5056353082"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
         // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
         // moved: as `reference`, issue 11 merged.
-        27018,
-        "2f2cdf685f841a2e",
+        // moved: as `reference`, issue 13 item 7 (flight-path feedback).
+        27085,
+        "7a546dbf7e9a075d",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (
@@ -43,8 +45,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         &["turboramjet_inlet_area_m2=1.0"],
         // moved: the refitted turboramjet C_T (1.304): the crash comes at 49.4 s.
         // moved: issue 11 merged (US76 exp·ln, a few ulp); same steps.
-        247,
-        "402ac76d9b8fde1f",
+        // moved: issue 13 item 7, the γ tracking in the sinking ascent: the crash comes one step earlier.
+        246,
+        "0b27f889188529ef",
     ),
 ];
 

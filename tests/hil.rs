@@ -30,10 +30,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit,
         // issue 12 predictor step).
         // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
-        assert_eq!(v["trajectory_digest"], "5788d2074be1568a", "{t}");
+        // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
+        assert_eq!(v["trajectory_digest"], "dcb7ee5056353082", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24741);
+        assert_eq!(k["count"], 24774);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }
@@ -42,7 +43,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
 const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
 // moved with the `crash` golden of tests/golden.rs (issue 9 refit).
 // Moved with it again: issue 11 merged (US76 exp·ln).
-const CRASH_DIGEST: &str = "402ac76d9b8fde1f";
+// Moved with it again: issue 13 item 7 (γ tracking in the ascent).
+const CRASH_DIGEST: &str = "0b27f889188529ef";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

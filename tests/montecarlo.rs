@@ -405,8 +405,9 @@ fn regress_short_campaign_statistics_digest() {
     assert_eq!(
         (v["samples_digest"].as_str(), v["digest"].as_str()),
         // moved at the merge with issue 9 (handover cruise law, refitted calibration); moved at
-        // the merge of issue 11 (US76 exp·ln: a few ulp in the truth air; no burnout in 100 s)
-        (Some("0875925798395564"), Some("572a1949f51de5bb"))
+        // the merge of issue 11 (US76 exp·ln: a few ulp in the truth air; no burnout in 100 s);
+        // moved by issue 13 item 7 (γ tracking and γ̇-error estimate in the reference mission)
+        (Some("07b151629aa2fb17"), Some("854e538c37d16082"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

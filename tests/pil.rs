@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24741 steps, `5788d2074be1568a`) runs
+//! link fault kinds; the full reference mission (golden 24774 steps, `dcb7ee5056353082`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -186,7 +186,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     ]);
     // Its own golden (moved by the issue-9 refit, not by issue 12: no coast in 100 s).
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
-    check(&v, 501, "b6efbd95563c3cb3");
+    // Moved again: issue 13 item 7 (γ tracking and γ̇-error estimate in the initial ascent).
+    check(&v, 501, "f1b55244935bcf28");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
     check_budget(
@@ -223,6 +224,7 @@ fn pil_reference_mission_matches_the_golden() {
     // The golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit, issue 12
     // predictor step).
     // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
-    check(&v, 24741, "5788d2074be1568a");
+    // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
+    check(&v, 24774, "dcb7ee5056353082");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -294,13 +294,11 @@ impl GammaDotBias {
                 let measured = (nav.gamma_rad - gamma0) / dt;
                 let gain = clamp(dt / tau, 0.0, 1.0);
                 let bound = law.gamma_q_max_rad / law.tau_gamma_s;
-                let next = clamp(
-                    self.estimate_rad_s + gain * (measured - model0 - self.estimate_rad_s),
-                    -bound,
-                    bound,
-                );
-                if next.is_finite() {
-                    self.estimate_rad_s = next;
+                let raw = self.estimate_rad_s + gain * (measured - model0 - self.estimate_rad_s);
+                // A non-finite update (it cannot come from a validated input) is skipped, not
+                // clamped: the clamp maps NaN to its lower bound.
+                if raw.is_finite() {
+                    self.estimate_rad_s = clamp(raw, -bound, bound);
                 }
             }
         }

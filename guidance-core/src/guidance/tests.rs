@@ -627,3 +627,146 @@ fn handover_acceleration_is_extrapolated_to_the_switch_mach() {
     // a far extrapolation is clamped (r ≤ 2)
     assert!((h.accel_at_switch_m_s2(10.0) - (1.09 - 0.01 * 2.0)).abs() < 1e-12);
 }
+
+/// The reference fixture with the flight-path feedback of the mission switched on.
+fn feedback_kernel(tau_track_s: f64, tau_bias_s: f64) -> Guidance {
+    let mut cfg = config();
+    cfg.law.tau_gamma_track_s = tau_track_s;
+    cfg.law.tau_gamma_dot_bias_s = tau_bias_s;
+    Guidance::with_reference_tables(cfg).unwrap()
+}
+
+#[test]
+fn gamma_tracking_off_is_the_open_loop_law_bit_for_bit() {
+    // τ_track = τ_δ = 0 is the fixture: same bits as a kernel whose config never had them.
+    let mut a = kernel();
+    let mut b = feedback_kernel(0.0, 0.0);
+    for k in 1..40u64 {
+        let n = nav(
+            k,
+            250.0 + k as f64,
+            0.035 - 1e-4 * k as f64,
+            1000.0,
+            416_000.0,
+            35_000.0,
+        );
+        assert_eq!(
+            command_bits_digest(&a.step(&n)),
+            command_bits_digest(&b.step(&n))
+        );
+    }
+}
+
+#[test]
+fn gamma_tracking_corrects_a_sinking_initial_ascent() {
+    // The measured γ falls behind the reference γ_entry + γ̇_ascent·t (a lift deficit): the
+    // tracked law asks the model for more than γ̇_ascent, by (γ_ref − γ)/τ within its bound.
+    let tau = 10.0;
+    let mut g = feedback_kernel(tau, 0.0);
+    let gamma0 = 0.035;
+    let n1 = nav(1, 250.0, gamma0, 1000.0, 416_000.0, 35_000.0);
+    let c1 = g.step(&n1);
+    let r1 = replay(&mut g, &n1, &c1);
+    // On the entry step the reference is the measured γ: no correction.
+    assert!(
+        (r1.gamma_dot_rad_s - 1.18e-3).abs() < 1e-9,
+        "{}",
+        r1.gamma_dot_rad_s
+    );
+    // 50 ticks (10 s) later γ has not moved: γ_ref − γ = 1.18e-3·10 s.
+    let n2 = nav(51, 251.0, gamma0, 1000.0, 416_000.0, 35_100.0);
+    let c2 = g.step(&n2);
+    assert_eq!(c2.phase, Phase::InitialAscent);
+    let r2 = replay(&mut g, &n2, &c2);
+    let expected = 1.18e-3 + 1.18e-3 * 10.0 / tau;
+    if c2.telemetry.solve_status <= 2 {
+        assert!(
+            (r2.gamma_dot_rad_s - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            r2.gamma_dot_rad_s
+        );
+    }
+    assert!((c2.telemetry.gamma_dot_cmd_rad_s - expected).abs() < 1e-12);
+}
+
+#[test]
+fn gamma_tracking_correction_is_bounded() {
+    let tau = 10.0;
+    let mut g = feedback_kernel(tau, 0.0);
+    let l = g.config().law;
+    let _ = g.step(&nav(1, 250.0, 0.035, 1000.0, 416_000.0, 35_000.0));
+    // Far below the reference: the correction saturates at γ_q,max/τ.
+    let c = g.step(&nav(2, 250.0, -0.5, 1000.0, 416_000.0, 35_000.0));
+    let bound = l.gamma_q_max_rad / tau;
+    assert!(c.telemetry.gamma_dot_cmd_rad_s <= 1.18e-3 + bound + 1e-15);
+    assert!(c.telemetry.gamma_dot_cmd_rad_s.is_finite());
+}
+
+#[test]
+fn gamma_dot_bias_estimate_learns_a_constant_model_error() {
+    // A plant whose γ̇ is always the model's minus 4e-4 rad/s (a lift deficit): the estimate
+    // converges to −4e-4 and the model is asked for that much more than the desired rate.
+    let law = LawParameters {
+        tau_gamma_dot_bias_s: 5.0,
+        ..LawParameters::REFERENCE
+    };
+    let mut b = laws::GammaDotBias::default();
+    let mut gamma = 0.02;
+    let model_rate = 1.0e-3;
+    let error = -4.0e-4;
+    let mut est = 0.0;
+    for k in 1..=500u64 {
+        let n = nav(k, 300.0, gamma, 2000.0, 400_000.0, 40_000.0);
+        est = b.update(Phase::InitialAscent, &n, &law);
+        b.record(Phase::InitialAscent, &n, model_rate);
+        gamma += (model_rate + error) * law.guidance_period_s;
+    }
+    assert!((est - error).abs() < 1e-8, "{est}");
+    // Outside phases 1–3 it is not applied, and after a coast step it restarts from the input.
+    let n = nav(501, 300.0, gamma, 2000.0, 400_000.0, 40_000.0);
+    assert_eq!(b.update(Phase::OrbitInsertion, &n, &law), 0.0);
+    // Off (τ_δ = 0): always 0.
+    let mut off = laws::GammaDotBias::default();
+    assert_eq!(
+        off.update(Phase::Cruise, &n, &LawParameters::REFERENCE),
+        0.0
+    );
+}
+
+#[test]
+fn gamma_dot_bias_estimate_is_bounded_and_finite_on_wild_inputs() {
+    let law = LawParameters {
+        tau_gamma_dot_bias_s: 0.2,
+        ..LawParameters::REFERENCE
+    };
+    let bound = law.gamma_q_max_rad / law.tau_gamma_s;
+    let mut b = laws::GammaDotBias::default();
+    for (k, g) in [(1u64, 0.0), (2, 1e6), (3, -1e300), (4, f64::NAN), (5, 0.1)] {
+        let n = nav(k, 300.0, g, 2000.0, 400_000.0, 40_000.0);
+        let e = b.update(Phase::Cruise, &n, &law);
+        assert!(e.is_finite() && e.abs() <= bound, "{e}");
+        b.record(Phase::Cruise, &n, f64::INFINITY);
+        b.record(Phase::Cruise, &n, 0.0);
+    }
+}
+
+#[test]
+fn feedback_kernel_outputs_stay_finite_and_within_limits_on_a_noisy_climb() {
+    let mut g = feedback_kernel(10.0, 30.0);
+    let l = g.config().law;
+    for k in 1..600u64 {
+        let wobble = if k % 2 == 0 { 3e-4 } else { -3e-4 };
+        let n = nav(
+            k,
+            250.0 + 0.5 * k as f64,
+            0.03 + wobble,
+            1000.0 + k as f64,
+            416_000.0,
+            35_000.0 + 50.0 * k as f64,
+        );
+        let c = g.step(&n);
+        assert!(c.alpha_rad >= l.alpha_min_rad && c.alpha_rad <= l.alpha_max_rad);
+        assert!(c.telemetry.gamma_dot_cmd_rad_s.is_finite());
+        assert!((0.0..=1.0).contains(&c.turboramjet_throttle));
+    }
+}

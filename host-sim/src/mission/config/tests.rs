@@ -134,3 +134,40 @@ fn cruise_throttle_key_parses_sets_and_rejects_with_line() {
     assert!(e.starts_with(&format!("m.toml:{line}:")), "{e}");
     assert!(e.contains("fast") && e.contains("max_effective_isp"), "{e}");
 }
+
+#[test]
+fn flight_path_feedback_keys_parse_default_to_off_set_and_reject_out_of_range() {
+    let m = Mission::reference().unwrap();
+    assert_eq!(m.law.tau_gamma_track_s, 10.0);
+    assert_eq!(m.law.tau_gamma_dot_bias_s, 30.0);
+    let l = m.law_parameters();
+    assert_eq!(l.tau_gamma_track_s, 10.0);
+    assert_eq!(l.tau_gamma_dot_bias_s, 30.0);
+    assert_eq!(l.guidance_period_s, m.mission.guidance_period_s);
+    // Absent: the paper's open-loop laws (0).
+    let text = REFERENCE_MISSION_TOML
+        .replace("tau_gamma_track_s = 10.0", "")
+        .replace("tau_gamma_dot_bias_s = 30.0", "");
+    let m = Mission::from_toml_str(&text, "m.toml", &[]).unwrap();
+    assert_eq!(m.law.tau_gamma_track_s, 0.0);
+    assert_eq!(m.law.tau_gamma_dot_bias_s, 0.0);
+    // --set reaches them.
+    let m = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "ref",
+        &[
+            "law.tau_gamma_track_s=5".into(),
+            "tau_gamma_dot_bias_s=0".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(m.law.tau_gamma_track_s, 5.0);
+    assert_eq!(m.law.tau_gamma_dot_bias_s, 0.0);
+    // Negative: an error naming the dotted key.
+    for key in ["law.tau_gamma_track_s", "law.tau_gamma_dot_bias_s"] {
+        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &[format!("{key}=-1")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{e}");
+    }
+}
