@@ -190,15 +190,20 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     check(&v, 501, "f1b55244935bcf28");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
+    // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
+    // initial ascent mean 44,000, cruise 53,650, mean 44,501, max 58,320; stack 1,324 B;
+    // flash 67,512 B.
     check_budget(
         &v,
         &Bounds {
-            // cruise: the turboramjet cruise of the refitted model, measured 51,253
-            phase_mean: &[("initial ascent", 43_000), ("cruise", 53_000)],
-            mean: 45_000,
+            // cruise: the turboramjet cruise of the refitted model, measured 51,253; 53,650 with
+            // the γ̇-error estimate (issue 13)
+            phase_mean: &[("initial ascent", 46_000), ("cruise", 55_000)],
+            mean: 46_500,
             max: 64_000,
             stack_bytes: 2048,
-            flash_bytes: 66_000,
+            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
+            flash_bytes: 69_000,
         },
     );
     let link = &v["hil"]["link"];

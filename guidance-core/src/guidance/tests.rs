@@ -660,33 +660,42 @@ fn gamma_tracking_off_is_the_open_loop_law_bit_for_bit() {
 #[test]
 fn gamma_tracking_corrects_a_sinking_initial_ascent() {
     // The measured γ falls behind the reference γ_entry + γ̇_ascent·t (a lift deficit): the
-    // tracked law asks the model for more than γ̇_ascent, by (γ_ref − γ)/τ within its bound.
+    // tracked law asks for more than γ̇_ascent, by (γ_ref − γ)/τ.
     let tau = 10.0;
-    let mut g = feedback_kernel(tau, 0.0);
-    let gamma0 = 0.035;
-    let n1 = nav(1, 250.0, gamma0, 1000.0, 416_000.0, 35_000.0);
-    let c1 = g.step(&n1);
-    let r1 = replay(&mut g, &n1, &c1);
+    let law = LawParameters {
+        tau_gamma_track_s: tau,
+        ..LawParameters::REFERENCE
+    };
+    let rate = 1.18e-3;
+    let mut t = laws::GammaTrack::default();
+    let gamma0 = 0.02;
+    let n1 = nav(7, 200.0, gamma0, 1000.0, 416_000.0, 22_000.0);
     // On the entry step the reference is the measured γ: no correction.
-    assert!(
-        (r1.gamma_dot_rad_s - 1.18e-3).abs() < 1e-9,
-        "{}",
-        r1.gamma_dot_rad_s
-    );
+    let c1 = t.rate_command_rad_s(Phase::InitialAscent, Phase::InitialAscent, rate, &n1, &law);
+    assert_eq!(c1, rate);
     // 50 ticks (10 s) later γ has not moved: γ_ref − γ = 1.18e-3·10 s.
-    let n2 = nav(51, 251.0, gamma0, 1000.0, 416_000.0, 35_100.0);
-    let c2 = g.step(&n2);
-    assert_eq!(c2.phase, Phase::InitialAscent);
-    let r2 = replay(&mut g, &n2, &c2);
-    let expected = 1.18e-3 + 1.18e-3 * 10.0 / tau;
-    if c2.telemetry.solve_status <= 2 {
-        assert!(
-            (r2.gamma_dot_rad_s - expected).abs() < 1e-9,
-            "{} vs {expected}",
-            r2.gamma_dot_rad_s
-        );
-    }
-    assert!((c2.telemetry.gamma_dot_cmd_rad_s - expected).abs() < 1e-12);
+    let n2 = nav(57, 200.5, gamma0, 1000.0, 416_000.0, 22_050.0);
+    let c2 = t.rate_command_rad_s(Phase::InitialAscent, Phase::InitialAscent, rate, &n2, &law);
+    let expected = rate + rate * 10.0 / tau;
+    assert!((c2 - expected).abs() < 1e-12, "{c2} vs {expected}");
+    // Another phase is not tracked; the pull-up latches its own reference on its first input.
+    assert_eq!(
+        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law),
+        1.02e-5
+    );
+    let n3 = nav(90, 4400.0, 0.001, 33_000.0, 260_000.0, 88_000.0);
+    assert_eq!(
+        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law),
+        1.02e-5
+    );
+    // In the kernel: a tracked kernel's first command equals the open-loop one.
+    let n = nav(1, 200.0, 0.02, 1000.0, 416_000.0, 22_000.0);
+    let mut a = kernel();
+    let mut b = feedback_kernel(tau, 30.0);
+    assert_eq!(
+        command_bits_digest(&a.step(&n)),
+        command_bits_digest(&b.step(&n))
+    );
 }
 
 #[test]
