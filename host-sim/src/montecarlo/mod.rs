@@ -134,8 +134,7 @@ impl Campaign {
                 .nominal
                 .status
                 .is_orbit()
-                .then(|| self.nominal.budget.tanks(d.loading_offset))
-                .filter(|_| std::env::var_os("SSTO_TMP_UNLIMITED").is_none()),
+                .then(|| self.nominal.budget.tanks(d.loading_offset)),
             ..d.flight
         };
         let traj = match kernel_for(&setup) {
