@@ -145,21 +145,27 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
 /// 40,000), worst step 2,655,600 (the coast predictor's; the 64,000 budget is not met), phase
 /// means: initial ascent 41,342, cruise 39,967, pull-up 29,894, orbit insertion 102,000,
 /// coast 10,980; stack 796 B; flash 63,600 B.
+/// Moved (issue 13 item 7, γ tracking + γ̇-error estimate, `ssto pil --json`, 193.5 s): mean
+/// 42,340, p99 53,400, max 2,146,400; phase means initial ascent 43,997, cruise 46,434, pull-up
+/// 32,825, orbit insertion 37,214, coast 11,607; stack 1,324 B; flash 67,512 B.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
-        ("initial ascent", 43_000),
+        ("initial ascent", 46_000),
         // the handover cruise's 2×2 (α, φ) solve (issue 9): measured 44,449 (was 39,967 with the
-        // 1-D effective-Isp cruise)
-        ("cruise", 46_000),
-        ("pull-up", 31_500),
+        // 1-D effective-Isp cruise); 46,434 with the γ̇-error estimate (issue 13)
+        ("cruise", 48_500),
+        // 32,825 with the γ tracking (issue 13)
+        ("pull-up", 34_500),
         ("orbit insertion", 107_000),
-        ("coast", 11_600),
+        ("coast", 12_200),
     ],
-    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510.
-    mean: 41_500,
+    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510; 42,340 with
+    // the flight-path feedback (issue 13).
+    mean: 44_000,
     max: 2_800_000,
     stack_bytes: 2048,
-    flash_bytes: 66_000,
+    // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
+    flash_bytes: 69_000,
 };
 
 #[test]
