@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24741 steps, `5788d2074be1568a`) runs
+//! link fault kinds; the full reference mission (golden 24774 steps, `dcb7ee5056353082`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -145,21 +145,27 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
 /// 40,000), worst step 2,655,600 (the coast predictor's; the 64,000 budget is not met), phase
 /// means: initial ascent 41,342, cruise 39,967, pull-up 29,894, orbit insertion 102,000,
 /// coast 10,980; stack 796 B; flash 63,600 B.
+/// Moved (issue 13 item 7, γ tracking + γ̇-error estimate, `ssto pil --json`, 193.5 s): mean
+/// 42,340, p99 53,400, max 2,146,400; phase means initial ascent 43,997, cruise 46,434, pull-up
+/// 32,825, orbit insertion 37,214, coast 11,607; stack 1,324 B; flash 67,512 B.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
-        ("initial ascent", 43_000),
+        ("initial ascent", 46_000),
         // the handover cruise's 2×2 (α, φ) solve (issue 9): measured 44,449 (was 39,967 with the
-        // 1-D effective-Isp cruise)
-        ("cruise", 46_000),
-        ("pull-up", 31_500),
+        // 1-D effective-Isp cruise); 46,434 with the γ̇-error estimate (issue 13)
+        ("cruise", 48_500),
+        // 32,825 with the γ tracking (issue 13)
+        ("pull-up", 34_500),
         ("orbit insertion", 107_000),
-        ("coast", 11_600),
+        ("coast", 12_200),
     ],
-    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510.
-    mean: 41_500,
+    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510; 42,340 with
+    // the flight-path feedback (issue 13).
+    mean: 44_000,
     max: 2_800_000,
     stack_bytes: 2048,
-    flash_bytes: 66_000,
+    // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
+    flash_bytes: 69_000,
 };
 
 #[test]
@@ -186,18 +192,24 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     ]);
     // Its own golden (moved by the issue-9 refit, not by issue 12: no coast in 100 s).
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
-    check(&v, 501, "b6efbd95563c3cb3");
+    // Moved again: issue 13 item 7 (γ tracking and γ̇-error estimate in the initial ascent).
+    check(&v, 501, "f1b55244935bcf28");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
+    // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
+    // initial ascent mean 44,000, cruise 53,650, mean 44,501, max 58,320; stack 1,324 B;
+    // flash 67,512 B.
     check_budget(
         &v,
         &Bounds {
-            // cruise: the turboramjet cruise of the refitted model, measured 51,253
-            phase_mean: &[("initial ascent", 43_000), ("cruise", 53_000)],
-            mean: 45_000,
+            // cruise: the turboramjet cruise of the refitted model, measured 51,253; 53,650 with
+            // the γ̇-error estimate (issue 13)
+            phase_mean: &[("initial ascent", 46_000), ("cruise", 55_000)],
+            mean: 46_500,
             max: 64_000,
             stack_bytes: 2048,
-            flash_bytes: 66_000,
+            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
+            flash_bytes: 69_000,
         },
     );
     let link = &v["hil"]["link"];
@@ -223,6 +235,7 @@ fn pil_reference_mission_matches_the_golden() {
     // The golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit, issue 12
     // predictor step).
     // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
-    check(&v, 24741, "5788d2074be1568a");
+    // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
+    check(&v, 24774, "dcb7ee5056353082");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -7,7 +7,7 @@
 //! bits are reproducible.
 
 use super::clamp;
-use crate::config::{CruiseThrottle, DesignParameters, GuidanceConfig, LawParameters};
+use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
@@ -64,6 +64,9 @@ pub(super) struct LawOutput {
     /// V̇ reported in telemetry, m/s²: the commanded V̇_c of a 2×2 solve (even when it saturates
     /// φ), the model's V̇ at the returned α of a 1-D solve, 0 for the open-loop laws.
     pub(super) v_dot_cmd_m_s2: f64,
+    /// The model's γ̇ at the returned controls, rad/s (0 for the open-loop laws): what the
+    /// γ̇-error estimate ([`GammaDotBias`]) compares the next measured γ̇ with.
+    pub(super) gamma_dot_model_rad_s: f64,
 }
 
 impl LawOutput {
@@ -76,6 +79,7 @@ impl LawOutput {
             iterations: 0,
             gamma_dot_cmd_rad_s: 0.0,
             v_dot_cmd_m_s2: 0.0,
+            gamma_dot_model_rad_s: 0.0,
         }
     }
 
@@ -87,6 +91,7 @@ impl LawOutput {
             iterations: s.iterations,
             gamma_dot_cmd_rad_s: s.gamma_dot_cmd_rad_s,
             v_dot_cmd_m_s2,
+            gamma_dot_model_rad_s: s.rates.gamma_dot_rad_s,
         }
     }
 }
@@ -189,16 +194,133 @@ pub(super) fn schedule(
             gamma_rad: nav.gamma_rad,
             tau_gamma_s: law.tau_gamma_s,
             gamma_max_rad: law.gamma_q_max_rad,
+            gamma_dot_bias_rad_s: 0.0,
         },
         heat_release_x1: x1,
     }
 }
 
-/// Phase 1: γ̇_c = γ̇_ascent and `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
+/// The flight-path-angle reference of the γ tracking in the initial ascent and the pull-up
+/// ([`LawParameters::tau_gamma_track_s`]; SI units, ticks as the kernel's integer time).
+///
+/// On the first accepted input of a tracked phase the reference is latched at the measured γ,
+/// `γ_ref(k) = γ_entry + γ̇_design·(k − k_entry)·Δt`, and the phase law commands
+/// `γ̇_c = γ̇_design + clamp((γ_ref − γ)/τ, ±γ_q,max/τ)`. The open-loop laws integrate the
+/// model's γ̇ only: a lift or mass error of a few per cent makes the real γ̇ differ from
+/// γ̇_design by more than γ̇_design itself (−4.5 % lift at 250 m/s: −1.8e-3 rad/s against
+/// +1.18e-3 rad/s commanded, the initial ascent sinks; +1.6 % lift in the pull-up: +2.4e-5 rad/s
+/// against +1.02e-5, the vehicle climbs out of the air-breathing corridor). With the feedback
+/// the error is bounded by `τ·Δγ̇_model`. `τ = 0` keeps the open-loop law bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GammaTrack {
+    /// Phase code the reference belongs to (0: none latched yet).
+    phase_code: u8,
+    /// Tick of the phase's first accepted input.
+    tick0: u64,
+    /// Measured γ at that input, rad.
+    gamma0_rad: f64,
+}
+
+impl GammaTrack {
+    /// The commanded γ̇ of `tracked` when the step's `phase` is that phase, rad/s: `rate_rad_s`
+    /// plus the tracking correction (module docs of [`GammaTrack`]); `rate_rad_s` itself when
+    /// tracking is off (τ = 0) or the phase is another one. Latches the reference on the
+    /// phase's first input. Non-finite intermediate values give the design rate.
+    pub fn rate_command_rad_s(
+        &mut self,
+        phase: Phase,
+        tracked: Phase,
+        rate_rad_s: f64,
+        nav: &NavInput,
+        law: &LawParameters,
+    ) -> f64 {
+        let tau = law.tau_gamma_track_s;
+        if phase != tracked || !(tau > 0.0) {
+            return rate_rad_s;
+        }
+        if self.phase_code != tracked.code() {
+            *self = Self {
+                phase_code: tracked.code(),
+                tick0: nav.tick,
+                gamma0_rad: nav.gamma_rad,
+            };
+        }
+        let dt = nav.tick.saturating_sub(self.tick0) as f64 * law.guidance_period_s;
+        let gamma_ref = self.gamma0_rad + rate_rad_s * dt;
+        let bound = law.gamma_q_max_rad / tau;
+        let correction = clamp((gamma_ref - nav.gamma_rad) / tau, -bound, bound);
+        let c = rate_rad_s + correction;
+        if c.is_finite() {
+            c
+        } else {
+            rate_rad_s
+        }
+    }
+}
+
+/// The onboard estimate δ̂ of the model's γ̇ error in phases 1–3
+/// ([`LawParameters::tau_gamma_dot_bias_s`]; SI units).
+///
+/// ```text
+/// γ̇_meas = (γ_k − γ_{k−1})/Δt,   Δt = (k − k_prev)·Δt_tick
+/// δ̂ ← clamp(δ̂ + min(Δt/τ_δ, 1)·(γ̇_meas − γ̇_model,k−1 − δ̂), ±γ_q,max/τ_γ)
+/// ```
+///
+/// with γ̇_model,k−1 the model's γ̇ at the previous accepted step's controls. The laws then ask
+/// the model for `γ̇_desired − δ̂`, so the *real* γ̇ follows the law: an integral action on the
+/// flight-path rate that removes the steady error a lift (or mass) mismatch leaves in the
+/// P-type q-hold (−5 % lift at Mach 3: a 0.6° γ lag, q 13–25 kPa above q_cruise). The
+/// filter's time constant averages the differenced navigation noise. The estimate is frozen
+/// outside phases 1–3 and on the first input of the flight; `τ_δ = 0` keeps δ̂ = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GammaDotBias {
+    /// The previous accepted step of phases 1–3: (tick, γ rad, model γ̇ rad/s).
+    previous: Option<(u64, f64, f64)>,
+    /// The estimate δ̂, rad/s.
+    estimate_rad_s: f64,
+}
+
+impl GammaDotBias {
+    /// Update δ̂ with the step's input (phases 1–3 only) and return the δ̂ to use this step,
+    /// rad/s (0 when the estimator is off).
+    pub fn update(&mut self, phase: Phase, nav: &NavInput, law: &LawParameters) -> f64 {
+        let tau = law.tau_gamma_dot_bias_s;
+        if !(tau > 0.0) || phase > Phase::PullUp {
+            return 0.0;
+        }
+        if let Some((tick0, gamma0, model0)) = self.previous {
+            let dt = nav.tick.saturating_sub(tick0) as f64 * law.guidance_period_s;
+            if dt > 0.0 {
+                let measured = (nav.gamma_rad - gamma0) / dt;
+                let gain = clamp(dt / tau, 0.0, 1.0);
+                let bound = law.gamma_q_max_rad / law.tau_gamma_s;
+                let raw = self.estimate_rad_s + gain * (measured - model0 - self.estimate_rad_s);
+                // A non-finite update (it cannot come from a validated input) is skipped, not
+                // clamped: the clamp maps NaN to its lower bound.
+                if raw.is_finite() {
+                    self.estimate_rad_s = clamp(raw, -bound, bound);
+                }
+            }
+        }
+        self.estimate_rad_s
+    }
+
+    /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only).
+    pub fn record(&mut self, phase: Phase, nav: &NavInput, gamma_dot_model_rad_s: f64) {
+        if phase <= Phase::PullUp && gamma_dot_model_rad_s.is_finite() {
+            self.previous = Some((nav.tick, nav.gamma_rad, gamma_dot_model_rad_s));
+        } else {
+            self.previous = None;
+        }
+    }
+}
+
+/// Phase 1: γ̇_c = γ̇_ascent (with the γ tracking of [`GammaTrack`] when on) and
+/// `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
 pub(super) fn initial_ascent(
     s: &Scheduled,
     nav: &NavInput,
-    design: &DesignParameters,
+    gamma_dot_cmd_rad_s: f64,
     guess: (f64, f64),
 ) -> LawOutput {
     let q_dot_cmd = s.q_dot_cmd_pa_s;
@@ -210,7 +332,7 @@ pub(super) fn initial_ascent(
     let sol = law::solve_alpha_phi(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(design.ascent_gamma_rate_rad_s),
+        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         v_dot_cmd,
         guess,
         &s.limits,
@@ -369,8 +491,9 @@ pub(super) fn cruise(
     out
 }
 
-/// Phase 3: γ̇_c = γ̇_pull at full throttle (φ = 0 once the air-breather is off), 1-D solve for α.
-pub(super) fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: f64) -> LawOutput {
+/// Phase 3: γ̇_c = γ̇_pull (with the γ tracking of [`GammaTrack`] when on) at full throttle
+/// (φ = 0 once the air-breather is off), 1-D solve for α.
+pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f64) -> LawOutput {
     let phi = if s.engine == AirBreather::Off {
         0.0
     } else {
@@ -379,7 +502,7 @@ pub(super) fn pull_up(s: &Scheduled, design: &DesignParameters, alpha_prev_rad: 
     let sol = law::solve_alpha(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(design.pullup_gamma_rate_rad_s),
+        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         phi,
         alpha_prev_rad,
         &s.limits,
