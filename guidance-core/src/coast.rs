@@ -171,6 +171,12 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
 /// (period ≈ 90 min), where RK4's error at 32 s is far below a metre. The measured effect on
 /// the flown apogee is in `docs/model.md` (coast predictor).
 pub fn coast_step_s(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64) -> f64 {
+    coast_step_with(h_m, h_dot_m_s, h_ddot_m_s2, COAST_STEPS_PER_E_FOLD)
+}
+
+/// [`coast_step_s`] with `steps_per_e_fold` steps per density e-folding (the sliced predictor's
+/// [`SLICED_STEPS_PER_E_FOLD`]), s.
+fn coast_step_with(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64, steps_per_e_fold: f64) -> f64 {
     let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
     let last = STD_LN_DENSITY.len() - 2;
     let i = if x.is_nan() || x < 0.0 {
@@ -183,7 +189,7 @@ pub fn coast_step_s(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64) -> f64 {
     let lo = STD_LN_DENSITY.get(i).copied().unwrap_or(0.0);
     let hi = STD_LN_DENSITY.get(i + 1).copied().unwrap_or(lo);
     let k = (hi - lo).abs() / STD_PROFILE_STEP_M;
-    let n = COAST_STEPS_PER_E_FOLD;
+    let n = steps_per_e_fold;
     // e-foldings per second along the coast, and per second² of the climb rate's change.
     let b = k * h_dot_m_s.abs();
     let a = k * h_ddot_m_s2.abs();
@@ -228,11 +234,101 @@ pub struct CoastPrediction {
 }
 
 /// Predicted coast state (V, γ, h).
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Y {
     v: f64,
     g: f64,
     h: f64,
+}
+
+/// The anchors of a predicted coast at its start (module docs): the measured density ρ0
+/// (kg/m³), the standard `ln ρ` there, the ratio of the measured to the standard speed of sound
+/// [-], and the mass (kg, constant along the coast).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Env {
+    rho0: f64,
+    ln0: f64,
+    a_ratio: f64,
+    mass_kg: f64,
+}
+
+impl Env {
+    /// The anchors of a coast from `nav`.
+    fn of(nav: &NavInput) -> Self {
+        let v0 = nav.speed_m_s;
+        let rho0 = 2.0 * nav.q_pa / (v0 * v0);
+        let ln0 = std_ln_density(nav.altitude_m);
+        let a0 = if nav.mach > 1e-6 {
+            v0 / nav.mach
+        } else {
+            300.0
+        };
+        let a_ratio = a0 / std_speed_of_sound_m_s(nav.altitude_m);
+        Env {
+            rho0,
+            ln0,
+            a_ratio,
+            mass_kg: nav.mass_kg,
+        }
+    }
+}
+
+/// The coast's rates (V̇ m/s², γ̇ rad/s, ḣ m/s) at `y`, and the drag deceleration D/m (m/s²)
+/// (module docs: the onboard aero table at the coast α `alpha_rad`, the standard profiles
+/// anchored by `env`).
+fn coast_rates(
+    env: &Env,
+    y: &Y,
+    cursor: &mut Cursor,
+    cfg: &GuidanceConfig,
+    aero: &AeroTable,
+    alpha_rad: f64,
+) -> (Y, f64) {
+    coast_rates_trig(env, y, GammaTrig::of(y.g), cursor, cfg, aero, alpha_rad)
+}
+
+/// [`coast_rates`] with sin γ and cos γ of `y` given (`trig`, [`GammaTrig::of`]`(y.g)`: the
+/// same bits).
+fn coast_rates_trig(
+    env: &Env,
+    y: &Y,
+    trig: GammaTrig,
+    cursor: &mut Cursor,
+    cfg: &GuidanceConfig,
+    aero: &AeroTable,
+    alpha_rad: f64,
+) -> (Y, f64) {
+    let planet = cfg.planet;
+    let rho = env.rho0 * math::exp(std_ln_density(y.h) - env.ln0);
+    let q = 0.5 * rho * y.v * y.v;
+    let a = env.a_ratio * std_speed_of_sound_m_s(y.h);
+    let row = aero.lookup(cursor, y.v / a).values;
+    let fc = FlightCondition {
+        speed_m_s: y.v,
+        gamma_rad: y.g,
+        radius_m: planet.radius_m + y.h,
+        mass_kg: env.mass_kg,
+        q_pa: q,
+        mu_m3_s2: planet.mu_m3_s2,
+        omega_rad_s: planet.omega_rad_s,
+    };
+    let mut aero_c = AeroCoefficients::from_row(row);
+    aero_c.cd0 += cfg.vehicle.coast_cd0_increment;
+    let fm = ForceModel {
+        aero: aero_c,
+        reference_area_m2: cfg.vehicle.reference_area_m2,
+        ab_full_thrust_n: 0.0,
+        rocket_thrust_n: 0.0,
+    };
+    // sin γ once for the rates and ḣ (the same bits as computing it twice).
+    let r = rates_with(&fc, &fm, alpha_rad, 0.0, trig);
+    let h_dot = y.v * trig.sin;
+    let dy = Y {
+        v: r.v_dot_m_s2,
+        g: r.gamma_dot_rad_s,
+        h: h_dot,
+    };
+    (dy, r.drag_n / env.mass_kg)
 }
 
 /// Predict the unpowered coast from `nav` to the exit altitude (module docs); `cfg` gives the
@@ -243,50 +339,10 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     let exit = law.coast_exit_altitude_m;
     let alpha = coast_alpha_rad(&law);
     let v0 = nav.speed_m_s;
-    let rho0 = 2.0 * nav.q_pa / (v0 * v0);
-    let ln0 = std_ln_density(nav.altitude_m);
-    let a0 = if nav.mach > 1e-6 {
-        v0 / nav.mach
-    } else {
-        300.0
-    };
-    let a_ratio = a0 / std_speed_of_sound_m_s(nav.altitude_m);
     let h0 = nav.altitude_m;
-    let cd0_inc = cfg.vehicle.coast_cd0_increment;
+    let env = Env::of(nav);
     let mut cursor = Cursor::new();
-    let mut f = |y: &Y| -> (Y, f64) {
-        let rho = rho0 * math::exp(std_ln_density(y.h) - ln0);
-        let q = 0.5 * rho * y.v * y.v;
-        let a = a_ratio * std_speed_of_sound_m_s(y.h);
-        let row = aero.lookup(&mut cursor, y.v / a).values;
-        let fc = FlightCondition {
-            speed_m_s: y.v,
-            gamma_rad: y.g,
-            radius_m: planet.radius_m + y.h,
-            mass_kg: nav.mass_kg,
-            q_pa: q,
-            mu_m3_s2: planet.mu_m3_s2,
-            omega_rad_s: planet.omega_rad_s,
-        };
-        let mut aero_c = AeroCoefficients::from_row(row);
-        aero_c.cd0 += cd0_inc;
-        let fm = ForceModel {
-            aero: aero_c,
-            reference_area_m2: cfg.vehicle.reference_area_m2,
-            ab_full_thrust_n: 0.0,
-            rocket_thrust_n: 0.0,
-        };
-        // sin γ once for the rates and ḣ (the same bits as computing it twice).
-        let trig = GammaTrig::of(y.g);
-        let r = rates_with(&fc, &fm, alpha, 0.0, trig);
-        let h_dot = y.v * trig.sin;
-        let dy = Y {
-            v: r.v_dot_m_s2,
-            g: r.gamma_dot_rad_s,
-            h: h_dot,
-        };
-        (dy, r.drag_n / nav.mass_kg)
-    };
+    let mut f = |y: &Y| coast_rates(&env, y, &mut cursor, cfg, aero, alpha);
     let add = |y: &Y, k: &Y, s: f64| Y {
         v: y.v + s * k.v,
         g: y.g + s * k.g,
@@ -408,6 +464,447 @@ pub fn cutoff(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff 
         predicted_apogee_altitude_m: predicted,
         target_altitude_m: target,
     }
+}
+
+/// Steps per density e-folding of the sliced onboard predictor ([`CoastPredictor`]). Measured
+/// on the reference flight (the last 60 steps before the cut-off, V* start states) against
+/// [`predict`] (4 per e-fold, 40–41 RK4 steps): 2 per e-fold (20–21 steps) within 14 m of its
+/// apogee, 1 per e-fold (12–14 steps) within 41 m.
+pub const SLICED_STEPS_PER_E_FOLD: f64 = 1.0;
+/// Work budget of the sliced predictor per kernel step, in half force evaluations (module docs:
+/// one RK4 stage costs 2, an RK4 step boundary — exit and fall-back test, step length — 1, the
+/// start of a prediction 1). Six: at most three stages per step, about 11,500 Thumb-2
+/// instructions each on the M4F.
+pub const PREDICTOR_BUDGET_PER_STEP: u32 = 6;
+/// Budget units of one RK4 stage (a force evaluation).
+const EVAL_COST: u32 = 2;
+/// Budget units of an RK4 step boundary (exit and fall-back test on the Kepler apogee, the
+/// completion of a prediction, the step length).
+const BOUNDARY_COST: u32 = 1;
+/// Budget units of the start of a prediction (its V* state and profile anchors).
+const START_COST: u32 = 1;
+/// The sliced predictor starts predictions once the vacuum apogee is at or above the target
+/// less this lead, m (the reference flight: about 20 s, 100 steps, before the cut-off).
+pub const PREDICTOR_LEAD_M: f64 = 300_000.0;
+/// Floor of sin γ in the drag-loss scale φ of the Δ model (module docs) [-].
+pub const SIN_GAMMA_FLOOR: f64 = 0.01;
+/// Bound of the Δ model's extrapolation, in units of the spacing of its two predictions [-].
+pub const DELTA_EXTRAPOLATION_MAX: f64 = 4.0;
+
+/// `y + s·k`.
+fn add(y: &Y, k: &Y, s: f64) -> Y {
+    Y {
+        v: y.v + s * k.v,
+        g: y.g + s * k.g,
+        h: y.h + s * k.h,
+    }
+}
+
+/// The relative speed (m/s) at flight-path angle γ (`sin_gamma`, `cos_gamma` [-]) and radius
+/// `radius_m` (m) whose Kepler apogee radius is `apogee_radius_m` (m), with the Earth rotation
+/// `omega_rad_s` (rad/s) and `mu_m3_s2` (m³/s²): the inverse in V of
+/// [`orbit::apogee_radius_m`] (module docs); NaN where there is none.
+///
+/// ```text
+/// v_r = V sinγ, v_t = V cosγ + ωr;  at apogee v_a = r·v_t/r_a and the energy is conserved:
+/// (k cos²γ − sin²γ)·V² + 2k·cosγ·ωr·V + k(ωr)² − C = 0,  k = (r/r_a)² − 1,  C = 2μ(r − r_a)/(r·r_a)
+/// ```
+pub fn speed_for_apogee_m_s(
+    sin_gamma: f64,
+    cos_gamma: f64,
+    radius_m: f64,
+    apogee_radius_m: f64,
+    omega_rad_s: f64,
+    mu_m3_s2: f64,
+) -> f64 {
+    let (sg, cg) = (sin_gamma, cos_gamma);
+    let ratio = radius_m / apogee_radius_m;
+    let k = ratio * ratio - 1.0;
+    let c = 2.0 * mu_m3_s2 * (radius_m - apogee_radius_m) / (radius_m * apogee_radius_m);
+    let wr = omega_rad_s * radius_m;
+    let a = k * cg * cg - sg * sg;
+    let b = 2.0 * k * cg * wr;
+    let cc = k * wr * wr - c;
+    let disc = b * b - 4.0 * a * cc;
+    if !(disc >= 0.0) || !(a < 0.0) {
+        return f64::NAN;
+    }
+    (-b - math::sqrt(disc)) / (2.0 * a)
+}
+
+/// One completed prediction of the Δ model (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeltaSample {
+    /// Tick of the navigation input the prediction started from.
+    pub tick: u64,
+    /// `c = Δ/φ` of its V* start state, m per unit of φ (φ in m/s per m², module docs).
+    pub ratio: f64,
+    /// Δ = vacuum − predicted apogee of its V* start state, m.
+    pub delta_m: f64,
+}
+
+/// The in-progress prediction of [`CoastPredictor`] (fixed size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Run {
+    /// Start tick.
+    tick: u64,
+    /// Vacuum apogee altitude of the V* start state (`h_target + Δ_g`), m.
+    vacuum_m: f64,
+    /// Drag-loss scale φ of the start state.
+    phi: f64,
+    /// Anchors of the coast.
+    env: Env,
+    /// State at the start of the current RK4 step.
+    y0: Y,
+    /// Weighted stage sum k1 + 2k2 + 2k3 so far.
+    acc: Y,
+    /// The last stage's rates.
+    k: Y,
+    /// Step length of the current RK4 step, s.
+    dt: f64,
+    /// Next stage, 0–3.
+    stage: u8,
+    /// RK4 steps completed.
+    steps: u32,
+    /// Aero lookup cursor.
+    cursor: Cursor,
+}
+
+/// What the predictor needs of one navigation input: sin γ, cos γ and the vacuum apogee.
+#[derive(Debug, Clone, Copy)]
+struct Sight {
+    trig: GammaTrig,
+    vacuum_m: f64,
+}
+
+impl Sight {
+    fn of(nav: &NavInput, cfg: &GuidanceConfig) -> Self {
+        let planet = cfg.planet;
+        let trig = GammaTrig::of(nav.gamma_rad);
+        let vacuum_m = orbit::apogee_radius_trig_m(
+            nav.speed_m_s,
+            trig.sin,
+            trig.cos,
+            planet.radius_m + nav.altitude_m,
+            planet.omega_rad_s,
+            planet.mu_m3_s2,
+        ) - planet.radius_m;
+        Self { trig, vacuum_m }
+    }
+}
+
+/// The onboard coast predictor, time-sliced (module docs, "Sliced predictor"): a bounded
+/// budget of RK4 work per kernel step ([`PREDICTOR_BUDGET_PER_STEP`]), the in-progress
+/// prediction and the last two completed ones kept in this fixed-size state (no allocation).
+/// The kernel owns one; the host mirrors it, advanced with the same inputs (same bits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CoastPredictor {
+    run: Option<Run>,
+    newest: Option<DeltaSample>,
+    older: Option<DeltaSample>,
+}
+
+impl Default for CoastPredictor {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl CoastPredictor {
+    /// No prediction yet.
+    pub const fn new() -> Self {
+        Self {
+            run: None,
+            newest: None,
+            older: None,
+        }
+    }
+
+    /// The newest completed prediction (`None` before the first, or after one that did not
+    /// reach the exit).
+    pub fn newest(&self) -> Option<DeltaSample> {
+        self.newest
+    }
+
+    /// The completed prediction before [`CoastPredictor::newest`].
+    pub fn older(&self) -> Option<DeltaSample> {
+        self.older
+    }
+
+    /// True while a prediction is in progress.
+    pub fn running(&self) -> bool {
+        self.run.is_some()
+    }
+
+    /// Δ_g, the apogee drop the V* start states aim for: the newest completed Δ, 0 before the
+    /// first (m).
+    fn guess_m(&self) -> f64 {
+        match self.newest {
+            Some(s) if s.delta_m.is_finite() => s.delta_m,
+            _ => 0.0,
+        }
+    }
+
+    /// The V* state of `nav` (module docs): its speed replaced by the speed whose vacuum apogee
+    /// is `h_target + Δ_g`, q and Mach scaled with it (the same density and speed of sound),
+    /// with its drag-loss scale φ; `None` when there is no such speed or φ is not a positive
+    /// number.
+    fn star(&self, nav: &NavInput, sight: &Sight, cfg: &GuidanceConfig) -> Option<(NavInput, f64)> {
+        let planet = cfg.planet;
+        let ra = planet.radius_m + cfg.law.target_orbit_altitude_m + self.guess_m();
+        let v = speed_for_apogee_m_s(
+            sight.trig.sin,
+            sight.trig.cos,
+            planet.radius_m + nav.altitude_m,
+            ra,
+            planet.omega_rad_s,
+            planet.mu_m3_s2,
+        );
+        if !(v.is_finite() && v > 0.0 && nav.speed_m_s > 0.0) {
+            return None;
+        }
+        let s = v / nav.speed_m_s;
+        let mut n = *nav;
+        n.speed_m_s = v;
+        n.q_pa = nav.q_pa * s * s;
+        n.mach = nav.mach * s;
+        let phi = phi_of(&n, sight.trig.sin);
+        if !(phi.is_finite() && phi > 0.0) {
+            return None;
+        }
+        Some((n, phi))
+    }
+
+    /// The Δ model at `nav` and (fractional) tick `tick`: `c(t)·φ(V*)`, m (module docs);
+    /// `None` without a completed prediction (the cut-off then never fires), NaN for a state
+    /// without a V* state.
+    fn delta_with(
+        &self,
+        nav: &NavInput,
+        sight: &Sight,
+        tick: f64,
+        cfg: &GuidanceConfig,
+    ) -> Option<f64> {
+        let b = self.newest?;
+        let c = match self.older {
+            Some(a) if b.tick > a.tick => {
+                let span = (b.tick - a.tick) as f64;
+                let x = (tick - b.tick as f64) / span;
+                let x = if x.is_nan() || x < 0.0 {
+                    0.0
+                } else if x > DELTA_EXTRAPOLATION_MAX {
+                    DELTA_EXTRAPOLATION_MAX
+                } else {
+                    x
+                };
+                b.ratio + (b.ratio - a.ratio) * x
+            }
+            _ => b.ratio,
+        };
+        Some(match self.star(nav, sight, cfg) {
+            Some((_, phi)) => c * phi,
+            None => f64::NAN,
+        })
+    }
+
+    /// The Δ model at `nav` and (fractional) tick `tick`, m (module docs); `None` before the
+    /// first completed prediction.
+    pub fn delta_m(&self, nav: &NavInput, tick: f64, cfg: &GuidanceConfig) -> Option<f64> {
+        self.delta_with(nav, &Sight::of(nav, cfg), tick, cfg)
+    }
+
+    fn cutoff_with(
+        &self,
+        nav: &NavInput,
+        sight: &Sight,
+        tick: f64,
+        cfg: &GuidanceConfig,
+    ) -> Cutoff {
+        let target = cfg.law.target_orbit_altitude_m;
+        let vac = sight.vacuum_m;
+        let predicted = if vac >= target - CUTOFF_CONFIRM_BAND_M {
+            match self.delta_with(nav, sight, tick, cfg) {
+                Some(d) => vac - d,
+                None => f64::NEG_INFINITY,
+            }
+        } else {
+            vac
+        };
+        Cutoff {
+            vacuum_apogee_altitude_m: vac,
+            predicted_apogee_altitude_m: predicted,
+            target_altitude_m: target,
+        }
+    }
+
+    /// The kernel's cut-off predicate at `nav` and (fractional) tick `tick` (module docs): the
+    /// vacuum apogee, and within [`CUTOFF_CONFIRM_BAND_M`] of the target or above it the
+    /// predicted apogee `vacuum − Δ` of the Δ model (`−∞` before the first completed
+    /// prediction). A closed form: no coast is integrated here.
+    pub fn cutoff(&self, nav: &NavInput, tick: f64, cfg: &GuidanceConfig) -> Cutoff {
+        self.cutoff_with(nav, &Sight::of(nav, cfg), tick, cfg)
+    }
+
+    /// One armed kernel step at `nav` (module docs): the cut-off predicate at `nav.tick` with
+    /// the Δ model as it stood ([`CoastPredictor::cutoff`]), then [`CoastPredictor::advance`].
+    pub fn step(&mut self, nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff {
+        let sight = Sight::of(nav, cfg);
+        let c = self.cutoff_with(nav, &sight, nav.tick as f64, cfg);
+        self.advance_with(nav, &sight, cfg, aero);
+        c
+    }
+
+    /// Advance the predictor by one kernel step at `nav` (module docs): within the budget
+    /// [`PREDICTOR_BUDGET_PER_STEP`], start a prediction from the V* state of `nav` if none is
+    /// in progress and the vacuum apogee is within [`PREDICTOR_LEAD_M`] of the target, and run
+    /// its RK4 stages; a prediction that reaches the exit is recorded (newest, older), one that
+    /// falls back or exceeds [`COAST_MAX_STEPS`] clears both (the cut-off cannot fire until a
+    /// new one completes).
+    pub fn advance(&mut self, nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) {
+        self.advance_with(nav, &Sight::of(nav, cfg), cfg, aero);
+    }
+
+    fn advance_with(
+        &mut self,
+        nav: &NavInput,
+        sight: &Sight,
+        cfg: &GuidanceConfig,
+        aero: &AeroTable,
+    ) {
+        let planet = cfg.planet;
+        let exit = cfg.law.coast_exit_altitude_m;
+        let alpha = coast_alpha_rad(&cfg.law);
+        let mut budget = PREDICTOR_BUDGET_PER_STEP;
+        let mut started = false;
+        // Each pass spends at least one unit: at most PREDICTOR_BUDGET_PER_STEP passes.
+        for _ in 0..PREDICTOR_BUDGET_PER_STEP {
+            let Some(mut r) = self.run else {
+                if started
+                    || budget < START_COST
+                    || !(sight.vacuum_m >= cfg.law.target_orbit_altitude_m - PREDICTOR_LEAD_M)
+                {
+                    break;
+                }
+                let Some((n, phi)) = self.star(nav, sight, cfg) else {
+                    break;
+                };
+                budget -= START_COST;
+                started = true;
+                let zero = Y {
+                    v: 0.0,
+                    g: 0.0,
+                    h: 0.0,
+                };
+                let r = Run {
+                    tick: nav.tick,
+                    vacuum_m: cfg.law.target_orbit_altitude_m + self.guess_m(),
+                    phi,
+                    env: Env::of(&n),
+                    y0: Y {
+                        v: n.speed_m_s,
+                        g: n.gamma_rad,
+                        h: n.altitude_m,
+                    },
+                    acc: zero,
+                    k: zero,
+                    dt: 0.0,
+                    stage: 0,
+                    steps: 0,
+                    cursor: Cursor::new(),
+                };
+                self.set(Some(r));
+                continue;
+            };
+            if r.stage == 0 {
+                if budget < BOUNDARY_COST + EVAL_COST {
+                    break;
+                }
+                budget -= BOUNDARY_COST + EVAL_COST;
+                // Step boundary: the exit, the fall-back test (NaN falls back), the bound.
+                let trig = GammaTrig::of(r.y0.g);
+                let ra = orbit::apogee_radius_trig_m(
+                    r.y0.v,
+                    trig.sin,
+                    trig.cos,
+                    planet.radius_m + r.y0.h,
+                    planet.omega_rad_s,
+                    planet.mu_m3_s2,
+                ) - planet.radius_m;
+                if r.y0.h >= exit {
+                    let delta_m = r.vacuum_m - ra;
+                    let ratio = delta_m / r.phi;
+                    self.set(None);
+                    if ratio.is_finite() {
+                        self.older = self.newest;
+                        self.newest = Some(DeltaSample {
+                            tick: r.tick,
+                            ratio,
+                            delta_m,
+                        });
+                    } else {
+                        self.older = None;
+                        self.newest = None;
+                    }
+                    // The stage budget not spent starts the next prediction.
+                    budget += EVAL_COST;
+                    continue;
+                }
+                if !(ra >= exit) || r.steps >= COAST_MAX_STEPS {
+                    self.set(None);
+                    self.older = None;
+                    self.newest = None;
+                    break;
+                }
+                let (k1, _) =
+                    coast_rates_trig(&r.env, &r.y0, trig, &mut r.cursor, cfg, aero, alpha);
+                r.dt = coast_step_with(
+                    r.y0.h,
+                    k1.h,
+                    (r.y0.v * k1.g).abs() + k1.v.abs(),
+                    SLICED_STEPS_PER_E_FOLD,
+                );
+                r.acc = k1;
+                r.k = k1;
+                r.stage = 1;
+            } else {
+                if budget < EVAL_COST {
+                    break;
+                }
+                budget -= EVAL_COST;
+                let frac = if r.stage == 3 { 1.0 } else { 0.5 };
+                let y = add(&r.y0, &r.k, frac * r.dt);
+                let (k, _) = coast_rates(&r.env, &y, &mut r.cursor, cfg, aero, alpha);
+                if r.stage == 3 {
+                    let sum = add(&r.acc, &k, 1.0);
+                    r.y0 = add(&r.y0, &sum, r.dt / 6.0);
+                    r.steps += 1;
+                    r.stage = 0;
+                } else {
+                    r.acc = add(&r.acc, &k, 2.0);
+                    r.k = k;
+                    r.stage += 1;
+                }
+            }
+            self.set(Some(r));
+        }
+    }
+
+    /// Store the in-progress prediction (`None`: none).
+    fn set(&mut self, r: Option<Run>) {
+        self.run = r;
+    }
+}
+
+/// The drag-loss scale of the Δ model at `nav` with `sin_gamma` = sin γ (module docs):
+/// `φ = q·H/(m·max(sin γ, ε))` (q in Pa, H the density scale height in m, m in kg: the
+/// exponential-atmosphere drag loss per unit of `S·C_D/V`), m/s per m².
+fn phi_of(nav: &NavInput, sin_gamma: f64) -> f64 {
+    let sg = if sin_gamma > SIN_GAMMA_FLOOR {
+        sin_gamma
+    } else {
+        SIN_GAMMA_FLOOR
+    };
+    nav.q_pa * nav.density_scale_height_m / (nav.mass_kg * sg)
 }
 
 #[cfg(test)]

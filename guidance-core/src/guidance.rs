@@ -82,6 +82,8 @@ pub struct GuidanceState {
     pitch_hold_rad: f64,
     /// Throttle guess for the next 2×2 solve (last throttle of phases 1–2) [-].
     phi_guess: f64,
+    /// The time-sliced coast predictor of the cut-off (advanced on armed steps).
+    predictor: coast::CoastPredictor,
 }
 
 impl GuidanceState {
@@ -108,6 +110,7 @@ impl GuidanceState {
             handover: laws::Handover::default(),
             pitch_hold_rad: 0.0,
             phi_guess: 0.5,
+            predictor: coast::CoastPredictor::new(),
         }
     }
 
@@ -134,6 +137,10 @@ impl GuidanceState {
     /// Pitch held through the orbit insertion, rad (0 before point E).
     pub fn pitch_hold_rad(&self) -> f64 {
         self.pitch_hold_rad
+    }
+    /// The time-sliced coast predictor (the host mirrors it: [`crate::coast`]).
+    pub fn predictor(&self) -> &coast::CoastPredictor {
+        &self.predictor
     }
 }
 
@@ -284,11 +291,12 @@ impl Guidance {
         if phase <= Phase::Cruise {
             st.phi_guess = phi;
         }
-        // The cut-off is armed from rocket ignition; the coast predictor runs only when the
-        // vacuum apogee is near the target (crate::coast).
+        // The cut-off is armed from rocket ignition: the predicate is the closed form of the
+        // sliced predictor's Δ model as it stood after the previous step, then the predictor
+        // advances by its bounded slice (crate::coast, "Sliced predictor").
         let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
         let (apogee_alt, cutoff) = if armed {
-            let c = coast::cutoff(nav, &cfg, &self.tables.aero);
+            let c = st.predictor.step(nav, &cfg, &self.tables.aero);
             (c.vacuum_apogee_altitude_m, c.confirmed())
         } else {
             let ra = orbit::apogee_radius_m(

@@ -332,8 +332,29 @@ pub fn apogee_radius_m(
     omega_rad_s: f64,
     mu_m3_s2: f64,
 ) -> f64 {
-    let vr = speed_m_s * math::sin(gamma_rad);
-    let vt = speed_m_s * math::cos(gamma_rad) + omega_rad_s * radius_m;
+    apogee_radius_trig_m(
+        speed_m_s,
+        math::sin(gamma_rad),
+        math::cos(gamma_rad),
+        radius_m,
+        omega_rad_s,
+        mu_m3_s2,
+    )
+}
+
+/// [`apogee_radius_m`] with `sin γ` and `cos γ` given (`sin_gamma`, `cos_gamma` [-]): the same
+/// bits when they are `math::sin(γ)` and `math::cos(γ)`; for a caller that has them already (the
+/// sliced coast predictor, [`crate::coast::CoastPredictor`]), m.
+pub fn apogee_radius_trig_m(
+    speed_m_s: f64,
+    sin_gamma: f64,
+    cos_gamma: f64,
+    radius_m: f64,
+    omega_rad_s: f64,
+    mu_m3_s2: f64,
+) -> f64 {
+    let vr = speed_m_s * sin_gamma;
+    let vt = speed_m_s * cos_gamma + omega_rad_s * radius_m;
     match elements(radius_m, vr, vt, mu_m3_s2, false) {
         Ok(o) => o.apogee_radius_m,
         Err(OrbitError::Escape) => f64::INFINITY,

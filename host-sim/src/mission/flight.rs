@@ -372,10 +372,16 @@ pub fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
     }
 }
 
-/// The kernel's cut-off predicate ([`coast::cutoff`]) at plant state `y`, with the flight
-/// software's configuration and tables.
-pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
-    coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
+/// The kernel's cut-off predicate ([`coast::CoastPredictor::cutoff`]) at plant state `y` and
+/// fractional tick `tick`, with the kernel's predictor state `predictor` and the flight
+/// software's configuration.
+pub fn cutoff_at(
+    setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
+    y: &PlantState,
+    tick: f64,
+) -> coast::Cutoff {
+    predictor.cutoff(&nav_of(y, 0), tick, &setup.guidance)
 }
 
 /// The names of the [`NavInput`] fields navigation errors apply to, in [`NavErrors`] order.
@@ -517,29 +523,46 @@ impl Actuators {
     }
 }
 
-/// The cut-off margin at plant state `y`, m: non-negative exactly where
-/// `cutoff_at(setup, y).reached()` holds ([`coast::Cutoff::reached`]: vacuum and predicted apogee at
-/// or above the target), `min(vacuum, predicted apogee) − target` there; below the target the
-/// vacuum apogee's own margin (the coast predictor, which [`coast::cutoff`] runs from the target
-/// less [`coast::CUTOFF_CONFIRM_BAND_M`] on, is not run: the cut-off cannot hold); −∞ for a coast
-/// that does not leave the atmosphere, NaN for a non-finite state (never reached).
+/// The cut-off margin at plant state `y` and fractional tick `tick`, m: non-negative exactly
+/// where `cutoff_at(setup, predictor, y, tick).reached()` holds ([`coast::Cutoff::reached`]:
+/// vacuum and predicted apogee at or above the target), `min(vacuum, predicted apogee) − target`
+/// there; below the target the vacuum apogee's own margin (the cut-off cannot hold); −∞ before
+/// the kernel's predictor has completed a prediction, NaN for a non-finite state (never
+/// reached). A closed form: the kernel's Δ model (`predictor`, the host's mirror of the
+/// kernel's predictor state) at the state, no coast is integrated.
 ///
 /// With dispersions the margin is the one of the kernel's input at `y` ([`nav_at`] with the
 /// navigation errors of tick `counter`), as the kernel would see it; `None` is exactly the
 /// margin of the perfect navigation [`cutoff_at`] uses.
 fn cutoff_margin(
     setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
     disp: Option<&FlightDispersion>,
     y: &PlantState,
     counter: u64,
+    tick: f64,
 ) -> f64 {
     match disp {
-        None => margin_of(setup, y.speed_m_s, y.gamma_rad, y.altitude_m, || {
-            nav_of(y, 0)
-        }),
+        None => margin_of(
+            setup,
+            predictor,
+            tick,
+            y.speed_m_s,
+            y.gamma_rad,
+            y.altitude_m,
+            || nav_of(y, 0),
+        ),
         Some(_) => {
             let nav = nav_at(disp, y, 0, counter);
-            margin_of(setup, nav.speed_m_s, nav.gamma_rad, nav.altitude_m, || nav)
+            margin_of(
+                setup,
+                predictor,
+                tick,
+                nav.speed_m_s,
+                nav.gamma_rad,
+                nav.altitude_m,
+                || nav,
+            )
         }
     }
 }
@@ -549,6 +572,8 @@ fn cutoff_margin(
 /// apogee reaches the target).
 fn margin_of(
     setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
+    tick: f64,
     v_m_s: f64,
     gamma_rad: f64,
     h_m: f64,
@@ -566,7 +591,7 @@ fn margin_of(
     if vac < target || vac.is_nan() {
         return vac - target;
     }
-    let c = coast::cutoff(&nav(), &setup.guidance, &setup.tables.aero);
+    let c = predictor.cutoff(&nav(), tick, &setup.guidance);
     let (v, p) = (c.vacuum_apogee_altitude_m, c.predicted_apogee_altitude_m);
     if v.is_nan() || p.is_nan() {
         return f64::NAN;
@@ -743,11 +768,10 @@ fn fly_traced(
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
     let mut cut = false;
-    // The cut-off margin at y, when the previous step computed it (its end state is y). With
-    // navigation noise the kernel's input at y differs between that step's counter and this one,
-    // so the margin is not carried over then.
-    let mut margin_at_y: Option<f64> = None;
-    let nav_noise = disp.is_some_and(|d| d.nav.noise_sigma.iter().any(|&s| s != 0.0));
+    // The host's mirror of the kernel's sliced coast predictor: advanced with the kernel's own
+    // input on every step the kernel advances its own (an armed, accepted step), so that it
+    // holds the kernel's predictor state bit for bit, also for a kernel behind a link.
+    let mut predictor = coast::CoastPredictor::new();
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -815,6 +839,11 @@ fn fly_traced(
         }
         traj.steps += 1;
         traj.faults_seen |= cmd.faults;
+        let armed =
+            cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        if armed && !cmd.faults.contains(guidance_core::Faults::INPUT_REJECTED) {
+            predictor.step(&nav, &setup.guidance, &setup.tables.aero);
+        }
         if cmd.phase == Phase::Coast && !cut {
             // The kernel cut off at the start of this step.
             let nb = nav_at(disp, &y, 0, tick);
@@ -885,22 +914,20 @@ fn fly_traced(
         let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        let tk = tick as f64;
         let m1 = if burning {
-            cutoff_margin(setup, disp, &y1, tick)
+            cutoff_margin(setup, &predictor, disp, &y1, tick, tk + 1.0)
         } else {
             f64::NAN
         };
         if burning && m1 >= 0.0 {
-            // Locate burnout within the step with the kernel's predicate (its margin at y is the
-            // previous step's end margin when that step was tested, else evaluated now).
-            let m0 = match margin_at_y {
-                Some(m) => m,
-                None => cutoff_margin(setup, disp, &y, tick),
-            };
+            // Locate burnout within the step with the kernel's predicate and the kernel's
+            // predictor state after this step (what its next tick decides with).
+            let m0 = cutoff_margin(setup, &predictor, disp, &y, tick, tk);
             let hi = burnout_fraction(
                 |f| {
                     let yf = plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig);
-                    cutoff_margin(setup, disp, &yf, tick)
+                    cutoff_margin(setup, &predictor, disp, &yf, tick, tk + f)
                 },
                 m0,
                 m1,
@@ -912,11 +939,6 @@ fn fly_traced(
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
-        margin_at_y = if burning && !cut && !nav_noise {
-            Some(m1)
-        } else {
-            None
-        };
         y = y1;
         tick += 1;
     }
