@@ -171,12 +171,24 @@ fn std_profile(table: &[f64; 101], h_m: f64) -> f64 {
 /// (period ≈ 90 min), where RK4's error at 32 s is far below a metre. The measured effect on
 /// the flown apogee is in `docs/model.md` (coast predictor).
 pub fn coast_step_s(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64) -> f64 {
-    coast_step_with(h_m, h_dot_m_s, h_ddot_m_s2, COAST_STEPS_PER_E_FOLD)
+    coast_step_with(
+        h_m,
+        h_dot_m_s,
+        h_ddot_m_s2,
+        COAST_STEPS_PER_E_FOLD,
+        COAST_MAX_STEP_S,
+    )
 }
 
 /// [`coast_step_s`] with `steps_per_e_fold` steps per density e-folding (the sliced predictor's
 /// [`SLICED_STEPS_PER_E_FOLD`]), s.
-fn coast_step_with(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64, steps_per_e_fold: f64) -> f64 {
+fn coast_step_with(
+    h_m: f64,
+    h_dot_m_s: f64,
+    h_ddot_m_s2: f64,
+    steps_per_e_fold: f64,
+    max_step_s: f64,
+) -> f64 {
     let x = (h_m - STD_PROFILE_BASE_M) / STD_PROFILE_STEP_M;
     let last = STD_LN_DENSITY.len() - 2;
     let i = if x.is_nan() || x < 0.0 {
@@ -196,8 +208,8 @@ fn coast_step_with(h_m: f64, h_dot_m_s: f64, h_ddot_m_s2: f64, steps_per_e_fold:
     let dt = 2.0 / (n * (b + math::sqrt(b * b + 2.0 * a / n)));
     if dt.is_nan() || dt < COAST_STEP_S {
         COAST_STEP_S
-    } else if dt > COAST_MAX_STEP_S {
-        COAST_MAX_STEP_S
+    } else if dt > max_step_s {
+        max_step_s
     } else {
         dt
     }
@@ -471,11 +483,13 @@ pub fn cutoff(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff 
 /// [`predict`] (4 per e-fold, 40–41 RK4 steps): 2 per e-fold (20–21 steps) within 14 m of its
 /// apogee, 1 per e-fold (12–14 steps) within 41 m.
 pub const SLICED_STEPS_PER_E_FOLD: f64 = 1.0;
+/// Longest RK4 step of the sliced predictor, s.
+pub const SLICED_MAX_STEP_S: f64 = 64.0;
 /// Work budget of the sliced predictor per kernel step, in half force evaluations (module docs:
 /// one RK4 stage costs 2, an RK4 step boundary — exit and fall-back test, step length — 1, the
 /// start of a prediction 1). Six: at most three stages per step, about 11,500 Thumb-2
 /// instructions each on the M4F.
-pub const PREDICTOR_BUDGET_PER_STEP: u32 = 6;
+pub const PREDICTOR_BUDGET_PER_STEP: u32 = 7;
 /// Budget units of one RK4 stage (a force evaluation).
 const EVAL_COST: u32 = 2;
 /// Budget units of an RK4 step boundary (exit and fall-back test on the Kepler apogee, the
@@ -486,6 +500,14 @@ const START_COST: u32 = 1;
 /// The sliced predictor starts predictions once the vacuum apogee is at or above the target
 /// less this lead, m (the reference flight: about 20 s, 100 steps, before the cut-off).
 pub const PREDICTOR_LEAD_M: f64 = 300_000.0;
+/// Relative tolerance of a self-consistent prediction ([`DeltaSample::consistent`]) [-].
+pub const CONSISTENT_REL: f64 = 0.25;
+/// Absolute tolerance of a self-consistent prediction, m.
+pub const CONSISTENT_ABS_M: f64 = 5_000.0;
+/// What a prediction that falls back adds to twice the V* guess Δ_g, m.
+pub const GUESS_RAISE_M: f64 = 50_000.0;
+/// Largest V* guess Δ_g, m.
+pub const GUESS_MAX_M: f64 = 1_000_000.0;
 /// Floor of sin γ in the drag-loss scale φ of the Δ model (module docs) [-].
 pub const SIN_GAMMA_FLOOR: f64 = 0.01;
 /// Bound of the Δ model's extrapolation, in units of the spacing of its two predictions [-].
@@ -541,6 +563,23 @@ pub struct DeltaSample {
     pub ratio: f64,
     /// Δ = vacuum − predicted apogee of its V* start state, m.
     pub delta_m: f64,
+    /// The guess Δ_g its V* start state aimed for (vacuum apogee `h_target + Δ_g`), m.
+    pub guess_m: f64,
+}
+
+impl DeltaSample {
+    /// True if the prediction is self-consistent: its Δ within [`CONSISTENT_REL`]·|Δ| (or
+    /// [`CONSISTENT_ABS_M`]) of the guess its start state aimed for, so that its start state is
+    /// close to the state a cut-off would have (module docs). Only such samples set the Δ model.
+    pub fn consistent(&self) -> bool {
+        let tol = CONSISTENT_REL * self.delta_m.abs();
+        let tol = if tol > CONSISTENT_ABS_M {
+            tol
+        } else {
+            CONSISTENT_ABS_M
+        };
+        (self.delta_m - self.guess_m).abs() <= tol
+    }
 }
 
 /// The in-progress prediction of [`CoastPredictor`] (fixed size).
@@ -602,6 +641,10 @@ pub struct CoastPredictor {
     run: Option<Run>,
     newest: Option<DeltaSample>,
     older: Option<DeltaSample>,
+    /// Δ_g, m: the guess the next V* start state aims for (module docs).
+    guess_m: f64,
+    /// The guess of the newest completed prediction when its Δ came out below it (too high), m.
+    high_m: Option<f64>,
 }
 
 impl Default for CoastPredictor {
@@ -617,6 +660,8 @@ impl CoastPredictor {
             run: None,
             newest: None,
             older: None,
+            guess_m: 0.0,
+            high_m: None,
         }
     }
 
@@ -636,13 +681,49 @@ impl CoastPredictor {
         self.run.is_some()
     }
 
-    /// Δ_g, the apogee drop the V* start states aim for: the newest completed Δ, 0 before the
-    /// first (m).
+    /// Δ_g, the apogee drop the V* start states aim for, m: the newest completed Δ, 0 before
+    /// the first; a prediction that falls back raises it to `2·Δ_g + ` [`GUESS_RAISE_M`]
+    /// (at most [`GUESS_MAX_M`]), so that a heavier drag than guessed is found.
     fn guess_m(&self) -> f64 {
-        match self.newest {
-            Some(s) if s.delta_m.is_finite() => s.delta_m,
-            _ => 0.0,
-        }
+        self.guess_m
+    }
+
+    /// A prediction fell back (or exceeded its bound): no completed prediction is trusted, and
+    /// the next one aims higher: midway to the smallest guess known too high, else
+    /// `2·Δ_g + ` [`GUESS_RAISE_M`] (at most [`GUESS_MAX_M`]).
+    fn fell_back(&mut self, guess_m: f64) {
+        self.set(None);
+        self.older = None;
+        self.newest = None;
+        let g = match self.high_m {
+            Some(h) if h > guess_m => 0.5 * (guess_m + h),
+            _ => 2.0 * guess_m + GUESS_RAISE_M,
+        };
+        self.guess_m = if g.is_nan() || g > GUESS_MAX_M {
+            GUESS_MAX_M
+        } else {
+            g
+        };
+    }
+
+    /// The next guess after a completed prediction `s` (module docs): its Δ (the fixed point
+    /// Δ_g = Δ(Δ_g) is what the guesses converge to); a guess whose Δ came out below it is
+    /// remembered as too high (for [`CoastPredictor::fell_back`]), a self-consistent one clears
+    /// it.
+    fn next_guess(&mut self, s: &DeltaSample) {
+        self.high_m = if !s.consistent() && s.delta_m < s.guess_m {
+            Some(s.guess_m)
+        } else {
+            None
+        };
+        let g = s.delta_m;
+        self.guess_m = if g.is_nan() || g < 0.0 {
+            0.0
+        } else if g > GUESS_MAX_M {
+            GUESS_MAX_M
+        } else {
+            g
+        };
     }
 
     /// The V* state of `nav` (module docs): its speed replaced by the speed whose vacuum apogee
@@ -685,8 +766,8 @@ impl CoastPredictor {
         tick: f64,
         cfg: &GuidanceConfig,
     ) -> Option<f64> {
-        let b = self.newest?;
-        let c = match self.older {
+        let b = self.newest.filter(DeltaSample::consistent)?;
+        let c = match self.older.filter(DeltaSample::consistent) {
             Some(a) if b.tick > a.tick => {
                 let span = (b.tick - a.tick) as f64;
                 let x = (tick - b.tick as f64) / span;
@@ -833,26 +914,29 @@ impl CoastPredictor {
                 if r.y0.h >= exit {
                     let delta_m = r.vacuum_m - ra;
                     let ratio = delta_m / r.phi;
-                    self.set(None);
+                    let guess_m = r.vacuum_m - cfg.law.target_orbit_altitude_m;
                     if ratio.is_finite() {
-                        self.older = self.newest;
-                        self.newest = Some(DeltaSample {
+                        self.set(None);
+                        let sample = DeltaSample {
                             tick: r.tick,
                             ratio,
                             delta_m,
-                        });
+                            guess_m,
+                        };
+                        self.older = self.newest;
+                        self.newest = Some(sample);
+                        self.next_guess(&sample);
                     } else {
-                        self.older = None;
-                        self.newest = None;
+                        self.fell_back(guess_m);
                     }
                     // The stage budget not spent starts the next prediction.
                     budget += EVAL_COST;
                     continue;
                 }
-                if !(ra >= exit) || r.steps >= COAST_MAX_STEPS {
-                    self.set(None);
-                    self.older = None;
-                    self.newest = None;
+                // Below the ground the coast has crashed (a descending start whose perigee is
+                // inside the Earth): it falls back too.
+                if !(ra >= exit) || !(r.y0.h >= 0.0) || r.steps >= COAST_MAX_STEPS {
+                    self.fell_back(r.vacuum_m - cfg.law.target_orbit_altitude_m);
                     break;
                 }
                 let (k1, _) =
@@ -862,6 +946,7 @@ impl CoastPredictor {
                     k1.h,
                     (r.y0.v * k1.g).abs() + k1.v.abs(),
                     SLICED_STEPS_PER_E_FOLD,
+                    SLICED_MAX_STEP_S,
                 );
                 r.acc = k1;
                 r.k = k1;

@@ -261,13 +261,22 @@ fn insertion_holds_pitch_and_cuts_off_at_target_apogee() {
     assert_eq!(g.phase(), Phase::OrbitInsertion);
     assert_eq!(c.phase, Phase::OrbitInsertion);
     assert!(c.rocket_on);
-    let c = g.step(&nav(3, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
+    // The cut-off waits for the sliced predictor's first completed prediction (crate::coast).
+    let mut t = 3;
+    while g.state.predictor.newest().is_none() {
+        assert!(t < 100, "a prediction completes within 100 steps");
+        let c = g.step(&nav(t, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
+        assert_eq!(c.phase, Phase::OrbitInsertion);
+        assert!(c.rocket_on);
+        t += 1;
+    }
+    let c = g.step(&nav(t, 7600.0, 0.02, 80_000.0, 150_000.0, 1.0));
     assert_eq!(g.phase(), Phase::Coast);
     // The confirming step's own command is already the coast command (no tick of lag).
     assert!(!c.rocket_on);
     assert_eq!(c.phase, Phase::Coast);
     assert_eq!(c.alpha_rad, 0.0);
-    let c = g.step(&nav(4, 7600.0, 0.02, 81_000.0, 150_000.0, 1.0));
+    let c = g.step(&nav(t + 1, 7600.0, 0.02, 81_000.0, 150_000.0, 1.0));
     assert!(!c.rocket_on);
     assert_eq!(c.phase, Phase::Coast);
 }

@@ -979,6 +979,16 @@ mod tests {
     #[test]
     fn cutoff_margin_is_the_kernels_predicate_on_its_dispersed_input() {
         let setup = reference_setup();
+        // The kernel's predictor after two completed predictions from one burnout-like state.
+        let mut p = coast::CoastPredictor::new();
+        // (The reference flight's burnout: 57.2 km, γ 0.0226 rad, about 143 t.)
+        let y0 = PlantState::initial(7_500.0, 0.0226, 57_200.0, 143_000.0);
+        let mut n = 0;
+        while p.older().is_none() {
+            assert!(n < 200, "two predictions in 200 steps: {p:?}");
+            p.step(&nav_of(&y0, n), &setup.guidance, &setup.tables.aero);
+            n += 1;
+        }
         // A speed bias and a noisy altitude: the kernel's input is not the plant's state.
         let mut d = FlightDispersion::default();
         d.nav.bias[0] = 5.0;
@@ -986,35 +996,43 @@ mod tests {
         d.nav.key = 7;
         let (mut differ, mut reached, mut reached_nominal) = (0, 0, 0);
         for i in 0..24 {
-            // Burnout-like states across the vacuum apogee's crossing of the 400 km target.
-            let v = 7_540.0 + f64::from(i);
-            let y = PlantState::initial(v, 0.02, 57_000.0, 60_000.0);
-            let k = 100 + i as u64;
-            let kernel = coast::cutoff(
-                &nav_at(Some(&d), &y, 0, k),
-                &setup.guidance,
-                &setup.tables.aero,
-            );
-            let m = cutoff_margin(&setup, Some(&d), &y, k);
+            // Burnout-like states across the predicted apogee's crossing of the 400 km target.
+            let v = 7_495.0 + f64::from(i);
+            let y = PlantState::initial(v, 0.0226, 57_200.0, 143_000.0);
+            let k = n + i as u64;
+            let t = k as f64;
+            let kernel = p.cutoff(&nav_at(Some(&d), &y, 0, k), t, &setup.guidance);
+            let m = cutoff_margin(&setup, &p, Some(&d), &y, k, t);
             assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");
             reached += usize::from(kernel.reached());
-            let nominal = cutoff_margin(&setup, None, &y, k);
-            assert_eq!(nominal >= 0.0, cutoff_at(&setup, &y).reached(), "v {v}");
+            let nominal = cutoff_margin(&setup, &p, None, &y, k, t);
+            assert_eq!(
+                nominal >= 0.0,
+                cutoff_at(&setup, &p, &y, t).reached(),
+                "v {v}"
+            );
             reached_nominal += usize::from(nominal >= 0.0);
             differ += usize::from((m >= 0.0) != (nominal >= 0.0));
             // None is the perfect-navigation margin, whatever the counter.
             assert_eq!(
                 nominal.to_bits(),
-                cutoff_margin(&setup, None, &y, 0).to_bits()
+                cutoff_margin(&setup, &p, None, &y, 0, t).to_bits()
             );
         }
-        // The sweep crosses the target (at about 7,558 m/s for perfect navigation, 7,553 with the bias).
+        // The sweep crosses the target.
         assert!(reached > 0 && reached < 24, "{reached}");
         assert!(
             reached_nominal > 0 && reached_nominal < 24,
             "{reached_nominal}"
         );
         assert!(differ > 0, "the bias moves the crossing");
+        // Before any completed prediction the cut-off never holds.
+        let y = PlantState::initial(7_600.0, 0.0226, 57_200.0, 143_000.0);
+        let none = coast::CoastPredictor::new();
+        assert_eq!(
+            cutoff_margin(&setup, &none, None, &y, 0, 0.0),
+            f64::NEG_INFINITY
+        );
     }
 
     #[test]
