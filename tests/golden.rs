@@ -27,15 +27,18 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // step (apogee 399.999 -> 400.001 km).
     // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
     // bracket); same steps.
-    ("reference", &[], 24741, "5788d2074be1568a"),
+    // moved: issue 12 sliced coast predictor (closed-form Δ-model cut-off; apogee 400.001 ->
+    // 399.885 km, one step more).
+    ("reference", &[], 24742, "e6b4601d597daed0"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
         // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
         // moved: as `reference`, issue 11 merged.
+        // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.823 km).
         27018,
-        "2f2cdf685f841a2e",
+        "0be61354091b785f",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

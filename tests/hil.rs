@@ -30,10 +30,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // The pinned golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit,
         // issue 12 predictor step).
         // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
-        assert_eq!(v["trajectory_digest"], "5788d2074be1568a", "{t}");
+        // Moved with it: issue 12 sliced coast predictor (one step more).
+        assert_eq!(v["trajectory_digest"], "e6b4601d597daed0", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24741);
+        assert_eq!(k["count"], 24742);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24741 steps, `5788d2074be1568a`) runs
+//! link fault kinds; the full reference mission (golden 24742 steps, `e6b4601d597daed0`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -141,10 +141,12 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
 }
 
-/// Bounds of the full reference mission. Measured (issue 12): mean 37,226 (bound: the budget,
-/// 40,000), worst step 2,655,600 (the coast predictor's; the 64,000 budget is not met), phase
-/// means: initial ascent 41,342, cruise 39,967, pull-up 29,894, orbit insertion 102,000,
-/// coast 10,980; stack 796 B; flash 63,600 B.
+/// Bounds of the full reference mission. Measured (issue 12, first): mean 37,226, worst step
+/// 2,655,600 (the coast predictor run whole in one step). Measured with the sliced coast
+/// predictor (issue 12 item 5): mean 39,677, worst step 60,520 (an orbit-insertion step with
+/// three predictor stages), p99 51,520; phase means: initial ascent 41,522, cruise 44,522,
+/// pull-up 30,540, orbit insertion 17,578, coast 11,380; stack 1,292 B; flash 67,704 B. The max
+/// and mean bounds are the budget itself (64,000 and 40,000).
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
         ("initial ascent", 43_000),
@@ -152,14 +154,18 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
         // 1-D effective-Isp cruise)
         ("cruise", 46_000),
         ("pull-up", 31_500),
-        ("orbit insertion", 107_000),
+        // the sliced predictor's stages in the last ~100 steps (was 36,649 with 13 whole-coast
+        // predictions of 2.15 M each)
+        ("orbit insertion", 19_000),
         ("coast", 11_600),
     ],
-    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510.
-    mean: 41_500,
-    max: 2_800_000,
+    // Budget 40,000 (issue 12): met again with the sliced predictor (measured 39,677).
+    mean: 40_000,
+    // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,520).
+    max: 64_000,
     stack_bytes: 2048,
-    flash_bytes: 66_000,
+    // the sliced predictor's code: measured 67,704 (was 65,440)
+    flash_bytes: 69_000,
 };
 
 #[test]
@@ -188,7 +194,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
     check(&v, 501, "b6efbd95563c3cb3");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
-    // stack 1,292 B; flash 65,440 B (opt-level 3).
+    // stack 1,292 B; flash 65,440 B (opt-level 3); flash 67,704 B with issue 12's sliced
+    // predictor (the same firmware as the full mission's).
     check_budget(
         &v,
         &Bounds {
@@ -197,7 +204,7 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             mean: 45_000,
             max: 64_000,
             stack_bytes: 2048,
-            flash_bytes: 66_000,
+            flash_bytes: 69_000,
         },
     );
     let link = &v["hil"]["link"];
@@ -223,6 +230,7 @@ fn pil_reference_mission_matches_the_golden() {
     // The golden of tests/golden.rs (moved with it: issue 9 handover cruise + refit, issue 12
     // predictor step).
     // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
-    check(&v, 24741, "5788d2074be1568a");
+    // Moved with it: issue 12 sliced coast predictor (one step more).
+    check(&v, 24742, "e6b4601d597daed0");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -45,30 +45,82 @@
 //! prediction that did not reach the exit as `−∞`, whatever the target. A descending start
 //! (γ < 0) is integrated on through perigee.
 //!
-//! # Cut-off predicate ([`cutoff`])
+//! # Sliced predictor ([`CoastPredictor`], issue 12)
+//!
+//! [`predict`] integrates a whole coast (≈ 40 RK4 steps, 2.15 M Thumb-2 instructions on the
+//! M4F); the kernel's budget is 64,000 per step. The kernel therefore runs the same equations
+//! incrementally: [`CoastPredictor`] keeps one in-progress prediction in its fixed-size state
+//! and advances it each armed step by a budget of [`PREDICTOR_BUDGET_PER_STEP`] = 7 units (an
+//! RK4 stage costs 2, a step boundary — exit, fall-back and ground test on the Kepler apogee,
+//! the step length — 1, a start 1: at most three stages per step), with
+//! [`SLICED_STEPS_PER_E_FOLD`] = 1 step per density e-folding and steps up to
+//! [`SLICED_MAX_STEP_S`] = 64 s (12–14 RK4 steps per coast; a prediction takes ≈ 15 kernel
+//! steps, 3 s). A new prediction starts as soon as the last one ends, once the vacuum apogee is
+//! within [`PREDICTOR_LEAD_M`] = 300 km of the target.
+//!
+//! Each prediction starts from the **V\* state** of its input: the input's altitude, γ, air
+//! data and mass, at the speed V\* whose vacuum apogee is `h_target + Δ_g`
+//! ([`speed_for_apogee_m_s`], a closed-form quadratic), q and Mach scaled with V\*. Δ_g is the
+//! newest completed Δ (0 at first; after a prediction that falls back, midway to the last guess
+//! found too high, else `2Δ_g + 50 km`). So every prediction is of a state the cut-off could
+//! have (the actual speed's coast falls back until the last ≈ 10 s before the cut-off), and Δ
+//! depends only weakly on Δ_g (measured: −0.009 to −0.022 m per m over the reference flight's
+//! last 10 s). A completed
+//! prediction gives `Δ = (h_target + Δ_g) − h_a,pred` and the ratio `c = Δ/φ` to the
+//! exponential-atmosphere drag-loss scale of its start state
+//!
+//! ```text
+//! φ = q*·H/(m·max(sin γ, 0.01)),   q* = q·(V*/V)²
+//! ```
+//!
+//! and counts ([`DeltaSample::consistent`]) when |Δ − Δ_g| ≤ max(25 % of |Δ|, 5 km). The Δ
+//! model at tick t is `c(t)·φ(V*(t))`, c linear in ticks through the two newest consistent
+//! predictions (their start ticks; the extrapolation bounded to 4 spacings), constant with one,
+//! none before the first (then the cut-off cannot fire). Measured on the reference flight
+//! before the choice (the full [`predict`] at every step of the last 40 s): Δ itself falls from
+//! 85 to 68 km over the last 11 s (≈ −470 m per step), and linear extrapolation of Δ over one
+//! to two prediction lengths was off by kilometres; Δ at V\* states, normalized by φ, varies
+//! by about 2 % over the last 50 steps, and extrapolating c linearly from two predictions
+//! L steps apart to the cut-off was off by −0.08…−0.21 km for L = 13, −0.14…−0.49 km for
+//! L = 18 and −0.22…−0.75 km for L = 22 (offline, over all phases of the slicing). With the kernel's predictor, the cut-off a step of the
+//! last 22 before the reference cut-off would take (vacuum apogee within 50 km of the target)
+//! reaches, by [`predict`], 399.868–399.936 km: errors −64 to −132 m, −117 m at the cut-off
+//! (`host-sim/tests/coast.rs`); the flown apogee is 399.885 km. Known limit: at a near-level,
+//! high-q burnout (`thr=30`, `thr=31`) the Δ_g guesses converge over many predictions and the
+//! cut-off comes late (missed apogee, reported as such).
+//!
+//! # Cut-off predicate ([`CoastPredictor::cutoff`]; [`cutoff`] is the direct reference)
 //!
 //! Armed from rocket ignition (pull-up with the rocket lit, or orbit insertion). The vacuum apogee
 //! of the state (the Kepler apogee, no drag) is computed every step; only when it is at or above
-//! `h_target − ` [`CUTOFF_CONFIRM_BAND_M`] is the predictor run (so the nominal step cost stays
-//! one closed form; below that neither predicate can hold, the drag only lowers the apogee), and
-//! the cut-off fires when the predicted post-drag apogee is at or above the target:
+//! `h_target − ` [`CUTOFF_CONFIRM_BAND_M`] is the Δ model evaluated (below that neither
+//! predicate can hold, the drag only lowers the apogee), and the cut-off fires when the
+//! predicted post-drag apogee is at or above the target:
 //!
 //! ```text
-//! reached = r_a,vac − R_E ≥ h_target  ∧  h_a,pred ≥ h_target
+//! reached = r_a,vac − R_E ≥ h_target  ∧  h_a,pred = h_a,vac − Δ(t) ≥ h_target
 //! ```
 //!
-//! (`h_a,pred` is the vacuum apogee when the predictor is not run, and `−∞` when its coast does
-//! not reach the exit.)
+//! (`h_a,pred` is the vacuum apogee below the band, and `−∞` before a consistent prediction.)
+//! A closed form: each step costs the Kepler apogee, V\* and φ, plus the predictor's slice.
 //!
-//! The host (`host_sim::mission::flight`) locates the cut-off inside the guidance step with this
-//! very function ([`Cutoff::reached`]). The kernel's own phase transition confirms it with
-//! [`Cutoff::confirmed`], the same prediction against `h_target − ` [`CUTOFF_CONFIRM_BAND_M`]:
-//! the tick after an in-step cut-off sees the coasting state, whose prediction equals the target
-//! only to within the predictor's model noise (a few metres), and the dead band makes that tick
-//! confirm it. A tick-level cut-off the band fires early costs at most that band of apogee.
+//! The kernel decides step k with the predictor as it stood after step k − 1, then advances it
+//! ([`CoastPredictor::step`]). The host (`host_sim::mission::flight`) keeps a mirror of the
+//! kernel's predictor, advanced with the kernel's own input on every step the kernel advances
+//! its own (so it holds the same bits, also for a kernel behind a link), and locates the
+//! cut-off inside step k with [`CoastPredictor::cutoff`] at the fractional tick `k + f` (a
+//! closed form: its Illinois bracket no longer integrates coasts). The kernel's own phase
+//! transition confirms it at tick k + 1 with [`Cutoff::confirmed`], the same Δ model against
+//! `h_target − ` [`CUTOFF_CONFIRM_BAND_M`]: the coasting state's vacuum apogee has lost only
+//! a step's drag and its Δ is a fraction of a step further along, and the dead band makes that
+//! tick confirm it. A tick-level cut-off the band fires early costs at most that band of apogee.
 //!
 //! Totality: any input (NaN, inf) gives a finite, NaN or `−∞` prediction and a `false`
-//! predicate for NaN and `−∞`; no allocation, no panic, fixed iteration bound.
+//! predicate for NaN and `−∞`; no allocation, no panic, fixed iteration bounds (at most
+//! [`PREDICTOR_BUDGET_PER_STEP`] passes per step, [`COAST_MAX_STEPS`] RK4 steps per
+//! prediction); a prediction that falls back (Kepler apogee below the exit), reaches the
+//! ground or exceeds its bound clears the completed ones, so the cut-off cannot fire until a
+//! new one completes.
 
 use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
@@ -447,8 +499,10 @@ impl Cutoff {
     }
 }
 
-/// Evaluate the cut-off predicate at `nav` (the predictor only when the vacuum apogee is within
-/// [`CUTOFF_CONFIRM_BAND_M`] of the target or above it).
+/// The direct cut-off predicate at `nav`, integrating the whole coast with [`predict`] when
+/// the vacuum apogee is within [`CUTOFF_CONFIRM_BAND_M`] of the target or above it: the
+/// reference the kernel's sliced [`CoastPredictor::cutoff`] is measured against (module docs);
+/// the kernel no longer calls it (2.15 M Thumb-2 instructions per call).
 pub fn cutoff(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff {
     let planet = cfg.planet;
     let target = cfg.law.target_orbit_altitude_m;

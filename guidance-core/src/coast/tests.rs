@@ -156,3 +156,122 @@ fn coast_step_follows_the_density_time_scale_and_is_total() {
         );
     }
 }
+
+#[test]
+fn speed_for_apogee_inverts_the_kepler_apogee() {
+    let p = reference::config().planet;
+    for (g, h, ra_alt) in [
+        (0.02, 57_000.0, 468_000.0),
+        (0.0, 50_000.0, 400_000.0),
+        (-0.01, 45_000.0, 1_000_000.0),
+    ] {
+        let r = p.radius_m + h;
+        let v = speed_for_apogee_m_s(
+            math::sin(g),
+            math::cos(g),
+            r,
+            p.radius_m + ra_alt,
+            p.omega_rad_s,
+            p.mu_m3_s2,
+        );
+        let back = orbit::apogee_radius_m(v, g, r, p.omega_rad_s, p.mu_m3_s2) - p.radius_m;
+        assert!((back - ra_alt).abs() < 1e-3, "{g} {h}: {v} m/s -> {back} m");
+    }
+    // No orbit through an apogee below the state: NaN, never a panic.
+    let v = speed_for_apogee_m_s(0.0, 1.0, p.radius_m + 1e5, p.radius_m, p.omega_rad_s, 1.0);
+    assert!(v.is_nan(), "{v}");
+}
+
+/// Steps the predictor at `n` (same input, ticks 1, 2, …) until it holds a consistent newest
+/// prediction; the number of steps.
+fn prime(p: &mut CoastPredictor, n: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> u64 {
+    let mut t = 0;
+    while !p.newest().is_some_and(|s| s.consistent()) {
+        t += 1;
+        assert!(t < 400, "a consistent prediction within 400 steps: {p:?}");
+        p.step(&NavInput { tick: t, ..*n }, cfg, aero);
+    }
+    t
+}
+
+#[test]
+fn sliced_prediction_matches_the_direct_predictor_from_its_start_state() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    // A reference-like burnout input, its vacuum apogee far below the target's Δ.
+    let n = nav(7_300.0, 0.025, 57_000.0, 4.3e-4, 7_300.0);
+    let mut p = CoastPredictor::new();
+    // The first step only starts it (bounded slice: a prediction spans several steps).
+    p.step(&n, &cfg, &tables.aero);
+    assert!(p.running() && p.newest().is_none());
+    let steps = prime(&mut p, &n, &cfg, &tables.aero);
+    let s = p.newest().unwrap();
+    // The direct predictor from the same V* start state (4 steps per e-fold, ≤ 32-s steps).
+    let pl = cfg.planet;
+    let ra = pl.radius_m + cfg.law.target_orbit_altitude_m + s.guess_m;
+    let v = speed_for_apogee_m_s(
+        math::sin(n.gamma_rad),
+        math::cos(n.gamma_rad),
+        pl.radius_m + n.altitude_m,
+        ra,
+        pl.omega_rad_s,
+        pl.mu_m3_s2,
+    );
+    let r = v / n.speed_m_s;
+    let star = NavInput {
+        speed_m_s: v,
+        q_pa: n.q_pa * r * r,
+        mach: n.mach * r,
+        ..n
+    };
+    let full = predict(&star, &cfg, &tables.aero);
+    let delta_full = cfg.law.target_orbit_altitude_m + s.guess_m - full.apogee_altitude_m;
+    println!(
+        "{steps} steps: sliced Δ {} m, direct Δ {delta_full} m",
+        s.delta_m
+    );
+    assert!(full.exit_reached);
+    assert!(s.delta_m > 10_000.0, "{s:?}");
+    assert!(
+        (s.delta_m - delta_full).abs() < 150.0,
+        "{s:?} vs {delta_full}"
+    );
+    // Deterministic: a second predictor fed the same inputs holds the same bits.
+    let mut q = CoastPredictor::new();
+    q.step(&n, &cfg, &tables.aero);
+    prime(&mut q, &n, &cfg, &tables.aero);
+    assert_eq!(p, q);
+}
+
+#[test]
+fn sliced_predicate_never_fires_without_a_prediction_and_is_total() {
+    let cfg = reference::config();
+    let tables = reference::tables().unwrap();
+    let fast = nav(7_900.0, 0.02, 80_000.0, 1.0e-6, 7_000.0);
+    let p = CoastPredictor::new();
+    let c = p.cutoff(&fast, 1.0, &cfg);
+    assert!(c.vacuum_apogee_altitude_m > cfg.law.target_orbit_altitude_m);
+    assert_eq!(c.predicted_apogee_altitude_m, f64::NEG_INFINITY);
+    assert!(!c.reached() && !c.confirmed());
+    // After a consistent prediction the same input cuts off.
+    let mut p = CoastPredictor::new();
+    let t = prime(&mut p, &fast, &cfg, &tables.aero);
+    assert!(p.cutoff(&fast, t as f64, &cfg).reached());
+    // Garbage in: no panic, no cut-off, the state stays usable.
+    for bad in [f64::NAN, f64::INFINITY, -1.0, 0.0] {
+        let mut q = p;
+        let g = NavInput {
+            speed_m_s: bad,
+            gamma_rad: bad,
+            q_pa: bad,
+            mass_kg: bad,
+            ..fast
+        };
+        for k in 0..50 {
+            let c = q.step(&NavInput { tick: t + k, ..g }, &cfg, &tables.aero);
+            assert!(!c.reached(), "{bad}: {c:?}");
+        }
+        let c = q.cutoff(&fast, (t + 50) as f64, &cfg);
+        assert!(!c.predicted_apogee_altitude_m.is_nan(), "{bad}: {c:?}");
+    }
+}
