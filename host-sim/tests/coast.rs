@@ -118,7 +118,7 @@ fn delta_model_errors(sets: &[&str]) -> (usize, f64) {
     let mut n = 0;
     for (nav, p) in &log.steps {
         let c = p.cutoff(nav, nav.tick as f64, &setup.guidance);
-        if !(c.vacuum_apogee_altitude_m >= target - 50_000.0) || p.newest().is_none() {
+        if c.vacuum_apogee_altitude_m < target - 50_000.0 || p.newest().is_none() {
             continue;
         }
         let Some(d) = p.delta_m(nav, nav.tick as f64, &setup.guidance) else {

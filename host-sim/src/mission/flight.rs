@@ -10,12 +10,16 @@
 //! # Burnout
 //!
 //! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
-//! the step with the kernel's own cut-off predicate, [`guidance_core::coast::cutoff`] (vacuum
-//! apogee and onboard post-drag coast prediction at or above the target): when it holds at the
-//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is bracketed to 2⁻⁴⁰ (what 40
-//! bisections give) by the Illinois method on the predicate's margin `min(h_a,vac, h_a,pred) −
-//! h_target` (bisection where a margin is not finite; at most 60 margins, typically about 10;
-//! each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
+//! the step with the kernel's own cut-off predicate, [`guidance_core::coast::CoastPredictor::cutoff`]
+//! (vacuum apogee and the onboard post-drag apogee of the sliced predictor's Δ model at or above
+//! the target), on a mirror of the kernel's predictor state: the flight loop advances its own
+//! `CoastPredictor` with the kernel's input on every step the kernel advances its own (an armed,
+//! accepted step), so it holds the kernel's bits, in process or behind a link. When the predicate
+//! holds at the step's end (tick k + 1), the step fraction f ∈ (0, 1] where it starts to hold (at
+//! the fractional tick k + f) is bracketed to 2⁻⁴⁰ (what 40 bisections give) by the Illinois
+//! method on the predicate's margin `min(h_a,vac, h_a,pred) − h_target` (bisection where a margin
+//! is not finite; at most 60 margins, typically about 10; each a fresh RK4 step of length f·Δt
+//! from the step's start and a closed form). The engines are then off for
 //! good (the plant latches the cut-off: every later command is flown with zero throttles and the
 //! rocket off) and the rest of the step is coasted. The kernel confirms the cut-off on the next
 //! tick ([`guidance_core::coast::Cutoff::confirmed`]) and flies its coast attitude. A cut-off the
