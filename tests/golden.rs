@@ -28,17 +28,17 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
     // bracket); same steps.
     // moved: issue 12 sliced coast predictor (closed-form Δ-model cut-off; apogee 400.001 ->
-    // 399.885 km, one step more).
-    ("reference", &[], 24742, "e6b4601d597daed0"),
+    // 399.896 km, one step more).
+    ("reference", &[], 24742, "0c1757aa874923c4"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
         &["q_cruise_pa=80000", "mach_pull=14.0"],
         // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
         // moved: as `reference`, issue 11 merged.
-        // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.823 km).
+        // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.831 km).
         27018,
-        "0be61354091b785f",
+        "1fc7f07e14b5b1c8",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -31,7 +31,7 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // issue 12 predictor step).
         // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
         // Moved with it: issue 12 sliced coast predictor (one step more).
-        assert_eq!(v["trajectory_digest"], "e6b4601d597daed0", "{t}");
+        assert_eq!(v["trajectory_digest"], "0c1757aa874923c4", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24742);

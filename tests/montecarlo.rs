@@ -255,7 +255,8 @@ fn release_zero_dispersion_campaign_equals_the_reference_golden() {
     assert!(o.success, "{:?}", o.failure_class);
     let margin = o.propellant_margin_kg.unwrap();
     // The margin is net of the correction burn to the target orbit: with issue 12's sliced
-    // predictor the nominal apogee is 399.885 km (was 400.001), a 2.1 kg correction (was < 1 kg).
+    // predictor the nominal apogee is 399.896 km (was 400.001), about 2 kg of correction (was
+    // < 1 kg).
     assert!(
         (margin - nominal.reserve_kg).abs() < 5.0,
         "margin {margin} vs reserve {}",

@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24742 steps, `e6b4601d597daed0`) runs
+//! link fault kinds; the full reference mission (golden 24742 steps, `0c1757aa874923c4`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -231,6 +231,6 @@ fn pil_reference_mission_matches_the_golden() {
     // predictor step).
     // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
     // Moved with it: issue 12 sliced coast predictor (one step more).
-    check(&v, 24742, "e6b4601d597daed0");
+    check(&v, 24742, "0c1757aa874923c4");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

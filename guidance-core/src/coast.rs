@@ -67,10 +67,12 @@
 //! depends only weakly on Δ_g (measured: −0.009 to −0.022 m per m over the reference flight's
 //! last 10 s). A completed
 //! prediction gives `Δ = (h_target + Δ_g) − h_a,pred` and the ratio `c = Δ/φ` to the
-//! exponential-atmosphere drag-loss scale of its start state
+//! drag-loss scale of its start state (the exponential-atmosphere loss `q·S·C_D·H/(m·V·sin γ)`
+//! without its slowly varying factors, so that no measured scale height enters: with the
+//! navigation's `H` in φ the Monte Carlo's 5 % scale-height bias moved the apogees by kilometres)
 //!
 //! ```text
-//! φ = q*·H/(m·max(sin γ, 0.01)),   q* = q·(V*/V)²
+//! φ = q*/(m·max(sin γ, 0.01)),   q* = q·(V*/V)²
 //! ```
 //!
 //! and counts ([`DeltaSample::consistent`]) when |Δ − Δ_g| ≤ max(25 % of |Δ|, 5 km). The Δ
@@ -79,13 +81,14 @@
 //! none before the first (then the cut-off cannot fire). Measured on the reference flight
 //! before the choice (the full [`predict`] at every step of the last 40 s): Δ itself falls from
 //! 85 to 68 km over the last 11 s (≈ −470 m per step), and linear extrapolation of Δ over one
-//! to two prediction lengths was off by kilometres; Δ at V\* states, normalized by φ, varies
-//! by about 2 % over the last 50 steps, and extrapolating c linearly from two predictions
-//! L steps apart to the cut-off was off by −0.08…−0.21 km for L = 13, −0.14…−0.49 km for
-//! L = 18 and −0.22…−0.75 km for L = 22 (offline, over all phases of the slicing). With the kernel's predictor, the cut-off a step of the
+//! to two prediction lengths was off by kilometres; Δ at V\* states, normalized by φ (then
+//! with the factor H), varies by about 2 % over the last 50 steps, and extrapolating c
+//! linearly from two predictions L steps apart to the cut-off was off by −0.08…−0.21 km for
+//! L = 13, −0.14…−0.49 km for L = 18 and −0.22…−0.75 km for L = 22 (offline, over all phases
+//! of the slicing). With the kernel's predictor, the cut-off a step of the
 //! last 22 before the reference cut-off would take (vacuum apogee within 50 km of the target)
-//! reaches, by [`predict`], 399.868–399.936 km: errors −64 to −132 m, −117 m at the cut-off
-//! (`host-sim/tests/coast.rs`); the flown apogee is 399.885 km. Known limit: at a near-level,
+//! reaches, by [`predict`], 399.879–399.940 km: errors −60 to −121 m, −106 m at the cut-off
+//! (`host-sim/tests/coast.rs`); the flown apogee is 399.896 km. Known limit: at a near-level,
 //! high-q burnout (`thr=30`, `thr=31`) the Δ_g guesses converge over many predictions and the
 //! cut-off comes late (missed apogee, reported as such).
 //!
@@ -583,7 +586,8 @@ fn add(y: &Y, k: &Y, s: f64) -> Y {
 ///
 /// ```text
 /// v_r = V sinγ, v_t = V cosγ + ωr;  at apogee v_a = r·v_t/r_a and the energy is conserved:
-/// (k cos²γ − sin²γ)·V² + 2k·cosγ·ωr·V + k(ωr)² − C = 0,  k = (r/r_a)² − 1,  C = 2μ(r − r_a)/(r·r_a)
+/// (k cos²γ − sin²γ)·V² + 2k·cosγ·ωr·V + k(ωr)² − C = 0,
+/// k = (r/r_a)² − 1,  C = 2μ(r − r_a)/(r·r_a)
 /// ```
 pub fn speed_for_apogee_m_s(
     sin_gamma: f64,
@@ -1035,15 +1039,16 @@ impl CoastPredictor {
 }
 
 /// The drag-loss scale of the Δ model at `nav` with `sin_gamma` = sin γ (module docs):
-/// `φ = q·H/(m·max(sin γ, ε))` (q in Pa, H the density scale height in m, m in kg: the
-/// exponential-atmosphere drag loss per unit of `S·C_D/V`), m/s per m².
+/// `φ = q/(m·max(sin γ, ε))` (q in Pa, m in kg; the exponential-atmosphere drag loss
+/// `q·S·C_D·H/(m·V·sin γ)` without the factors that vary slowly along the burn, so that no
+/// measured scale height enters it), Pa/kg.
 fn phi_of(nav: &NavInput, sin_gamma: f64) -> f64 {
     let sg = if sin_gamma > SIN_GAMMA_FLOOR {
         sin_gamma
     } else {
         SIN_GAMMA_FLOOR
     };
-    nav.q_pa * nav.density_scale_height_m / (nav.mass_kg * sg)
+    nav.q_pa / (nav.mass_kg * sg)
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ fn reference_coast_loses_drag_and_the_predictor_aims_at_the_target() {
     assert!(s.atmospheric_coast_time_s > 0.0);
     // The onboard cut-off aims at 400 km through the sliced predictor's Δ model (issue 12);
     // the full prediction at burnout (`predicted_apogee_km`) shows the model's error there,
-    // measured −117 m (the direct predictor before: +0.001 km), and the flown apogee is within
+    // measured −105 m (the direct predictor before: +0.001 km), and the flown apogee is within
     // 10 m of that prediction (the predictor flies the plant's coast: closed-inlet drag, US76
     // density ratio at 1-km nodes, coast attitude from the cut-off on; issue 9 integration):
     // inside the 1 km band.
@@ -66,7 +66,7 @@ fn a_missed_apogee_is_never_reported_as_orbit() {
 /// cut-off at that step would reach by [`guidance_core::coast::predict`] (its own RK4, 4 steps
 /// per density e-folding), from the state the Δ model says cuts off there (the input's
 /// altitude, flight-path angle and air at the speed whose vacuum apogee is `target + Δ`).
-/// Measured (issue 12): 22 steps, errors −64 to −132 m (−117 m at the cut-off tick).
+/// Measured (issue 12): 22 steps, errors −60 to −121 m (−106 m at the cut-off tick).
 #[test]
 fn the_sliced_predictors_delta_model_tracks_the_full_predictor_to_the_cut_off() {
     let (n, worst) = delta_model_errors(&[]);
