@@ -143,9 +143,9 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
 
 /// Bounds of the full reference mission. Measured (issue 12, first): mean 37,226, worst step
 /// 2,655,600 (the coast predictor run whole in one step). Measured with the sliced coast
-/// predictor (issue 12 item 5): mean 39,678, worst step 61,040 (an orbit-insertion step with
-/// three predictor stages), p99 51,520; phase means: initial ascent 41,520, cruise 44,522,
-/// pull-up 30,537, orbit insertion 17,592, coast 11,381; stack 1,292 B; flash 68,392 B. The max
+/// predictor (issue 12 item 5): mean 39,677, worst step 60,880 (an orbit-insertion step with
+/// three predictor stages), p99 51,520; phase means: initial ascent 41,522, cruise 44,522,
+/// pull-up 30,534, orbit insertion 17,592, coast 11,380; stack 1,292 B; flash 68,376 B. The max
 /// and mean bounds are the budget itself (64,000 and 40,000).
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
@@ -159,12 +159,12 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
         ("orbit insertion", 19_000),
         ("coast", 11_600),
     ],
-    // Budget 40,000 (issue 12): met again with the sliced predictor (measured 39,678).
+    // Budget 40,000 (issue 12): met again with the sliced predictor (measured 39,677).
     mean: 40_000,
-    // Budget 64,000 (issue 12): met with the sliced predictor (measured 61,040).
+    // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,880).
     max: 64_000,
     stack_bytes: 2048,
-    // the sliced predictor's code: measured 68,392 (was 65,440)
+    // the sliced predictor's code: measured 68,376 (was 65,440)
     flash_bytes: 69_000,
 };
 
@@ -194,7 +194,7 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
     check(&v, 501, "b6efbd95563c3cb3");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
-    // stack 1,292 B; flash 65,440 B (opt-level 3); flash 68,392 B with issue 12's sliced
+    // stack 1,292 B; flash 65,440 B (opt-level 3); flash 68,376 B with issue 12's sliced
     // predictor (the same firmware as the full mission's).
     check_budget(
         &v,
