@@ -28,7 +28,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved: issue 11 merged (wt-perf: sizing secant to 5e-10, US76 exp·ln, Illinois burnout
     // bracket); same steps.
     // moved (issue 13 item 7): γ tracking and the γ̇-error estimate in the reference mission.
-    ("reference", &[], 24774, "dcb7ee5056353082"),
+    // moved: issue 12 sliced coast predictor (closed-form Δ-model cut-off; apogee 400.001 ->
+    // 399.896 km, one step more).
+    // moved: both merged (feedback + sliced predictor; apogee 399.878 km).
+    ("reference", &[], 24775, "24b67c3807c6702a"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -36,8 +39,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference` (a)-(e) and the predictor step (apogee 399.980 km).
         // moved: as `reference`, issue 11 merged.
         // moved: as `reference`, issue 13 item 7 (flight-path feedback).
-        27085,
-        "7a546dbf7e9a075d",
+        // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.831 km).
+        // moved: both merged (apogee 399.765 km).
+        27086,
+        "bfd877280574c80e",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -31,10 +31,12 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // issue 12 predictor step).
         // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
         // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
-        assert_eq!(v["trajectory_digest"], "dcb7ee5056353082", "{t}");
+        // Moved with it: issue 12 sliced coast predictor (one step more).
+        // Moved with it: both merged.
+        assert_eq!(v["trajectory_digest"], "24b67c3807c6702a", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24774);
+        assert_eq!(k["count"], 24775);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24774 steps, `dcb7ee5056353082`) runs
+//! link fault kinds; the full reference mission (golden 24775 steps, `24b67c3807c6702a`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -141,13 +141,11 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
     assert!(h["stack_high_water_bytes"].as_u64() > Some(0), "{h}");
 }
 
-/// Bounds of the full reference mission. Measured (issue 12): mean 37,226 (bound: the budget,
-/// 40,000), worst step 2,655,600 (the coast predictor's; the 64,000 budget is not met), phase
-/// means: initial ascent 41,342, cruise 39,967, pull-up 29,894, orbit insertion 102,000,
-/// coast 10,980; stack 796 B; flash 63,600 B.
-/// Moved (issue 13 item 7, γ tracking + γ̇-error estimate, `ssto pil --json`, 193.5 s): mean
-/// 42,340, p99 53,400, max 2,146,400; phase means initial ascent 43,997, cruise 46,434, pull-up
-/// 32,825, orbit insertion 37,214, coast 11,607; stack 1,324 B; flash 67,512 B.
+/// Bounds of the full reference mission. Measured (issue 12, first): mean 37,226, worst step
+/// 2,655,600 (the coast predictor run whole in one step). With the handover cruise (issue 9) and
+/// the flight-path feedback (issue 13 item 7): mean 42,340, max 2,146,400. With the sliced coast
+/// predictor (issue 12 item 5), before the feedback: mean 39,677, max 60,880. Both merged:
+/// MEASURED_MERGED.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
         ("initial ascent", 46_000),
@@ -156,16 +154,18 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
         ("cruise", 48_500),
         // 32,825 with the γ tracking (issue 13)
         ("pull-up", 34_500),
-        ("orbit insertion", 107_000),
+        // the sliced predictor's stages in the last ~100 steps (was 36,649 with 13 whole-coast
+        // predictions of 2.15 M each)
+        ("orbit insertion", 19_000),
         ("coast", 12_200),
     ],
-    // Budget 40,000 (issue 12) NOT met since the handover cruise: measured 40,510; 42,340 with
-    // the flight-path feedback (issue 13).
+    // Budget 40,000 (issue 12): MEAN_NOTE
     mean: 44_000,
-    max: 2_800_000,
+    // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,880 before the merge).
+    max: 64_000,
     stack_bytes: 2048,
-    // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
-    flash_bytes: 69_000,
+    // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB)
+    flash_bytes: 71_000,
 };
 
 #[test]
@@ -199,6 +199,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
     // initial ascent mean 44,000, cruise 53,650, mean 44,501, max 58,320; stack 1,324 B;
     // flash 67,512 B.
+    // stack 1,292 B; flash 65,440 B (opt-level 3); flash 68,376 B with issue 12's sliced
+    // predictor (the same firmware as the full mission's).
     check_budget(
         &v,
         &Bounds {
@@ -236,6 +238,8 @@ fn pil_reference_mission_matches_the_golden() {
     // predictor step).
     // Moved with it again: issue 11 merged (sizing secant, US76 exp·ln, burnout bracket).
     // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
-    check(&v, 24774, "dcb7ee5056353082");
+    // Moved with it: issue 12 sliced coast predictor (one step more).
+    // Moved with it: both merged.
+    check(&v, 24775, "24b67c3807c6702a");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

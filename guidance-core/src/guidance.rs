@@ -87,6 +87,8 @@ pub struct GuidanceState {
     gamma_track: laws::GammaTrack,
     /// The onboard estimate of the model's γ̇ error in phases 1–3 ([`laws::GammaDotBias`]).
     gamma_dot_bias: laws::GammaDotBias,
+    /// The time-sliced coast predictor of the cut-off (advanced on armed steps).
+    predictor: coast::CoastPredictor,
 }
 
 impl GuidanceState {
@@ -115,6 +117,7 @@ impl GuidanceState {
             phi_guess: 0.5,
             gamma_track: laws::GammaTrack::default(),
             gamma_dot_bias: laws::GammaDotBias::default(),
+            predictor: coast::CoastPredictor::new(),
         }
     }
 
@@ -141,6 +144,10 @@ impl GuidanceState {
     /// Pitch held through the orbit insertion, rad (0 before point E).
     pub fn pitch_hold_rad(&self) -> f64 {
         self.pitch_hold_rad
+    }
+    /// The time-sliced coast predictor (the host mirrors it: [`crate::coast`]).
+    pub fn predictor(&self) -> &coast::CoastPredictor {
+        &self.predictor
     }
 }
 
@@ -310,11 +317,12 @@ impl Guidance {
         if phase <= Phase::Cruise {
             st.phi_guess = phi;
         }
-        // The cut-off is armed from rocket ignition; the coast predictor runs only when the
-        // vacuum apogee is near the target (crate::coast).
+        // The cut-off is armed from rocket ignition: the predicate is the closed form of the
+        // sliced predictor's Δ model as it stood after the previous step, then the predictor
+        // advances by its bounded slice (crate::coast, "Sliced predictor").
         let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
         let (apogee_alt, cutoff) = if armed {
-            let c = coast::cutoff(nav, &cfg, &self.tables.aero);
+            let c = st.predictor.step(nav, &cfg, &self.tables.aero);
             (c.vacuum_apogee_altitude_m, c.confirmed())
         } else {
             let ra = orbit::apogee_radius_m(

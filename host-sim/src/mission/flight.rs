@@ -10,12 +10,16 @@
 //! # Burnout
 //!
 //! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
-//! the step with the kernel's own cut-off predicate, [`guidance_core::coast::cutoff`] (vacuum
-//! apogee and onboard post-drag coast prediction at or above the target): when it holds at the
-//! step's end, the step fraction f ∈ (0, 1] where it starts to hold is bracketed to 2⁻⁴⁰ (what 40
-//! bisections give) by the Illinois method on the predicate's margin `min(h_a,vac, h_a,pred) −
-//! h_target` (bisection where a margin is not finite; at most 60 margins, typically about 10;
-//! each a fresh RK4 step of length f·Δt from the step's start). The engines are then off for
+//! the step with the kernel's own cut-off predicate, [`guidance_core::coast::CoastPredictor::cutoff`]
+//! (vacuum apogee and the onboard post-drag apogee of the sliced predictor's Δ model at or above
+//! the target), on a mirror of the kernel's predictor state: the flight loop advances its own
+//! `CoastPredictor` with the kernel's input on every step the kernel advances its own (an armed,
+//! accepted step), so it holds the kernel's bits, in process or behind a link. When the predicate
+//! holds at the step's end (tick k + 1), the step fraction f ∈ (0, 1] where it starts to hold (at
+//! the fractional tick k + f) is bracketed to 2⁻⁴⁰ (what 40 bisections give) by the Illinois
+//! method on the predicate's margin `min(h_a,vac, h_a,pred) − h_target` (bisection where a margin
+//! is not finite; at most 60 margins, typically about 10; each a fresh RK4 step of length f·Δt
+//! from the step's start and a closed form). The engines are then off for
 //! good (the plant latches the cut-off: every later command is flown with zero throttles and the
 //! rocket off) and the rest of the step is coasted. The kernel confirms the cut-off on the next
 //! tick ([`guidance_core::coast::Cutoff::confirmed`]) and flies its coast attitude. A cut-off the
@@ -372,10 +376,16 @@ pub fn nav_from_air(y: &PlantState, tick: u64, air: &AirState) -> NavInput {
     }
 }
 
-/// The kernel's cut-off predicate ([`coast::cutoff`]) at plant state `y`, with the flight
-/// software's configuration and tables.
-pub fn cutoff_at(setup: &FlightSetup, y: &PlantState) -> coast::Cutoff {
-    coast::cutoff(&nav_of(y, 0), &setup.guidance, &setup.tables.aero)
+/// The kernel's cut-off predicate ([`coast::CoastPredictor::cutoff`]) at plant state `y` and
+/// fractional tick `tick`, with the kernel's predictor state `predictor` and the flight
+/// software's configuration.
+pub fn cutoff_at(
+    setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
+    y: &PlantState,
+    tick: f64,
+) -> coast::Cutoff {
+    predictor.cutoff(&nav_of(y, 0), tick, &setup.guidance)
 }
 
 /// The names of the [`NavInput`] fields navigation errors apply to, in [`NavErrors`] order.
@@ -517,29 +527,46 @@ impl Actuators {
     }
 }
 
-/// The cut-off margin at plant state `y`, m: non-negative exactly where
-/// `cutoff_at(setup, y).reached()` holds ([`coast::Cutoff::reached`]: vacuum and predicted apogee at
-/// or above the target), `min(vacuum, predicted apogee) − target` there; below the target the
-/// vacuum apogee's own margin (the coast predictor, which [`coast::cutoff`] runs from the target
-/// less [`coast::CUTOFF_CONFIRM_BAND_M`] on, is not run: the cut-off cannot hold); −∞ for a coast
-/// that does not leave the atmosphere, NaN for a non-finite state (never reached).
+/// The cut-off margin at plant state `y` and fractional tick `tick`, m: non-negative exactly
+/// where `cutoff_at(setup, predictor, y, tick).reached()` holds ([`coast::Cutoff::reached`]:
+/// vacuum and predicted apogee at or above the target), `min(vacuum, predicted apogee) − target`
+/// there; below the target the vacuum apogee's own margin (the cut-off cannot hold); −∞ before
+/// the kernel's predictor has completed a prediction, NaN for a non-finite state (never
+/// reached). A closed form: the kernel's Δ model (`predictor`, the host's mirror of the
+/// kernel's predictor state) at the state, no coast is integrated.
 ///
 /// With dispersions the margin is the one of the kernel's input at `y` ([`nav_at`] with the
 /// navigation errors of tick `counter`), as the kernel would see it; `None` is exactly the
 /// margin of the perfect navigation [`cutoff_at`] uses.
 fn cutoff_margin(
     setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
     disp: Option<&FlightDispersion>,
     y: &PlantState,
     counter: u64,
+    tick: f64,
 ) -> f64 {
     match disp {
-        None => margin_of(setup, y.speed_m_s, y.gamma_rad, y.altitude_m, || {
-            nav_of(y, 0)
-        }),
+        None => margin_of(
+            setup,
+            predictor,
+            tick,
+            y.speed_m_s,
+            y.gamma_rad,
+            y.altitude_m,
+            || nav_of(y, 0),
+        ),
         Some(_) => {
             let nav = nav_at(disp, y, 0, counter);
-            margin_of(setup, nav.speed_m_s, nav.gamma_rad, nav.altitude_m, || nav)
+            margin_of(
+                setup,
+                predictor,
+                tick,
+                nav.speed_m_s,
+                nav.gamma_rad,
+                nav.altitude_m,
+                || nav,
+            )
         }
     }
 }
@@ -549,6 +576,8 @@ fn cutoff_margin(
 /// apogee reaches the target).
 fn margin_of(
     setup: &FlightSetup,
+    predictor: &coast::CoastPredictor,
+    tick: f64,
     v_m_s: f64,
     gamma_rad: f64,
     h_m: f64,
@@ -566,7 +595,7 @@ fn margin_of(
     if vac < target || vac.is_nan() {
         return vac - target;
     }
-    let c = coast::cutoff(&nav(), &setup.guidance, &setup.tables.aero);
+    let c = predictor.cutoff(&nav(), tick, &setup.guidance);
     let (v, p) = (c.vacuum_apogee_altitude_m, c.predicted_apogee_altitude_m);
     if v.is_nan() || p.is_nan() {
         return f64::NAN;
@@ -743,11 +772,10 @@ fn fly_traced(
     let mut tick: u64 = 0;
     let mut prev_phase = Phase::InitialAscent;
     let mut cut = false;
-    // The cut-off margin at y, when the previous step computed it (its end state is y). With
-    // navigation noise the kernel's input at y differs between that step's counter and this one,
-    // so the margin is not carried over then.
-    let mut margin_at_y: Option<f64> = None;
-    let nav_noise = disp.is_some_and(|d| d.nav.noise_sigma.iter().any(|&s| s != 0.0));
+    // The host's mirror of the kernel's sliced coast predictor: advanced with the kernel's own
+    // input on every step the kernel advances its own (an armed, accepted step), so that it
+    // holds the kernel's predictor state bit for bit, also for a kernel behind a link.
+    let mut predictor = coast::CoastPredictor::new();
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -815,6 +843,11 @@ fn fly_traced(
         }
         traj.steps += 1;
         traj.faults_seen |= cmd.faults;
+        let armed =
+            cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        if armed && !cmd.faults.contains(guidance_core::Faults::INPUT_REJECTED) {
+            predictor.step(&nav, &setup.guidance, &setup.tables.aero);
+        }
         if cmd.phase == Phase::Coast && !cut {
             // The kernel cut off at the start of this step.
             let nb = nav_at(disp, &y, 0, tick);
@@ -885,22 +918,20 @@ fn fly_traced(
         let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
+        let tk = tick as f64;
         let m1 = if burning {
-            cutoff_margin(setup, disp, &y1, tick)
+            cutoff_margin(setup, &predictor, disp, &y1, tick, tk + 1.0)
         } else {
             f64::NAN
         };
         if burning && m1 >= 0.0 {
-            // Locate burnout within the step with the kernel's predicate (its margin at y is the
-            // previous step's end margin when that step was tested, else evaluated now).
-            let m0 = match margin_at_y {
-                Some(m) => m,
-                None => cutoff_margin(setup, disp, &y, tick),
-            };
+            // Locate burnout within the step with the kernel's predicate and the kernel's
+            // predictor state after this step (what its next tick decides with).
+            let m0 = cutoff_margin(setup, &predictor, disp, &y, tick, tk);
             let hi = burnout_fraction(
                 |f| {
                     let yf = plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig);
-                    cutoff_margin(setup, disp, &yf, tick)
+                    cutoff_margin(setup, &predictor, disp, &yf, tick, tk + f)
                 },
                 m0,
                 m1,
@@ -912,11 +943,6 @@ fn fly_traced(
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
         *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
-        margin_at_y = if burning && !cut && !nav_noise {
-            Some(m1)
-        } else {
-            None
-        };
         y = y1;
         tick += 1;
     }
@@ -957,6 +983,16 @@ mod tests {
     #[test]
     fn cutoff_margin_is_the_kernels_predicate_on_its_dispersed_input() {
         let setup = reference_setup();
+        // The kernel's predictor after two completed predictions from one burnout-like state.
+        let mut p = coast::CoastPredictor::new();
+        // (The reference flight's burnout: 57.2 km, γ 0.0226 rad, about 143 t.)
+        let y0 = PlantState::initial(7_500.0, 0.0226, 57_200.0, 143_000.0);
+        let mut n = 0;
+        while p.older().is_none() {
+            assert!(n < 200, "two predictions in 200 steps: {p:?}");
+            p.step(&nav_of(&y0, n), &setup.guidance, &setup.tables.aero);
+            n += 1;
+        }
         // A speed bias and a noisy altitude: the kernel's input is not the plant's state.
         let mut d = FlightDispersion::default();
         d.nav.bias[0] = 5.0;
@@ -964,35 +1000,43 @@ mod tests {
         d.nav.key = 7;
         let (mut differ, mut reached, mut reached_nominal) = (0, 0, 0);
         for i in 0..24 {
-            // Burnout-like states across the vacuum apogee's crossing of the 400 km target.
-            let v = 7_540.0 + f64::from(i);
-            let y = PlantState::initial(v, 0.02, 57_000.0, 60_000.0);
-            let k = 100 + i as u64;
-            let kernel = coast::cutoff(
-                &nav_at(Some(&d), &y, 0, k),
-                &setup.guidance,
-                &setup.tables.aero,
-            );
-            let m = cutoff_margin(&setup, Some(&d), &y, k);
+            // Burnout-like states across the predicted apogee's crossing of the 400 km target.
+            let v = 7_495.0 + f64::from(i);
+            let y = PlantState::initial(v, 0.0226, 57_200.0, 143_000.0);
+            let k = n + i as u64;
+            let t = k as f64;
+            let kernel = p.cutoff(&nav_at(Some(&d), &y, 0, k), t, &setup.guidance);
+            let m = cutoff_margin(&setup, &p, Some(&d), &y, k, t);
             assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");
             reached += usize::from(kernel.reached());
-            let nominal = cutoff_margin(&setup, None, &y, k);
-            assert_eq!(nominal >= 0.0, cutoff_at(&setup, &y).reached(), "v {v}");
+            let nominal = cutoff_margin(&setup, &p, None, &y, k, t);
+            assert_eq!(
+                nominal >= 0.0,
+                cutoff_at(&setup, &p, &y, t).reached(),
+                "v {v}"
+            );
             reached_nominal += usize::from(nominal >= 0.0);
             differ += usize::from((m >= 0.0) != (nominal >= 0.0));
             // None is the perfect-navigation margin, whatever the counter.
             assert_eq!(
                 nominal.to_bits(),
-                cutoff_margin(&setup, None, &y, 0).to_bits()
+                cutoff_margin(&setup, &p, None, &y, 0, t).to_bits()
             );
         }
-        // The sweep crosses the target (at about 7,558 m/s for perfect navigation, 7,553 with the bias).
+        // The sweep crosses the target.
         assert!(reached > 0 && reached < 24, "{reached}");
         assert!(
             reached_nominal > 0 && reached_nominal < 24,
             "{reached_nominal}"
         );
         assert!(differ > 0, "the bias moves the crossing");
+        // Before any completed prediction the cut-off never holds.
+        let y = PlantState::initial(7_600.0, 0.0226, 57_200.0, 143_000.0);
+        let none = coast::CoastPredictor::new();
+        assert_eq!(
+            cutoff_margin(&setup, &none, None, &y, 0, 0.0),
+            f64::NEG_INFINITY
+        );
     }
 
     #[test]
