@@ -144,8 +144,10 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
 /// Bounds of the full reference mission. Measured (issue 12, first): mean 37,226, worst step
 /// 2,655,600 (the coast predictor run whole in one step). With the handover cruise (issue 9) and
 /// the flight-path feedback (issue 13 item 7): mean 42,340, max 2,146,400. With the sliced coast
-/// predictor (issue 12 item 5), before the feedback: mean 39,677, max 60,880. Both merged:
-/// MEASURED_MERGED.
+/// predictor (issue 12 item 5), before the feedback: mean 39,677, max 60,880. Both merged
+/// (`ssto pil --json`, 1 min 50 s): mean 41,449, p99 53,440, max 61,160 (0 steps over 64,000);
+/// phase means initial ascent 44,017, cruise 46,455, pull-up 32,962, orbit insertion 17,860,
+/// coast 11,631; stack 1,356 B; flash 70,376 B.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
         ("initial ascent", 46_000),
@@ -159,8 +161,9 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
         ("orbit insertion", 19_000),
         ("coast", 12_200),
     ],
-    // Budget 40,000 (issue 12): MEAN_NOTE
-    mean: 44_000,
+    // Budget 40,000 (issue 12): NOT met, 41,449 (the flight-path feedback's ≈ 2,000 per step on
+    // top of the sliced predictor's 39,677).
+    mean: 42_500,
     // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,880 before the merge).
     max: 64_000,
     stack_bytes: 2048,
@@ -199,8 +202,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
     // initial ascent mean 44,000, cruise 53,650, mean 44,501, max 58,320; stack 1,324 B;
     // flash 67,512 B.
-    // stack 1,292 B; flash 65,440 B (opt-level 3); flash 68,376 B with issue 12's sliced
-    // predictor (the same firmware as the full mission's).
+    // With issue 12's sliced predictor merged: flash 70,376 B (the same firmware as the full
+    // mission's).
     check_budget(
         &v,
         &Bounds {
@@ -210,8 +213,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             mean: 46_500,
             max: 64_000,
             stack_bytes: 2048,
-            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code
-            flash_bytes: 69_000,
+            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor
+            flash_bytes: 71_000,
         },
     );
     let link = &v["hil"]["link"];
