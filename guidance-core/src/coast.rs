@@ -544,7 +544,7 @@ pub const SLICED_STEPS_PER_E_FOLD: f64 = 1.0;
 pub const SLICED_MAX_STEP_S: f64 = 64.0;
 /// Work budget of the sliced predictor per kernel step, in half force evaluations (module docs:
 /// one RK4 stage costs 2, an RK4 step boundary — exit and fall-back test, step length — 1, the
-/// start of a prediction 1). Six: at most three stages per step, about 11,500 Thumb-2
+/// start of a prediction 1). Seven: at most three stages per step, about 11,500 Thumb-2
 /// instructions each on the M4F.
 pub const PREDICTOR_BUDGET_PER_STEP: u32 = 7;
 /// Budget units of one RK4 stage (a force evaluation).
