@@ -48,7 +48,7 @@
 
 use super::elasticity::{non_round_indices, payload, reduce, stencil, STATIONARY_MAX};
 use super::lsq::{self, Fit, Options, Residuals};
-use crate::mission::config::{Mission, MissionError};
+use crate::mission::config::{line_col, FileError, Mission, MissionError};
 use crate::mission::evaluate::{evaluate, Summary};
 use crate::paper;
 use rayon::prelude::*;
@@ -61,26 +61,9 @@ pub enum FitError {
     /// The mission could not be written as TOML (the fit re-reads it with each factor set).
     #[error(transparent)]
     Mission(crate::mission::config::MissionError),
-    /// The file could not be read.
-    #[error("{file}: cannot read: {message}")]
-    Io {
-        /// File name.
-        file: String,
-        /// OS message.
-        message: String,
-    },
-    /// TOML syntax or schema error (unknown key, wrong type, missing key).
-    #[error("{file}:{line}:{column}: {message}")]
-    Parse {
-        /// File name.
-        file: String,
-        /// 1-based line (0 if unknown).
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What was wrong (names the key).
-        message: String,
-    },
+    /// The file could not be read, or is not valid TOML for the fit's schema.
+    #[error(transparent)]
+    File(#[from] FileError),
     /// A value the fit cannot use.
     #[error("{file}:{line}: `{key}`: {message}")]
     Invalid {
@@ -197,13 +180,6 @@ pub struct FitSpec {
     pub max_iterations: u32,
 }
 
-fn line_of(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, column)
-}
-
 /// The dotted form of mission key `key` and its value in `mission`; the lookup of bare keys is
 /// that of `--set` (`[design]` first, then each section in file order).
 pub fn mission_value(mission: &Mission, key: &str) -> Option<(String, f64)> {
@@ -253,17 +229,17 @@ pub fn with_factors(mission: &Mission, spec: &FitSpec, c: &[f64]) -> Result<Miss
 /// Parses and checks fit-file text `text` (named `file`) against `mission`.
 pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitError> {
     let raw: FitToml = toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((0, 0), |s| line_of(text, s.start));
-        FitError::Parse {
+        let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+        FitError::from(FileError::Parse {
             file: file.to_string(),
             line,
             column,
             message: e.message().trim().to_string(),
-        }
+        })
     })?;
     let bad = |span: std::ops::Range<usize>, key: &str, message: String| FitError::Invalid {
         file: file.to_string(),
-        line: line_of(text, span.start).0,
+        line: line_col(text, span.start).0,
         key: key.to_string(),
         message,
     };
@@ -315,7 +291,7 @@ pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitEr
         rows.push(RowSpec {
             name: r.name.get_ref().clone(),
             weight: w,
-            line: line_of(text, r.name.span().start).0,
+            line: line_col(text, r.name.span().start).0,
         });
     }
     let fit = &raw.fit;
@@ -375,7 +351,7 @@ pub fn parse(text: &str, file: &str, mission: &Mission) -> Result<FitSpec, FitEr
 /// Reads and checks fit file `path` against `mission`.
 pub fn load(path: &std::path::Path, mission: &Mission) -> Result<FitSpec, FitError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| FitError::Io {
+    let text = std::fs::read_to_string(path).map_err(|e| FileError::Io {
         file: file.clone(),
         message: e.to_string(),
     })?;

@@ -28,16 +28,11 @@ pub const REFERENCE_MISSION_TOML: &str = include_str!("../../../tables/reference
 /// in its band except the written exceptions, `host_sim::physics::credible`; docs/model.md).
 pub const CREDIBLE_MISSION_TOML: &str = include_str!("../../../tables/credible_mission.toml");
 
-/// Why a mission could not be loaded (named `MissionError` so it does not clash with the
-/// kernel's [`guidance_core::ConfigError`]).
-#[derive(Debug, Clone, thiserror::Error, PartialEq)]
-pub enum MissionError {
-    /// The mission could not be written back as TOML.
-    #[error("the mission cannot be written as TOML: {message}")]
-    Serialize {
-        /// The serializer's message.
-        message: String,
-    },
+/// Why a TOML input file (mission, dispersions, fit) was refused: the part every such file
+/// shares. Each file's own error wraps it (`MissionError::File`, `FitError::File`) or is it
+/// (`DispersionError`).
+#[derive(Debug, Clone, thiserror::Error, PartialEq, Eq)]
+pub enum FileError {
     /// The file could not be read.
     #[error("{file}: cannot read: {message}")]
     Io {
@@ -51,7 +46,7 @@ pub enum MissionError {
     Parse {
         /// File name.
         file: String,
-        /// 1-based line.
+        /// 1-based line (0 if unknown).
         line: usize,
         /// 1-based column.
         column: usize,
@@ -70,6 +65,22 @@ pub enum MissionError {
         /// What was expected.
         expected: String,
     },
+}
+
+/// Why a mission could not be loaded (named `MissionError` so it does not clash with the
+/// kernel's [`guidance_core::ConfigError`]).
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum MissionError {
+    /// The mission could not be written back as TOML.
+    #[error("the mission cannot be written as TOML: {message}")]
+    Serialize {
+        /// The serializer's message.
+        message: String,
+    },
+    /// The file could not be read, is not valid TOML for its schema, or holds a value outside
+    /// its domain.
+    #[error(transparent)]
+    File(#[from] FileError),
     /// A bad `--set KEY=VALUE`.
     #[error("--set {arg}: {message}")]
     Set {
@@ -353,12 +364,13 @@ fn explain_removed(message: &str) -> String {
 
 fn parse_error(file: &str, text: &str, e: &toml::de::Error) -> MissionError {
     let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((0, 0));
-    MissionError::Parse {
+    FileError::Parse {
         file: file.to_string(),
         line,
         column,
         message: explain_removed(e.message()),
     }
+    .into()
 }
 
 /// Parse a value given on the command line as one TOML value (number, bool, string): anything
@@ -390,7 +402,7 @@ impl Mission {
     /// Read a mission file, apply `--set KEY=VALUE` overrides, validate.
     pub fn from_file(path: &Path, sets: &[String]) -> Result<Self, MissionError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| MissionError::Io {
+        let text = std::fs::read_to_string(path).map_err(|e| FileError::Io {
             file: file.clone(),
             message: e.to_string(),
         })?;
@@ -423,11 +435,13 @@ impl Mission {
 
     /// Check every value's domain; the error names the key.
     pub fn validate(&self, file: &str) -> Result<(), MissionError> {
-        let bad = |key: &str, value: f64, expected: &str| MissionError::Invalid {
-            file: file.to_string(),
-            key: key.to_string(),
-            value: concise(value),
-            expected: expected.to_string(),
+        let bad = |key: &str, value: f64, expected: &str| {
+            MissionError::from(FileError::Invalid {
+                file: file.to_string(),
+                key: key.to_string(),
+                value: concise(value),
+                expected: expected.to_string(),
+            })
         };
         let m = &self.mission;
         let d = &self.design;

@@ -2,8 +2,8 @@
 //! (`tables/dispersions.toml`, embedded as [`DEFAULT_DISPERSIONS_TOML`]; docs/montecarlo.md).
 //!
 //! Parsing is strict: unknown keys, a missing key or a wrong type are a
-//! [`DispersionError::Parse`] naming file, line, column and key; a width outside its domain is a
-//! [`DispersionError::Invalid`] naming the dotted key.
+//! [`FileError::Parse`] naming file, line, column and key; a width outside its domain is a
+//! [`FileError::Invalid`] naming the dotted key.
 //!
 //! # Distributions
 //!
@@ -11,48 +11,16 @@
 //! `x = mean + three_sigma·(2u − 1)`, u ~ U(0, 1) (`"uniform"`: `three_sigma` is the half-width).
 //! Profiles (`[aero.*_mach]`, `[atmosphere.*]`), `[wind]` and `[navigation.*]` are normal.
 
+use crate::mission::config::FileError;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The embedded default dispersions (`tables/dispersions.toml`).
 pub const DEFAULT_DISPERSIONS_TOML: &str = include_str!("../../../tables/dispersions.toml");
 
-/// Why a dispersions file was refused.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-pub enum DispersionError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {message}")]
-    Io {
-        /// File name.
-        file: String,
-        /// OS message.
-        message: String,
-    },
-    /// TOML syntax or schema error (unknown key, missing key, wrong type).
-    #[error("{file}:{line}:{column}: {message}")]
-    Parse {
-        /// File name.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// The TOML reader's message (names the key).
-        message: String,
-    },
-    /// A value outside its domain.
-    #[error("{file}: key `{key}` = {value}: expected {expected}")]
-    Invalid {
-        /// File name.
-        file: String,
-        /// Dotted key.
-        key: String,
-        /// The value found.
-        value: String,
-        /// What was expected.
-        expected: String,
-    },
-}
+/// Why a dispersions file was refused: the TOML input-file error the mission file shares
+/// ([`FileError`]: unreadable, parse/schema error with line and column, value out of domain).
+pub type DispersionError = FileError;
 
 /// A distribution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 //! load time, so that every rejection is a config error naming the key (exit 2, nothing
 //! written); and the concise number format of the messages.
 
-use super::{Mission, MissionError};
+use super::{FileError, Mission, MissionError};
 
 /// Largest number of guidance periods in `max_flight_time_s` (keeps the tick count, a `u64`,
 /// far from overflow and the `--out` trajectory bounded).
@@ -65,11 +65,13 @@ impl Mission {
     /// wide enough for any sensible vehicle and narrow enough that no product or tick count
     /// overflows (`max_flight_time_s / guidance_period_s ≤` [`MAX_GUIDANCE_TICKS`]).
     pub(super) fn validate_bounds(&self, file: &str) -> Result<(), MissionError> {
-        let bad = |key: &str, value: f64, expected: String| MissionError::Invalid {
-            file: file.to_string(),
-            key: key.to_string(),
-            value: concise(value),
-            expected,
+        let bad = |key: &str, value: f64, expected: String| {
+            MissionError::from(FileError::Invalid {
+                file: file.to_string(),
+                key: key.to_string(),
+                value: concise(value),
+                expected,
+            })
         };
         let m = &self.mission;
         let d = &self.design;
@@ -280,7 +282,7 @@ impl Mission {
             law: self.law_parameters(),
             planet: guidance_core::Planet::EARTH,
         };
-        config.validate().map_err(|e| MissionError::Invalid {
+        config.validate().map_err(|e| FileError::Invalid {
             file: file.to_string(),
             key: kernel_field_key(e.field).to_string(),
             value: "(as given)".to_string(),
@@ -288,7 +290,8 @@ impl Mission {
                 "a value the guidance kernel accepts (its `{}`: {})",
                 e.field, e.expected
             ),
-        })
+        })?;
+        Ok(())
     }
 }
 

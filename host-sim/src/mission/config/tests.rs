@@ -32,7 +32,7 @@ fn removed_cruise_accel_key_is_named_with_line_and_reason() {
         "cruise_accel_m_s2 = 1.1\ntau_gamma_s = 20.0",
     );
     let e = Mission::from_toml_str(&text, "m.toml", &[]).unwrap_err();
-    let MissionError::Parse { line, .. } = &e else {
+    let MissionError::File(FileError::Parse { line, .. }) = &e else {
         panic!("{e:?}");
     };
     let want = text
