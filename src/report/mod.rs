@@ -168,6 +168,16 @@ pub fn write_report(dir: &Path, input: &ReportInput) -> Result<(), ReportError> 
         ("fig11", (W, H), &|a| fig11(a, s)),
         ("fig12", (W, H), &|a| fig12(a, s)),
     ];
+    write_figures(dir, figures, &index_html(input))
+}
+
+/// Render each `(name, (width, height), draw)` figure to `dir/name.svg`, then write `index` to
+/// `dir/index.html`, each atomically ([`crate::write_atomic`]); the first failure is returned.
+pub(crate) fn write_figures<const N: usize>(
+    dir: &Path,
+    figures: [(&'static str, (u32, u32), FigFn); N],
+    index: &str,
+) -> Result<(), ReportError> {
     let write = |path: PathBuf, bytes: &[u8]| {
         crate::write_atomic(&path, bytes).map_err(|source| ReportError::Write { path, source })
     };
@@ -178,7 +188,7 @@ pub fn write_report(dir: &Path, input: &ReportInput) -> Result<(), ReportError> 
         })?;
         write(dir.join(format!("{name}.svg")), svg.as_bytes())?;
     }
-    write(dir.join("index.html"), index_html(input).as_bytes())
+    write(dir.join("index.html"), index.as_bytes())
 }
 
 type FigFn<'f> = &'f dyn Fn(&Area) -> Res;

@@ -11,12 +11,12 @@
 
 use super::data::{axis_range, tick};
 use super::html::esc;
-use super::{render, Area, FigFn, ReportError, Res, C_GRID, C_LINE, C_RK, FONT};
+use super::{Area, FigFn, ReportError, Res, C_GRID, C_LINE, C_RK, FONT};
 use host_sim::mission::config::LimitsSection;
 use host_sim::mission::flight::Sample;
 use host_sim::montecarlo::stats::Statistics;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Samples re-flown for the trajectory fans.
 pub const FAN_SAMPLES: usize = 100;
@@ -483,15 +483,5 @@ pub fn write_report(dir: &Path, input: &McInput) -> Result<(), ReportError> {
         ("mc_fans", (900, 1000), &|a| fig_fans(a, input)),
         ("mc_scatter", (1200, 420), &|a| fig_scatter(a, input)),
     ];
-    let write = |path: PathBuf, bytes: &[u8]| {
-        crate::write_atomic(&path, bytes).map_err(|source| ReportError::Write { path, source })
-    };
-    for (name, size, draw) in figures {
-        let svg = render(size, draw).map_err(|source| ReportError::Plot {
-            figure: name,
-            source,
-        })?;
-        write(dir.join(format!("{name}.svg")), svg.as_bytes())?;
-    }
-    write(dir.join("index.html"), index_html(input).as_bytes())
+    super::write_figures(dir, figures, &index_html(input))
 }
