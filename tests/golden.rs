@@ -31,7 +31,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved: issue 12 sliced coast predictor (closed-form Δ-model cut-off; apogee 400.001 ->
     // 399.896 km, one step more).
     // moved: both merged (feedback + sliced predictor; apogee 399.878 km).
-    ("reference", &[], 24775, "24b67c3807c6702a"),
+    // moved (issue 9 item 5): time-tagged events (Mach-3 switch, THR, points C and E take
+    // effect one period after their interpolated crossing; CMD frame carries the tag) and the
+    // predictor's density taper above the exit (apogee 399.917 km, three steps fewer).
+    ("reference", &[], 24772, "139abde7fe968cf5"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -41,8 +44,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference`, issue 13 item 7 (flight-path feedback).
         // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.831 km).
         // moved: both merged (apogee 399.765 km).
-        27086,
-        "bfd877280574c80e",
+        // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km).
+        27084,
+        "6592f9d8be455ab4",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (
@@ -51,8 +55,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: the refitted turboramjet C_T (1.304): the crash comes at 49.4 s.
         // moved: issue 11 merged (US76 exp·ln, a few ulp); same steps.
         // moved: issue 13 item 7, the γ tracking in the sinking ascent: the crash comes one step earlier.
+        // moved: the digest carries the commands' time tag (issue 9 item 5); same steps.
         246,
-        "0b27f889188529ef",
+        "373ae7d8eb27610f",
     ),
 ];
 

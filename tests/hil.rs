@@ -33,10 +33,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
         // Moved with it: issue 12 sliced coast predictor (one step more).
         // Moved with it: both merged.
-        assert_eq!(v["trajectory_digest"], "24b67c3807c6702a", "{t}");
+        // Moved with it: issue 9 item 5 (time-tagged events, CMD frame v3; predictor taper).
+        assert_eq!(v["trajectory_digest"], "139abde7fe968cf5", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24775);
+        assert_eq!(k["count"], 24772);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }
@@ -46,7 +47,8 @@ const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
 // moved with the `crash` golden of tests/golden.rs (issue 9 refit).
 // Moved with it again: issue 11 merged (US76 exp·ln).
 // Moved with it again: issue 13 item 7 (γ tracking in the ascent).
-const CRASH_DIGEST: &str = "0b27f889188529ef";
+// Moved with it again: the digest carries the commands' time tag (issue 9 item 5).
+const CRASH_DIGEST: &str = "373ae7d8eb27610f";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

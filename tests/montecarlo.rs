@@ -409,8 +409,9 @@ fn regress_short_campaign_statistics_digest() {
         (v["samples_digest"].as_str(), v["digest"].as_str()),
         // moved at the merge with issue 9 (handover cruise law, refitted calibration); moved at
         // the merge of issue 11 (US76 exp·ln: a few ulp in the truth air; no burnout in 100 s);
-        // moved by issue 13 item 7 (γ tracking and γ̇-error estimate in the reference mission)
-        (Some("07b151629aa2fb17"), Some("854e538c37d16082"))
+        // moved by issue 13 item 7 (γ tracking and γ̇-error estimate in the reference mission);
+        // moved by issue 9 item 5 (the digest carries the commands' time tag)
+        (Some("9c5bbc146ff2a8f5"), Some("4dfba7cfee627a4c"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

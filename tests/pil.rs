@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24775 steps, `24b67c3807c6702a`) runs
+//! link fault kinds; the full reference mission (golden 24772 steps, `139abde7fe968cf5`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -196,7 +196,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Its own golden (moved by the issue-9 refit, not by issue 12: no coast in 100 s).
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
     // Moved again: issue 13 item 7 (γ tracking and γ̇-error estimate in the initial ascent).
-    check(&v, 501, "f1b55244935bcf28");
+    // Moved again: issue 9 item 5 (the digest carries the commands' time tag).
+    check(&v, 501, "ce24df7640690268");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
     // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
@@ -243,6 +244,7 @@ fn pil_reference_mission_matches_the_golden() {
     // Moved with it again: issue 13 item 7 (γ tracking, γ̇-error estimate).
     // Moved with it: issue 12 sliced coast predictor (one step more).
     // Moved with it: both merged.
-    check(&v, 24775, "24b67c3807c6702a");
+    // Moved with tests/golden.rs: issue 9 item 5 (time-tagged events, predictor taper).
+    check(&v, 24772, "139abde7fe968cf5");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

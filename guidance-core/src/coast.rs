@@ -137,6 +137,9 @@ use crate::table::Cursor;
 /// Shortest integration step of the coast predictor, s (the fixed step it had before the
 /// step adapted to the density, issue 12).
 pub const COAST_STEP_S: f64 = 2.0;
+/// Height above the exit altitude over which the predictor's density falls linearly to zero, m
+/// (module docs, "Above the exit"); a predicted coast ends at the exit plus this height.
+pub const COAST_TAPER_M: f64 = 5_000.0;
 /// Longest integration step of the coast predictor, s.
 pub const COAST_MAX_STEP_S: f64 = 32.0;
 /// Steps per density e-folding along the predicted coast ([`coast_step_s`]).
@@ -340,6 +343,25 @@ impl Env {
     }
 }
 
+/// The density factor above the exit altitude h_exit (module docs, "Above the exit"): 1 below
+/// it, falling linearly to 0 at `h_exit + ` [`COAST_TAPER_M`], 0 above [-].
+fn exit_taper(h_m: f64, cfg: &GuidanceConfig) -> f64 {
+    let x = (h_m - cfg.law.coast_exit_altitude_m) / COAST_TAPER_M;
+    if x >= 1.0 {
+        0.0
+    } else if x > 0.0 {
+        1.0 - x
+    } else {
+        1.0
+    }
+}
+
+/// The altitude at which a predicted coast ends, m: the exit altitude plus [`COAST_TAPER_M`]
+/// (module docs, "Above the exit").
+fn prediction_end_m(cfg: &GuidanceConfig) -> f64 {
+    cfg.law.coast_exit_altitude_m + COAST_TAPER_M
+}
+
 /// The coast's rates (V̇ m/s², γ̇ rad/s, ḣ m/s) at `y`, and the drag deceleration D/m (m/s²)
 /// (module docs: the onboard aero table at the coast α `alpha_rad`, the standard profiles
 /// anchored by `env`).
@@ -366,7 +388,7 @@ fn coast_rates_trig(
     alpha_rad: f64,
 ) -> (Y, f64) {
     let planet = cfg.planet;
-    let rho = env.rho0 * math::exp(std_ln_density(y.h) - env.ln0);
+    let rho = env.rho0 * math::exp(std_ln_density(y.h) - env.ln0) * exit_taper(y.h, cfg);
     let q = 0.5 * rho * y.v * y.v;
     let a = env.a_ratio * std_speed_of_sound_m_s(y.h);
     let row = aero.lookup(cursor, y.v / a).values;
@@ -403,7 +425,7 @@ fn coast_rates_trig(
 pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastPrediction {
     let planet = cfg.planet;
     let law = cfg.law;
-    let exit = law.coast_exit_altitude_m;
+    let exit = prediction_end_m(cfg);
     let alpha = coast_alpha_rad(&law);
     let v0 = nav.speed_m_s;
     let h0 = nav.altitude_m;
@@ -911,7 +933,7 @@ impl CoastPredictor {
         aero: &AeroTable,
     ) {
         let planet = cfg.planet;
-        let exit = cfg.law.coast_exit_altitude_m;
+        let exit = prediction_end_m(cfg);
         let alpha = coast_alpha_rad(&cfg.law);
         let mut budget = PREDICTOR_BUDGET_PER_STEP;
         let mut started = false;

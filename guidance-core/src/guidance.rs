@@ -89,6 +89,10 @@ pub struct GuidanceState {
     gamma_dot_bias: laws::GammaDotBias,
     /// The time-sliced coast predictor of the cut-off (advanced on armed steps).
     predictor: coast::CoastPredictor,
+    /// Time tag of the current phase's first command, in guidance periods [0, 1]: set by the
+    /// transition into the phase (points C and E, [`crate::phase`] "Time-tagged events"),
+    /// consumed by that first command.
+    pending_tag_periods: f64,
 }
 
 impl GuidanceState {
@@ -105,6 +109,7 @@ impl GuidanceState {
                 turboramjet_throttle: law.phi_min,
                 ramscramjet_throttle: 0.0,
                 rocket_on: false,
+                time_tag_periods: 0.0,
                 faults: Faults::empty(),
                 telemetry: Telemetry::default(),
             },
@@ -118,6 +123,7 @@ impl GuidanceState {
             gamma_track: laws::GammaTrack::default(),
             gamma_dot_bias: laws::GammaDotBias::default(),
             predictor: coast::CoastPredictor::new(),
+            pending_tag_periods: 0.0,
         }
     }
 
@@ -264,6 +270,15 @@ impl Guidance {
             previous,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
+        // This step's time tag: the phase event that started the phase on the previous step, or
+        // an engine event of this step (crate::phase, "Time-tagged events").
+        let phase_tag = st.pending_tag_periods;
+        st.pending_tag_periods = 0.0;
+        let tag = if s.event_tag_periods > phase_tag {
+            s.event_tag_periods
+        } else {
+            phase_tag
+        };
         let mut flags = Faults::empty();
         if s.table_out_of_range {
             flags |= Faults::TABLE_OUT_OF_RANGE;
@@ -279,6 +294,7 @@ impl Guidance {
             design.ascent_gamma_rate_rad_s,
             nav,
             &law_p,
+            phase_tag,
         ));
         let gamma_dot_pull = unbias(st.gamma_track.rate_command_rad_s(
             phase,
@@ -286,6 +302,7 @@ impl Guidance {
             design.pullup_gamma_rate_rad_s,
             nav,
             &law_p,
+            phase_tag,
         ));
         let out = match phase {
             Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),
@@ -393,14 +410,23 @@ impl Guidance {
                 0.0
             },
             rocket_on: s.rocket_on && cmd_phase != Phase::Coast,
+            // The burnout command is never tagged (the host locates the cut-off in the step).
+            time_tag_periods: if cut_now { 0.0 } else { tag },
             faults: flags,
             telemetry,
         };
         if let Some(p) = t.pitch_hold_rad {
             st.pitch_hold_rad = p;
         }
-        st.gamma_dot_bias
-            .record(cmd_phase, nav, out.gamma_dot_model_rad_s);
+        st.gamma_dot_bias.record(
+            cmd_phase,
+            nav,
+            out.gamma_dot_model_rad_s,
+            cmd.time_tag_periods,
+        );
+        if t.next != phase {
+            st.pending_tag_periods = t.event_tag_periods;
+        }
         st.phase = t.next;
         st.previous = Some(Previous {
             q_pa: nav.q_pa,
@@ -410,6 +436,7 @@ impl Guidance {
             apogee_altitude_m: telemetry.apogee_altitude_m,
             speed_m_s: nav.speed_m_s,
             mass_kg: nav.mass_kg,
+            pitch_rad: pitch,
         });
         cmd
     }

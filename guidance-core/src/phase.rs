@@ -28,6 +28,32 @@
 //! [`crate::orbit::apogee_radius_m`] (the robust element form), the post-drag prediction
 //! [`crate::coast::predict`]. The engine switches inside a phase (Mach-3 switch, THR rocket
 //! ignition) are in [`crate::schedule`].
+//!
+//! # Time-tagged events
+//!
+//! A trigger is sampled once per guidance period, so on its own an event would take effect at
+//! the first tick after its threshold is crossed, wherever in the period the crossing fell: the
+//! event time, and everything the vehicle does after it, would move in steps of one period as a
+//! design parameter moves (the payload piecewise constant in M_pull, THR, …). Instead each
+//! event is time-tagged. With the trigger variable x sampled at ticks k−1 and k and the
+//! threshold x* crossed between them, the crossing's position in that period is
+//!
+//! ```text
+//! τ = clamp((x* − x_{k−1}) / (x_k − x_{k−1}), 0, 1)       (linear interpolation; NaN → 0)
+//! ```
+//!
+//! ([`crossing_fraction`]) and the event's command carries [`Command::time_tag_periods`]
+//! `= τ`: the host applies it at `(tick + τ)·Δt` and holds the previous command until then. The
+//! event therefore takes effect one sampling period after the (interpolated) crossing, a
+//! constant latency, and as the crossing moves across a tick the tag goes from 1 on one tick
+//! to 0 on the next: the same flown timeline, continuous. The engine events (Mach-3 switch,
+//! THR ignition) change the command of the step that detects them; the phase events (points C
+//! and E) change the law from the next step ([`Transition::event_tag_periods`]), whose first
+//! command carries the tag; the pitch latched at point E is interpolated to the crossing the
+//! same way. Point A' (a solve saturation) and burnout (located inside the step by the host,
+//! [`crate::coast`]) are not tagged.
+//!
+//! [`Command::time_tag_periods`]: crate::Command::time_tag_periods
 
 use crate::config::{DesignParameters, LawParameters};
 use crate::law::SolveStatus;
@@ -113,6 +139,22 @@ pub struct Previous {
     pub speed_m_s: f64,
     /// Mass, kg.
     pub mass_kg: f64,
+    /// Commanded pitch θ = α + γ, rad (point E's latched pitch is interpolated from it).
+    pub pitch_rad: f64,
+}
+
+/// Position τ ∈ [0, 1] of the crossing of `threshold` within the sampling period from the value
+/// `previous` to `now` (module docs, "Time-tagged events"): the linear interpolant's root, 0 when
+/// it cannot be located (NaN, no change).
+pub fn crossing_fraction(previous: f64, now: f64, threshold: f64) -> f64 {
+    let tau = (threshold - previous) / (now - previous);
+    if tau.is_nan() || tau < 0.0 {
+        0.0
+    } else if tau > 1.0 {
+        1.0
+    } else {
+        tau
+    }
 }
 
 impl Previous {
@@ -151,6 +193,10 @@ pub struct Transition {
     /// The pitch to hold through the orbit insertion, rad: `Some` only on entry to
     /// [`Phase::OrbitInsertion`].
     pub pitch_hold_rad: Option<f64>,
+    /// Time tag of the new phase's first command, in guidance periods [0, 1]: the crossing's
+    /// position in the sampling period for points C and E (module docs, "Time-tagged events"),
+    /// 0 for every other outcome.
+    pub event_tag_periods: f64,
 }
 
 /// The phase after a step in `phase` (module docs' table); thresholds from the design and law
@@ -164,10 +210,12 @@ pub fn transition(
     let stay = Transition {
         next: phase,
         pitch_hold_rad: None,
+        event_tag_periods: 0.0,
     };
     let to = |next: Phase| Transition {
         next,
         pitch_hold_rad: None,
+        event_tag_periods: 0.0,
     };
     let saturated = input.solve_status == SolveStatus::PhiSaturated;
     let Some(prev) = input.previous else {
@@ -185,16 +233,33 @@ pub fn transition(
     let burnout = input.rocket_on
         && input.cutoff
         && prev.apogee_altitude_m >= PERSIST_APOGEE_FRAC * law.target_orbit_altitude_m;
-    let point_e = (input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa)
-        || (input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH);
+    let point_e_q = input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa;
+    let point_e_mach = input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH;
     match phase {
         Phase::InitialAscent if point_a => to(Phase::Cruise),
-        Phase::Cruise if point_c => to(Phase::PullUp),
-        Phase::PullUp | Phase::OrbitInsertion if burnout => to(Phase::Coast),
-        Phase::PullUp if point_e => Transition {
-            next: Phase::OrbitInsertion,
-            pitch_hold_rad: Some(input.pitch_rad),
+        Phase::Cruise if point_c => Transition {
+            event_tag_periods: crossing_fraction(prev.mach, input.mach, design.mach_pull),
+            ..to(Phase::PullUp)
         },
+        Phase::PullUp | Phase::OrbitInsertion if burnout => to(Phase::Coast),
+        Phase::PullUp if point_e_q || point_e_mach => {
+            let tau = if point_e_q {
+                crossing_fraction(prev.q_pa, input.q_pa, law.q_ab_min_pa)
+            } else {
+                crossing_fraction(prev.mach, input.mach, law.mach_ab_max)
+            };
+            // The pitch at the crossing (module docs); the step's own pitch if not finite.
+            let pitch = prev.pitch_rad + tau * (input.pitch_rad - prev.pitch_rad);
+            Transition {
+                next: Phase::OrbitInsertion,
+                pitch_hold_rad: Some(if pitch.is_finite() {
+                    pitch
+                } else {
+                    input.pitch_rad
+                }),
+                event_tag_periods: tau,
+            }
+        }
         _ => stay,
     }
 }
@@ -219,6 +284,7 @@ mod tests {
                 apogee_altitude_m: 400_000.0,
                 speed_m_s: 4400.0,
                 mass_kg: 300_000.0,
+                pitch_rad: 0.2,
             }),
         }
     }

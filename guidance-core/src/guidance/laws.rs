@@ -12,7 +12,7 @@ use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
 use crate::math;
 use crate::model::{self, FlightCondition, ForceModel, OnboardTables};
-use crate::phase::{Phase, Previous};
+use crate::phase::{self, Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
 
 /// Stage 2's output: the scheduled engines and the onboard model at the input, which every phase
@@ -47,6 +47,10 @@ pub(super) struct Scheduled {
     /// Heat-release parameter x₁ = f_st·h_PR/(c_p·T_t0) of the onboard Isp model, from the air
     /// data ([`crate::model`], "Isp at part throttle") [-].
     pub(super) heat_release_x1: f64,
+    /// Time tag of an engine event this step latched (Mach-3 switch, THR ignition), in guidance
+    /// periods [0, 1]: the crossing's position in the sampling period ([`crate::phase`],
+    /// "Time-tagged events"); 0 when no event.
+    pub(super) event_tag_periods: f64,
 }
 
 /// What a phase law returns: controls before the actuator clamp, and the commanded rates.
@@ -111,7 +115,14 @@ pub(super) fn schedule(
     let design = cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
     let sample = tables.sample_at(nav.mach, nav.speed_m_s);
+    let engine_before = sched.air_breather;
     let engine = sched.select(phase, nav.mach, previous.map(|p| p.mach), law.mach_switch);
+    let mut event_tag = 0.0;
+    if engine_before == AirBreather::Turboramjet && engine == AirBreather::RamScramjet {
+        if let Some(p) = previous {
+            event_tag = phase::crossing_fraction(p.mach, nav.mach, law.mach_switch);
+        }
+    }
     let ab_full = match engine {
         AirBreather::Turboramjet => {
             sample.trj_ct
@@ -134,7 +145,13 @@ pub(super) fn schedule(
     let prev_pct = previous
         .filter(|p| p.speed_and_mass_near(nav.speed_m_s, nav.mass_kg))
         .map(|p| p.ab_thrust_to_weight_pct);
+    let lit_before = sched.rocket_lit;
     let rocket_on = sched.thr_trigger(phase, tw_pct, prev_pct, design.thr);
+    if phase == Phase::PullUp && rocket_on && !lit_before {
+        if let Some(p) = prev_pct {
+            event_tag = phase::crossing_fraction(p, tw_pct, design.thr);
+        }
+    }
     let rocket_thrust = if rocket_on {
         let f = cfg.vehicle.rocket_vacuum_thrust_n
             - nav.static_pressure_pa * cfg.vehicle.rocket_exit_area_m2;
@@ -197,6 +214,7 @@ pub(super) fn schedule(
             gamma_dot_bias_rad_s: 0.0,
         },
         heat_release_x1: x1,
+        event_tag_periods: event_tag,
     }
 }
 
@@ -204,7 +222,9 @@ pub(super) fn schedule(
 /// ([`LawParameters::tau_gamma_track_s`]; SI units, ticks as the kernel's integer time).
 ///
 /// On the first accepted input of a tracked phase the reference is latched at the measured γ,
-/// `γ_ref(k) = γ_entry + γ̇_design·(k − k_entry)·Δt`, and the phase law commands
+/// `γ_ref(k) = γ_entry + γ̇_design·(k − k_entry − τ_tag)·Δt` (τ_tag the time tag of the phase's
+/// first command: the reference starts when the phase takes effect, [`crate::phase`],
+/// "Time-tagged events"), and the phase law commands
 /// `γ̇_c = γ̇_design + clamp((γ_ref − γ)/τ, ±γ_q,max/τ)`. The open-loop laws integrate the
 /// model's γ̇ only: a lift or mass error of a few per cent makes the real γ̇ differ from
 /// γ̇_design by more than γ̇_design itself (−4.5 % lift at 250 m/s: −1.8e-3 rad/s against
@@ -217,6 +237,8 @@ pub struct GammaTrack {
     phase_code: u8,
     /// Tick of the phase's first accepted input.
     tick0: u64,
+    /// Time tag of that input's command, in guidance periods [0, 1].
+    tag0_periods: f64,
     /// Measured γ at that input, rad.
     gamma0_rad: f64,
 }
@@ -225,7 +247,8 @@ impl GammaTrack {
     /// The commanded γ̇ of `tracked` when the step's `phase` is that phase, rad/s: `rate_rad_s`
     /// plus the tracking correction (module docs of [`GammaTrack`]); `rate_rad_s` itself when
     /// tracking is off (τ = 0) or the phase is another one. Latches the reference on the
-    /// phase's first input. Non-finite intermediate values give the design rate.
+    /// phase's first input, whose command carries the time tag `tag_periods`. Non-finite
+    /// intermediate values give the design rate.
     pub fn rate_command_rad_s(
         &mut self,
         phase: Phase,
@@ -233,6 +256,7 @@ impl GammaTrack {
         rate_rad_s: f64,
         nav: &NavInput,
         law: &LawParameters,
+        tag_periods: f64,
     ) -> f64 {
         let tau = law.tau_gamma_track_s;
         if phase != tracked || !(tau > 0.0) {
@@ -242,10 +266,12 @@ impl GammaTrack {
             *self = Self {
                 phase_code: tracked.code(),
                 tick0: nav.tick,
+                tag0_periods: tag_periods,
                 gamma0_rad: nav.gamma_rad,
             };
         }
-        let dt = nav.tick.saturating_sub(self.tick0) as f64 * law.guidance_period_s;
+        let dt = (nav.tick.saturating_sub(self.tick0) as f64 - self.tag0_periods)
+            * law.guidance_period_s;
         let gamma_ref = self.gamma0_rad + rate_rad_s * dt;
         let bound = law.gamma_q_max_rad / tau;
         let correction = clamp((gamma_ref - nav.gamma_rad) / tau, -bound, bound);
@@ -305,8 +331,23 @@ impl GammaDotBias {
         self.estimate_rad_s
     }
 
-    /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only).
-    pub fn record(&mut self, phase: Phase, nav: &NavInput, gamma_dot_model_rad_s: f64) {
+    /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only). A command
+    /// with time tag τ (`tag_periods`) is flown only for the last (1 − τ) of the period, the
+    /// previous one before it: the model's γ̇ over the period is the blend
+    /// `γ̇_model + τ·(γ̇_model,prev − γ̇_model)` ([`crate::phase`], "Time-tagged events").
+    pub fn record(
+        &mut self,
+        phase: Phase,
+        nav: &NavInput,
+        gamma_dot_model_rad_s: f64,
+        tag_periods: f64,
+    ) {
+        let gamma_dot_model_rad_s = match self.previous {
+            Some((_, _, prev)) if tag_periods > 0.0 => {
+                gamma_dot_model_rad_s + tag_periods * (prev - gamma_dot_model_rad_s)
+            }
+            _ => gamma_dot_model_rad_s,
+        };
         if phase <= Phase::PullUp && gamma_dot_model_rad_s.is_finite() {
             self.previous = Some((nav.tick, nav.gamma_rad, gamma_dot_model_rad_s));
         } else {

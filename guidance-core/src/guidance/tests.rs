@@ -39,6 +39,7 @@ fn seed_previous(g: &mut Guidance, n: &NavInput) {
         apogee_altitude_m: 400_000.0,
         speed_m_s: n.speed_m_s,
         mass_kg: n.mass_kg,
+        pitch_rad: 0.0,
     });
 }
 
@@ -680,21 +681,35 @@ fn gamma_tracking_corrects_a_sinking_initial_ascent() {
     let gamma0 = 0.02;
     let n1 = nav(7, 200.0, gamma0, 1000.0, 416_000.0, 22_000.0);
     // On the entry step the reference is the measured γ: no correction.
-    let c1 = t.rate_command_rad_s(Phase::InitialAscent, Phase::InitialAscent, rate, &n1, &law);
+    let c1 = t.rate_command_rad_s(
+        Phase::InitialAscent,
+        Phase::InitialAscent,
+        rate,
+        &n1,
+        &law,
+        0.0,
+    );
     assert_eq!(c1, rate);
     // 50 ticks (10 s) later γ has not moved: γ_ref − γ = 1.18e-3·10 s.
     let n2 = nav(57, 200.5, gamma0, 1000.0, 416_000.0, 22_050.0);
-    let c2 = t.rate_command_rad_s(Phase::InitialAscent, Phase::InitialAscent, rate, &n2, &law);
+    let c2 = t.rate_command_rad_s(
+        Phase::InitialAscent,
+        Phase::InitialAscent,
+        rate,
+        &n2,
+        &law,
+        0.0,
+    );
     let expected = rate + rate * 10.0 / tau;
     assert!((c2 - expected).abs() < 1e-12, "{c2} vs {expected}");
     // Another phase is not tracked; the pull-up latches its own reference on its first input.
     assert_eq!(
-        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law),
+        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law, 0.0),
         1.02e-5
     );
     let n3 = nav(90, 4400.0, 0.001, 33_000.0, 260_000.0, 88_000.0);
     assert_eq!(
-        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law),
+        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law, 0.0),
         1.02e-5
     );
     // In the kernel: a tracked kernel's first command equals the open-loop one.
@@ -736,7 +751,7 @@ fn gamma_dot_bias_estimate_learns_a_constant_model_error() {
     for k in 1..=500u64 {
         let n = nav(k, 300.0, gamma, 2000.0, 400_000.0, 40_000.0);
         est = b.update(Phase::InitialAscent, &n, &law);
-        b.record(Phase::InitialAscent, &n, model_rate);
+        b.record(Phase::InitialAscent, &n, model_rate, 0.0);
         gamma += (model_rate + error) * law.guidance_period_s;
     }
     assert!((est - error).abs() < 1e-8, "{est}");
@@ -763,8 +778,8 @@ fn gamma_dot_bias_estimate_is_bounded_and_finite_on_wild_inputs() {
         let n = nav(k, 300.0, g, 2000.0, 400_000.0, 40_000.0);
         let e = b.update(Phase::Cruise, &n, &law);
         assert!(e.is_finite() && e.abs() <= bound, "{e}");
-        b.record(Phase::Cruise, &n, f64::INFINITY);
-        b.record(Phase::Cruise, &n, 0.0);
+        b.record(Phase::Cruise, &n, f64::INFINITY, 0.0);
+        b.record(Phase::Cruise, &n, 0.0, 0.0);
     }
 }
 

@@ -20,8 +20,8 @@ pub const KIND_BYE: u8 = b'B';
 
 /// Kind byte (offset 3) of a **STATS** control frame (guidance node → plant: the node's
 /// end-of-run report, [`NodeStats`]), ASCII `'S'`. Layout in the [module docs](super) (STATS
-/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 120 bytes, header, twelve `u64` LE fields,
-/// 4 reserved zero bytes, CRC-32.
+/// frame): [`STATS_FRAME_LEN`] = [`CMD_FRAME_LEN`] = 128 bytes, header, twelve `u64` LE fields,
+/// 12 reserved zero bytes, CRC-32.
 pub const KIND_STATS: u8 = b'S';
 
 /// Kind byte (offset 3) of a **HELLO** control frame (plant → guidance node: open a session with
@@ -31,22 +31,22 @@ pub const KIND_HELLO: u8 = b'H';
 
 /// Kind byte (offset 3) of a **WELCOME** control frame (guidance node → plant: the session of the
 /// nonce in the header is open), ASCII `'W'`. [`WELCOME_FRAME_LEN`] = [`CMD_FRAME_LEN`] =
-/// 120 bytes, header, 100 reserved zero bytes, CRC-32.
+/// 128 bytes, header, 108 reserved zero bytes, CRC-32.
 pub const KIND_WELCOME: u8 = b'W';
 
 /// Length of a HELLO frame, bytes (100, the NAV frame length).
 pub const HELLO_FRAME_LEN: usize = NAV_FRAME_LEN;
 
-/// Length of a WELCOME frame, bytes (120, the CMD frame length).
+/// Length of a WELCOME frame, bytes (128, the CMD frame length).
 pub const WELCOME_FRAME_LEN: usize = CMD_FRAME_LEN;
 
-/// Reserved (zero) bytes of a WELCOME frame after the header (100).
+/// Reserved (zero) bytes of a WELCOME frame after the header (108).
 const WELCOME_RESERVED_LEN: usize = WELCOME_FRAME_LEN - HEADER_LEN - CRC_LEN;
 
 /// Length of a BYE frame, bytes (100, the NAV frame length).
 pub const BYE_FRAME_LEN: usize = NAV_FRAME_LEN;
 
-/// Length of a STATS frame, bytes (120, the CMD frame length).
+/// Length of a STATS frame, bytes (128, the CMD frame length).
 pub const STATS_FRAME_LEN: usize = CMD_FRAME_LEN;
 
 /// Reserved (zero) bytes of a BYE frame after the header (80).
@@ -55,11 +55,11 @@ const BYE_RESERVED_LEN: usize = BYE_FRAME_LEN - HEADER_LEN - CRC_LEN;
 /// Number of `u64` fields of a STATS frame.
 const STATS_FIELDS: usize = 12;
 
-/// Reserved (zero) bytes of a STATS frame after its fields (4).
+/// Reserved (zero) bytes of a STATS frame after its fields (12).
 const STATS_RESERVED_LEN: usize = STATS_FRAME_LEN - HEADER_LEN - 8 * STATS_FIELDS - CRC_LEN;
 
 const _: () =
-    assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 4 && WELCOME_RESERVED_LEN == 100);
+    assert!(BYE_RESERVED_LEN == 80 && STATS_RESERVED_LEN == 12 && WELCOME_RESERVED_LEN == 108);
 
 /// The guidance node's end-of-run report, the payload of a STATS frame: the timing of its kernel
 /// steps against a budget and the frames it rejected.

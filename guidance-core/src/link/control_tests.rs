@@ -41,7 +41,7 @@ fn resealed(mut f: Vec<u8>, edit: impl FnOnce(&mut [u8])) -> Vec<u8> {
 fn legacy(kind: u8, len: usize, body: &[u64]) -> Vec<u8> {
     let mut f = vec![0u8; len];
     f[0..2].copy_from_slice(b"SG");
-    f[2] = 2;
+    f[2] = 3;
     f[3] = kind;
     f[8..16].copy_from_slice(&S.to_le_bytes());
     for (i, v) in body.iter().enumerate() {

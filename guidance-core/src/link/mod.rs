@@ -10,7 +10,7 @@
 //! [`Guidance::step`](crate::Guidance::step) returned. At the end of a run the plant sends a
 //! **BYE** control frame and the node answers with a **STATS** control frame carrying its
 //! [`NodeStats`]. Every frame has a fixed length given by its kind (plant → node: NAV, HELLO, BYE,
-//! [`NAV_FRAME_LEN`] = 100 bytes; node → plant: CMD, WELCOME, STATS, [`CMD_FRAME_LEN`] = 120
+//! [`NAV_FRAME_LEN`] = 100 bytes; node → plant: CMD, WELCOME, STATS, [`CMD_FRAME_LEN`] = 128
 //! bytes), and encoding or decoding a frame is a bounded, allocation-free, panic-free sequence of
 //! byte copies.
 //!
@@ -54,7 +54,7 @@
 //! | offset | size | field | unit / encoding |
 //! |---:|---:|---|---|
 //! | 0 | 2 | magic | ASCII `b"SG"` = `0x53 0x47` ([`MAGIC`]) |
-//! | 2 | 1 | protocol version | `u8`, [`PROTOCOL_VERSION`] = 2 |
+//! | 2 | 1 | protocol version | `u8`, [`PROTOCOL_VERSION`] = 3 |
 //! | 3 | 1 | kind | `u8`: [`KIND_NAV`] = `0x4E` (`'N'`), [`KIND_CMD`] = `0x43` (`'C'`), [`KIND_HELLO`] = `0x48` (`'H'`), [`KIND_WELCOME`] = `0x57` (`'W'`), [`KIND_BYE`] = `0x42` (`'B'`) or [`KIND_STATS`] = `0x53` (`'S'`) |
 //! | 4 | 4 | sequence number | `u32` LE, count [-] |
 //! | 8 | 8 | session nonce | `u64` LE, chosen by the plant in its HELLO, never 0 |
@@ -79,7 +79,7 @@
 //! | 88 | 8 | [`NavInput::density_scale_height_m`] | m, `f64` bits LE |
 //! | 96 | 4 | CRC-32 of bytes 0..96 | `u32` LE |
 //!
-//! # CMD frame (guidance node → plant), [`CMD_FRAME_LEN`] = 120 bytes
+//! # CMD frame (guidance node → plant), [`CMD_FRAME_LEN`] = 128 bytes
 //!
 //! The payload is ordered by field size (eight-byte fields first) so that every `f64`/`u64` sits
 //! at a multiple of 8 and every `u32`, the CRC included, at a multiple of 4: a receiver may
@@ -99,13 +99,14 @@
 //! | 80 | 8 | [`Telemetry::rocket_thrust_est_n`] | N, `f64` bits LE |
 //! | 88 | 8 | [`Telemetry::apogee_altitude_m`] | m, `f64` bits LE |
 //! | 96 | 8 | [`Telemetry::pitch_rad`] | rad, `f64` bits LE |
-//! | 104 | 4 | [`Command::faults`] | bit flags ([`Faults::bits`]), `u32` LE |
-//! | 108 | 4 | [`Telemetry::solve_iterations`] | count, `u32` LE |
-//! | 112 | 1 | [`Command::phase`] | [`Phase::code`](crate::Phase::code), `u8` 1..=5 |
-//! | 113 | 1 | [`Command::rocket_on`] | `u8` 0 = off, 1 = on |
-//! | 114 | 1 | [`Telemetry::solve_status`](field@Telemetry::solve_status) | [`SolveStatus::code`](crate::law::SolveStatus::code), `u8` (any value is carried) |
-//! | 115 | 1 | reserved | `u8`, must be 0 |
-//! | 116 | 4 | CRC-32 of bytes 0..116 | `u32` LE |
+//! | 104 | 8 | [`Command::time_tag_periods`] | guidance periods [0, 1], `f64` bits LE |
+//! | 112 | 4 | [`Command::faults`] | bit flags ([`Faults::bits`]), `u32` LE |
+//! | 116 | 4 | [`Telemetry::solve_iterations`] | count, `u32` LE |
+//! | 120 | 1 | [`Command::phase`] | [`Phase::code`](crate::Phase::code), `u8` 1..=5 |
+//! | 121 | 1 | [`Command::rocket_on`] | `u8` 0 = off, 1 = on |
+//! | 122 | 1 | [`Telemetry::solve_status`](field@Telemetry::solve_status) | [`SolveStatus::code`](crate::law::SolveStatus::code), `u8` (any value is carried) |
+//! | 123 | 1 | reserved | `u8`, must be 0 |
+//! | 124 | 4 | CRC-32 of bytes 0..124 | `u32` LE |
 //!
 //! # HELLO frame (plant → guidance node), [`HELLO_FRAME_LEN`] = 100 bytes
 //!
@@ -118,15 +119,15 @@
 //! | 16 | 80 | reserved | must be 0 |
 //! | 96 | 4 | CRC-32 of bytes 0..96 | `u32` LE |
 //!
-//! # WELCOME frame (guidance node → plant), [`WELCOME_FRAME_LEN`] = 120 bytes
+//! # WELCOME frame (guidance node → plant), [`WELCOME_FRAME_LEN`] = 128 bytes
 //!
 //! The node's answer to a HELLO it accepted: the session of the nonce in the header is open.
 //!
 //! | offset | size | field | unit / encoding |
 //! |---:|---:|---|---|
 //! | 0 | 16 | header | as above, kind = [`KIND_WELCOME`], session = the HELLO's nonce |
-//! | 16 | 100 | reserved | must be 0 |
-//! | 116 | 4 | CRC-32 of bytes 0..116 | `u32` LE |
+//! | 16 | 108 | reserved | must be 0 |
+//! | 124 | 4 | CRC-32 of bytes 0..124 | `u32` LE |
 //!
 //! # BYE frame (plant → guidance node), [`BYE_FRAME_LEN`] = 100 bytes
 //!
@@ -141,7 +142,7 @@
 //! | 16 | 80 | reserved | must be 0 |
 //! | 96 | 4 | CRC-32 of bytes 0..96 | `u32` LE |
 //!
-//! # STATS frame (guidance node → plant), [`STATS_FRAME_LEN`] = 120 bytes
+//! # STATS frame (guidance node → plant), [`STATS_FRAME_LEN`] = 128 bytes
 //!
 //! The node's end-of-run report, [`NodeStats`]. Same length as a CMD frame, so it travels in the
 //! CMD stream; a STATS frame fed to [`decode_cmd`] is [`LinkError::Kind`], never a command.
@@ -161,8 +162,8 @@
 //! | 88 | 8 | [`NodeStats::foreign_frames`] | count, `u64` LE |
 //! | 96 | 8 | [`NodeStats::step_mean_ns`] | ns, `u64` LE |
 //! | 104 | 8 | [`NodeStats::stack_high_water_bytes`] | bytes, `u64` LE (0: not measured) |
-//! | 112 | 4 | reserved | must be 0 |
-//! | 116 | 4 | CRC-32 of bytes 0..116 | `u32` LE |
+//! | 112 | 12 | reserved | must be 0 |
+//! | 124 | 4 | CRC-32 of bytes 0..124 | `u32` LE |
 //!
 //! # CRC
 //!
@@ -235,7 +236,7 @@ use crate::{Command, Faults, NavInput, Telemetry};
 pub const MAGIC: [u8; 2] = *b"SG";
 
 /// Protocol version carried in byte 2 of every frame; a decoder accepts only this version.
-pub const PROTOCOL_VERSION: u8 = 2;
+pub const PROTOCOL_VERSION: u8 = 3;
 
 /// Kind byte (offset 3) of a NAV frame (plant → guidance node), ASCII `'N'`.
 pub const KIND_NAV: u8 = b'N';
@@ -254,16 +255,17 @@ pub const CRC_LEN: usize = 4;
 pub const NAV_PAYLOAD_LEN: usize = 8 + 9 * 8;
 
 /// CMD payload length, bytes: tick (8) + three `f64` commands (24) + seven `f64` telemetry (56)
-/// + faults (4) + solve iterations (4) + phase, rocket on, solve status, reserved (1 each).
-pub const CMD_PAYLOAD_LEN: usize = 8 + 3 * 8 + 7 * 8 + 4 + 4 + 4;
+/// + the time tag (8) + faults (4) + solve iterations (4) + phase, rocket on, solve status,
+/// reserved (1 each).
+pub const CMD_PAYLOAD_LEN: usize = 8 + 3 * 8 + 7 * 8 + 8 + 4 + 4 + 4;
 
 /// Total NAV frame length, bytes (100).
 pub const NAV_FRAME_LEN: usize = HEADER_LEN + NAV_PAYLOAD_LEN + CRC_LEN;
 
-/// Total CMD frame length, bytes (120).
+/// Total CMD frame length, bytes (128).
 pub const CMD_FRAME_LEN: usize = HEADER_LEN + CMD_PAYLOAD_LEN + CRC_LEN;
 
-const _: () = assert!(NAV_FRAME_LEN == 100 && CMD_FRAME_LEN == 120);
+const _: () = assert!(NAV_FRAME_LEN == 100 && CMD_FRAME_LEN == 128);
 
 /// Why a frame was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -403,6 +405,7 @@ pub fn encode_cmd(session: u64, seq: u32, cmd: &Command) -> [u8; CMD_FRAME_LEN] 
     w.f64(t.rocket_thrust_est_n);
     w.f64(t.apogee_altitude_m);
     w.f64(t.pitch_rad);
+    w.f64(cmd.time_tag_periods);
     w.u32(cmd.faults.bits());
     w.u32(t.solve_iterations);
     w.u8(cmd.phase.code());
@@ -438,6 +441,7 @@ pub fn decode_cmd(frame: &[u8], session: u64) -> Result<(u32, Command), LinkErro
     let rocket_thrust_est_n = r.f64()?;
     let apogee_altitude_m = r.f64()?;
     let pitch_rad = r.f64()?;
+    let time_tag_periods = r.f64()?;
     let faults = Faults::from_bits(r.u32()?);
     let solve_iterations = r.u32()?;
     let phase = r.phase()?;
@@ -456,6 +460,7 @@ pub fn decode_cmd(frame: &[u8], session: u64) -> Result<(u32, Command), LinkErro
             turboramjet_throttle,
             ramscramjet_throttle,
             rocket_on,
+            time_tag_periods,
             faults,
             telemetry: Telemetry {
                 gamma_dot_cmd_rad_s,

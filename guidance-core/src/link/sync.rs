@@ -21,7 +21,7 @@ use super::{
     KIND_WELCOME, MAGIC, NAV_FRAME_LEN, PROTOCOL_VERSION,
 };
 
-/// Length of the longest frame, bytes (the CMD stream's, 120).
+/// Length of the longest frame, bytes (the CMD stream's, 128).
 pub const MAX_FRAME_LEN: usize = CMD_FRAME_LEN;
 
 /// Bytes a [`FrameScanner`] buffers (two longest frames).

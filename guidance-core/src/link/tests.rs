@@ -81,6 +81,8 @@ fn cmd_from(
         turboramjet_throttle: f[1],
         ramscramjet_throttle: f[2],
         rocket_on,
+        // A time-tagged command: the tag's bits round-trip like every other f64.
+        time_tag_periods: 0.375,
         faults: Faults::from_bits(faults),
         telemetry: Telemetry {
             gamma_dot_cmd_rad_s: f[3],
@@ -181,7 +183,7 @@ fn crc_over_whole_frame_is_the_residue() {
 #[test]
 fn frame_lengths() {
     assert_eq!(NAV_FRAME_LEN, 100);
-    assert_eq!(CMD_FRAME_LEN, 120);
+    assert_eq!(CMD_FRAME_LEN, 128);
     assert_eq!(encode_nav(S, 0, &ordinary_nav()).len(), NAV_FRAME_LEN);
     assert_eq!(encode_cmd(S, 0, &ordinary_cmd()).len(), CMD_FRAME_LEN);
 }
@@ -196,7 +198,7 @@ fn nav_layout_matches_docs() {
     let n = ordinary_nav();
     let f = encode_nav(S, 0xA1B2_C3D4, &n);
     assert_eq!(&f[0..2], b"SG");
-    assert_eq!(f[2], 2);
+    assert_eq!(f[2], 3);
     assert_eq!(f[3], b'N');
     assert_eq!(at::<4>(&f, 4), 0xA1B2_C3D4u32.to_le_bytes());
     assert_eq!(at::<8>(&f, 8), S.to_le_bytes());
@@ -235,7 +237,7 @@ fn cmd_layout_matches_docs() {
     );
     let f = encode_cmd(S, 9, &c);
     assert_eq!(&f[0..2], b"SG");
-    assert_eq!(f[2], 2);
+    assert_eq!(f[2], 3);
     assert_eq!(f[3], b'C');
     assert_eq!(at::<4>(&f, 4), 9u32.to_le_bytes());
     assert_eq!(at::<8>(&f, 8), S.to_le_bytes());
@@ -252,17 +254,18 @@ fn cmd_layout_matches_docs() {
         (80, t.rocket_thrust_est_n),
         (88, t.apogee_altitude_m),
         (96, t.pitch_rad),
+        (104, c.time_tag_periods),
     ];
     for (off, v) in fields {
         assert_eq!(at::<8>(&f, off), v.to_bits().to_le_bytes(), "offset {off}");
     }
-    assert_eq!(at::<4>(&f, 104), 0xDEAD_BEEFu32.to_le_bytes());
-    assert_eq!(at::<4>(&f, 108), 0x1122_3344u32.to_le_bytes());
-    assert_eq!(f[112], 3);
-    assert_eq!(f[113], 1);
-    assert_eq!(f[114], 0x5A);
-    assert_eq!(f[115], 0);
-    assert_eq!(at::<4>(&f, 116), crc32(&f[..116]).to_le_bytes());
+    assert_eq!(at::<4>(&f, 112), 0xDEAD_BEEFu32.to_le_bytes());
+    assert_eq!(at::<4>(&f, 116), 0x1122_3344u32.to_le_bytes());
+    assert_eq!(f[120], 3);
+    assert_eq!(f[121], 1);
+    assert_eq!(f[122], 0x5A);
+    assert_eq!(f[123], 0);
+    assert_eq!(at::<4>(&f, 124), crc32(&f[..124]).to_le_bytes());
 }
 
 // ---------------------------------------------------------------- round trips
@@ -631,17 +634,17 @@ fn wrong_length_is_reported() {
         })
     );
     assert_eq!(
-        decode_cmd(&c[..119], S),
+        decode_cmd(&c[..127], S),
         Err(LinkError::Length {
-            expected: 120,
-            found: 119
+            expected: 128,
+            found: 127
         })
     );
     // the kinds differ in length: a NAV frame fed to decode_cmd is a length error, and back
     assert_eq!(
         decode_cmd(&n, S),
         Err(LinkError::Length {
-            expected: 120,
+            expected: 128,
             found: 100
         })
     );
@@ -649,7 +652,7 @@ fn wrong_length_is_reported() {
         decode_nav(&c, S),
         Err(LinkError::Length {
             expected: 100,
-            found: 120
+            found: 128
         })
     );
 }
@@ -681,7 +684,7 @@ fn wrong_magic_is_reported() {
 
 #[test]
 fn wrong_version_is_reported() {
-    for v in [0u8, 1, 3, 0xFF] {
+    for v in [0u8, 1, 2, 0xFF] {
         let f = resealed(encode_nav(S, 1, &ordinary_nav()).to_vec(), |f| f[2] = v);
         assert_eq!(decode_nav(&f, S), Err(LinkError::Version { found: v }));
         let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[2] = v);
@@ -713,14 +716,14 @@ fn wrong_kind_is_reported() {
 fn bad_phase_code_with_valid_crc_is_a_field_error() {
     for code in [0u8, 6, 0x80, 0xFF] {
         let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| {
-            f[112] = code
+            f[120] = code
         });
         assert_eq!(crc32(&f), CRC32_RESIDUE);
         assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
     }
     for code in 1u8..=5 {
         let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| {
-            f[112] = code
+            f[120] = code
         });
         assert_eq!(
             decode_cmd(&f, S).unwrap().1.phase,
@@ -732,9 +735,9 @@ fn bad_phase_code_with_valid_crc_is_a_field_error() {
 #[test]
 fn bad_bool_and_reserved_bytes_are_field_errors() {
     for b in [2u8, 0x80, 0xFF] {
-        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[113] = b);
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[121] = b);
         assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
-        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[115] = b);
+        let f = resealed(encode_cmd(S, 1, &ordinary_cmd()).to_vec(), |f| f[123] = b);
         assert_eq!(decode_cmd(&f, S), Err(LinkError::Field));
     }
 }
@@ -747,7 +750,7 @@ fn checks_run_in_the_documented_order() {
     f[2] = 9;
     f[3] = 0;
     f[8] ^= 1;
-    f[112] = 0;
+    f[120] = 0;
     assert!(matches!(decode_cmd(&f, S), Err(LinkError::Crc { .. })));
     // resealed: magic before version before kind before fields
     let f = resealed(f, |_| {});

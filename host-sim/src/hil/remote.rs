@@ -67,6 +67,8 @@ pub enum CommandFault {
     TurboramjetThrottle,
     /// The ram/scramjet throttle is not a finite number in [0, 1].
     RamscramjetThrottle,
+    /// The time tag is not a finite number of guidance periods in [0, 1].
+    TimeTag,
 }
 
 impl std::fmt::Display for CommandFault {
@@ -76,13 +78,14 @@ impl std::fmt::Display for CommandFault {
             CommandFault::AlphaOutOfLimits => "angle of attack outside the kernel's limits",
             CommandFault::TurboramjetThrottle => "turboramjet throttle outside [0, 1]",
             CommandFault::RamscramjetThrottle => "ram/scramjet throttle outside [0, 1]",
+            CommandFault::TimeTag => "time tag outside [0, 1] guidance periods",
         })
     }
 }
 
 impl CommandLimits {
-    /// Check `cmd`: finite α within `[alpha_min_rad, alpha_max_rad]`, throttles in [0, 1]
-    /// (NaN fails every comparison, so it is out of range).
+    /// Check `cmd`: finite α within `[alpha_min_rad, alpha_max_rad]`, throttles and the time tag
+    /// in [0, 1] (NaN fails every comparison, so it is out of range).
     ///
     /// # Errors
     ///
@@ -97,6 +100,8 @@ impl CommandLimits {
             Err(CommandFault::TurboramjetThrottle)
         } else if !unit(cmd.ramscramjet_throttle) {
             Err(CommandFault::RamscramjetThrottle)
+        } else if !unit(cmd.time_tag_periods) {
+            Err(CommandFault::TimeTag)
         } else {
             Ok(())
         }
@@ -510,6 +515,7 @@ mod tests {
             turboramjet_throttle: turbo,
             ramscramjet_throttle: ram,
             rocket_on: false,
+            time_tag_periods: 0.0,
             faults: Faults::from_bits(0),
             telemetry: Telemetry {
                 gamma_dot_cmd_rad_s: 0.0,

@@ -59,6 +59,7 @@ impl Fnv1a64 {
         self.f64(c.turboramjet_throttle);
         self.f64(c.ramscramjet_throttle);
         self.bytes(&[u8::from(c.rocket_on)]);
+        self.f64(c.time_tag_periods);
         self.bytes(&c.faults.bits().to_le_bytes());
         let t = &c.telemetry;
         for x in [

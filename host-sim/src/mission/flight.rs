@@ -655,6 +655,42 @@ fn burnout_fraction(mut margin: impl FnMut(f64) -> f64, m0: f64, m1: f64) -> f64
     hi
 }
 
+/// The previous period's command, held for the first `tag_periods` of a time-tagged step.
+#[derive(Debug, Clone, Copy)]
+struct Held {
+    cmd: Command,
+    tag_periods: f64,
+}
+
+/// The plant state `h_s` into a guidance period of length `dt_s` from `y`, under `cmd` (its
+/// first RK4 stage `k1` at `y`) — or, for a time-tagged command, under the held previous
+/// command up to `tag·dt_s` and `cmd` after it (guidance_core::phase, "Time-tagged events").
+/// Without a hold this is exactly `plant.rk4_from(y, cmd, h_s, k1, trig)`.
+#[allow(clippy::too_many_arguments)]
+fn advance(
+    plant: &mut Plant<'_>,
+    y: &PlantState,
+    cmd: &Command,
+    k1: &PlantState,
+    trig: AlphaTrig,
+    hold: Option<Held>,
+    h_s: f64,
+    dt_s: f64,
+) -> PlantState {
+    match hold {
+        None => plant.rk4_from(y, cmd, h_s, k1, trig),
+        Some(held) => {
+            let h0 = held.tag_periods * dt_s;
+            if h_s <= h0 {
+                plant.rk4(y, &held.cmd, h_s)
+            } else {
+                let ya = plant.rk4(y, &held.cmd, h0);
+                plant.rk4(&ya, cmd, h_s - h0)
+            }
+        }
+    }
+}
+
 /// `cmd` with every engine off (the plant's latched cut-off).
 fn engines_off(cmd: &Command) -> Command {
     Command {
@@ -776,6 +812,8 @@ fn fly_traced(
     // input on every step the kernel advances its own (an armed, accepted step), so that it
     // holds the kernel's predictor state bit for bit, also for a kernel behind a link.
     let mut predictor = coast::CoastPredictor::new();
+    // The command flown in the previous period (held until a time-tagged command takes effect).
+    let mut flown_prev: Option<Command> = None;
     loop {
         let t = tick as f64 * dt;
         let fail = |reason| Failure {
@@ -859,6 +897,19 @@ fn fly_traced(
             Some(d) => actuators.respond(&d.actuator, &cmd, tick, dt),
             None => cmd,
         };
+        // A time-tagged command (an engine or phase event) takes effect `tag·dt` into the
+        // period; the previous command is flown until then (guidance_core::phase, "Time-tagged
+        // events"). Untagged steps (all but a few per flight) take the single-command path.
+        let tag = cmd.time_tag_periods;
+        let hold = match flown_prev {
+            Some(p) if !cut && tag > 0.0 && tag <= 1.0 => Some(Held {
+                cmd: p,
+                tag_periods: tag,
+            }),
+            _ => None,
+        };
+        let tag = hold.map_or(0.0, |h| h.tag_periods);
+        let t_eff = t + tag * dt;
         // The plant at y under the flown command, once: the step's peaks and samples and RK4's
         // first stage.
         let trig = AlphaTrig::of(&cmd);
@@ -866,16 +917,16 @@ fn fly_traced(
         if cmd.phase != prev_phase {
             match cmd.phase {
                 Phase::PullUp => {
-                    traj.pull_up_start_s = t;
+                    traj.pull_up_start_s = t_eff;
                     traj.cruise_end_mach = nav.mach;
                 }
-                Phase::OrbitInsertion => traj.ab_shutdown_s = t,
+                Phase::OrbitInsertion => traj.ab_shutdown_s = t_eff,
                 _ => {}
             }
             prev_phase = cmd.phase;
         }
         if traj.switch_time_s.is_nan() && cmd.ramscramjet_throttle > 0.0 {
-            traj.switch_time_s = t;
+            traj.switch_time_s = t_eff;
             traj.switch_mach = nav.mach;
         }
         if traj.sj_saturation_s.is_nan()
@@ -885,10 +936,14 @@ fn fly_traced(
             traj.sj_saturation_s = t;
         }
         if cmd.rocket_on && traj.rocket_ignition_s.is_nan() {
-            traj.rocket_ignition_s = t;
+            traj.rocket_ignition_s = t_eff;
         }
-        if cmd.rocket_on && cmd.ramscramjet_throttle > 0.0 {
-            traj.overlap_s += dt;
+        let overlap = |c: &Command| c.rocket_on && c.ramscramjet_throttle > 0.0;
+        if overlap(&cmd) {
+            traj.overlap_s += (1.0 - tag) * dt;
+        }
+        if let Some(h) = hold.filter(|h| overlap(&h.cmd)) {
+            traj.overlap_s += h.tag_periods * dt;
         }
         traj.max_q_pa = traj.max_q_pa.max(ev.q_pa);
         traj.max_load_factor = traj.max_load_factor.max(ev.load_factor);
@@ -915,7 +970,7 @@ fn fly_traced(
                 load_factor: ev.load_factor,
             });
         }
-        let mut y1 = plant.rk4_from(&y, &cmd, dt, &ev.rates, trig);
+        let mut y1 = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, dt, dt);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
         let tk = tick as f64;
@@ -930,19 +985,28 @@ fn fly_traced(
             let m0 = cutoff_margin(setup, &predictor, disp, &y, tick, tk);
             let hi = burnout_fraction(
                 |f| {
-                    let yf = plant.rk4_from(&y, &cmd, f * dt, &ev.rates, trig);
+                    let yf = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, f * dt, dt);
                     cutoff_margin(setup, &predictor, disp, &yf, tick, tk + f)
                 },
                 m0,
                 m1,
             );
-            let yb = plant.rk4_from(&y, &cmd, hi * dt, &ev.rates, trig);
+            let yb = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, hi * dt, dt);
             let nb = nav_at(disp, &yb, 0, tick);
             record_burnout(&mut traj, setup, t + hi * dt, &yb, &nb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
-        *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg;
+        match hold {
+            // The held part of the period belongs to the previous command's phase.
+            Some(h) if h.cmd.phase != cmd.phase && !cut => {
+                let ya = plant.rk4(&y, &h.cmd, h.tag_periods * dt);
+                *phase_slot(&mut traj.by_phase, h.cmd.phase) += y.mass_kg - ya.mass_kg;
+                *phase_slot(&mut traj.by_phase, cmd.phase) += ya.mass_kg - y1.mass_kg;
+            }
+            _ => *phase_slot(&mut traj.by_phase, cmd.phase) += y.mass_kg - y1.mass_kg,
+        }
+        flown_prev = Some(cmd);
         y = y1;
         tick += 1;
     }

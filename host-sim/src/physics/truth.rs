@@ -453,6 +453,7 @@ mod tests {
             turboramjet_throttle: phi_trj,
             ramscramjet_throttle: phi_sj,
             rocket_on: rocket,
+            time_tag_periods: 0.0,
             faults: guidance_core::Faults::empty(),
             telemetry: guidance_core::Telemetry::default(),
         }

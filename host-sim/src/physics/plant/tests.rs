@@ -21,6 +21,7 @@ fn off() -> Command {
         turboramjet_throttle: 0.0,
         ramscramjet_throttle: 0.0,
         rocket_on: false,
+        time_tag_periods: 0.0,
         faults: guidance_core::Faults::empty(),
         telemetry: guidance_core::Telemetry::default(),
     }
