@@ -167,8 +167,9 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,880 before the merge).
     max: 64_000,
     stack_bytes: 2048,
-    // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB)
-    flash_bytes: 71_000,
+    // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB); the time
+    // tags of issue 9 item 5: 71,120 B
+    flash_bytes: 72_000,
 };
 
 #[test]
@@ -214,8 +215,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             mean: 46_500,
             max: 64_000,
             stack_bytes: 2048,
-            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor
-            flash_bytes: 71_000,
+            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
+            // the time tags (issue 9 item 5): 71,120 B
+            flash_bytes: 72_000,
         },
     );
     let link = &v["hil"]["link"];

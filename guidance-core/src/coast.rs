@@ -36,6 +36,15 @@
 //! 0.3 % of ρ. The coast drag increment of the closed inlets was the other 1.5 m/s the plant
 //! flew and the predictor did not know.)
 //!
+//! **Above the exit.** The standard profile is clamped above 120 km, so a step ending above the
+//! exit would integrate drag at ρ(120 km) over its overshoot (up to a 64-s step): the predicted
+//! apogee then jumped by ≈ 90 m whenever the number of steps changed, and the payload with it
+//! (issue 9 item 5). The density is therefore multiplied by a taper that falls linearly from 1
+//! at h_exit to 0 at `h_exit + ` [`COAST_TAPER_M`] (5 km; the US76 density there is 2·10⁻⁸ kg/m³,
+//! its drag a fraction of a metre of apogee), and a prediction ends at `h_exit + COAST_TAPER_M`
+//! (written h_exit below): beyond it the coast is drag-free and the overshoot of the last step
+//! only adds RK4 truncation error.
+//!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back
 //! (its Kepler apogee is below `h_exit`: it can no longer leave the atmosphere, and a state that

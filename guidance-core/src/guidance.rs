@@ -35,6 +35,11 @@
 //!    needs the previous accepted input near it (the persistence rule of [`crate::phase`]), so
 //!    one outlying input cannot change the phase, latch an engine, or cut the rocket.
 //!
+//! **Time tags.** An engine event latched in stage 2 (Mach-3 switch, THR ignition) tags this
+//! step's command, a phase event of stage 4 (points C and E) the new phase's first command, with
+//! the crossing's position in the sampling period ([`Command::time_tag_periods`],
+//! [`crate::phase`] "Time-tagged events"); every other command has tag 0.
+//!
 //! Every telemetry field is finite (a non-finite value is reported as 0, the apogee as 1e12 m).
 //!
 //! The whole state has the fixed size [`GUIDANCE_STATE_BYTES`]; nothing allocates, nothing

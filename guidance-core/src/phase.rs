@@ -350,6 +350,50 @@ mod tests {
     }
 
     #[test]
+    fn crossing_fraction_interpolates_and_is_total() {
+        assert_eq!(crossing_fraction(2.9, 3.1, 3.0), 0.5);
+        // decreasing variable (point E's q, THR's thrust-to-weight)
+        assert_eq!(crossing_fraction(6_000.0, 4_000.0, 5_500.0), 0.25);
+        // outside the period clamps; no change or NaN gives 0 (at once)
+        assert_eq!(crossing_fraction(2.0, 2.5, 3.0), 1.0);
+        assert_eq!(crossing_fraction(3.1, 3.2, 3.0), 0.0);
+        assert_eq!(crossing_fraction(3.0, 3.0, 3.0), 0.0);
+        assert_eq!(crossing_fraction(f64::NAN, 3.0, 3.0), 0.0);
+        assert_eq!(crossing_fraction(1.0, f64::INFINITY, 3.0), 0.0);
+    }
+
+    #[test]
+    fn points_c_and_e_carry_the_crossing_as_their_time_tag() {
+        let (d, l) = (DesignParameters::TABLE_1, LawParameters::REFERENCE);
+        // point C: M_pull crossed 3/4 of the way from the previous Mach to this one
+        let mut i = input(false, false, 90_000.0);
+        let dm = 0.004;
+        i.mach = d.mach_pull + 0.25 * dm;
+        i.previous = i.previous.map(|p| Previous {
+            mach: d.mach_pull - 0.75 * dm,
+            ..p
+        });
+        let t = transition(Phase::Cruise, &i, &d, &l);
+        assert_eq!(t.next, Phase::PullUp);
+        assert!((t.event_tag_periods - 0.75).abs() < 1e-9, "{t:?}");
+        // point E: q fell through q_ab,min 40 % into the period; the pitch is interpolated
+        let mut i = input(true, false, l.q_ab_min_pa - 60.0);
+        i.pitch_rad = 0.30;
+        i.previous = i.previous.map(|p| Previous {
+            q_pa: l.q_ab_min_pa + 40.0,
+            pitch_rad: 0.20,
+            ..p
+        });
+        let t = transition(Phase::PullUp, &i, &d, &l);
+        assert_eq!(t.next, Phase::OrbitInsertion);
+        assert!((t.event_tag_periods - 0.4).abs() < 1e-9, "{t:?}");
+        assert!((t.pitch_hold_rad.unwrap() - 0.24).abs() < 1e-9, "{t:?}");
+        // no event: no tag
+        let t = transition(Phase::OrbitInsertion, &input(true, false, 1.0), &d, &l);
+        assert_eq!((t.next, t.event_tag_periods), (Phase::OrbitInsertion, 0.0));
+    }
+
+    #[test]
     fn pull_up_with_the_rocket_lit_cuts_off_to_coast_before_point_e() {
         let (d, l) = (DesignParameters::TABLE_1, LawParameters::REFERENCE);
         // Cut-off in pull-up, even on the step where the air-breathers also reach their limit.
