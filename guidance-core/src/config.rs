@@ -171,6 +171,26 @@ pub struct LawParameters {
     /// γ̇ at the previous command), bounded by ±γ_q,max/τ_γ, and the laws command the model
     /// `γ̇_desired − δ̂` ([`crate::guidance`] module docs; docs/model.md, "Flight-path tracking").
     pub tau_gamma_dot_bias_s: f64,
+    /// Propellant-utilization gain g₊ of the tank-aware pull-up (point C) when the LH2 burned is
+    /// below the nominal (the pull-up moves later) [-]. With g₊ or g₋ > 0 point C is at
+    /// `M_pull + clamp(−g·(F − F_ref(M))/s, ±ΔM_max)`, g = g₊ for a later and g₋ for an earlier
+    /// pull-up, F the LH2 burned so far as a fraction of the first navigated mass
+    /// ([`crate::pu`]; docs/model.md, "Propellant utilization"); both 0 = the pull-up at M_pull.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pu_gain_late: f64,
+    /// PU gain g₋ when the LH2 burned is above the nominal (the pull-up moves earlier) [-].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pu_gain_early: f64,
+    /// F_C: the nominal flight's LH2 burned at M_pull, fraction of the initial mass [-] (PU).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pu_lh2_fraction_at_pull: f64,
+    /// s: the nominal flight's LH2 burned per Mach in the late cruise, fraction of the initial
+    /// mass [1/Mach] (PU; must be > 0 when a PU gain is > 0).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pu_lh2_fraction_per_mach: f64,
+    /// ΔM_max: largest PU shift of the pull-up Mach [-].
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pu_mach_shift_max: f64,
 }
 
 impl LawParameters {
@@ -199,6 +219,11 @@ impl LawParameters {
         guidance_period_s: 0.2,
         tau_gamma_track_s: 0.0,
         tau_gamma_dot_bias_s: 0.0,
+        pu_gain_late: 0.0,
+        pu_gain_early: 0.0,
+        pu_lh2_fraction_at_pull: 0.0,
+        pu_lh2_fraction_per_mach: 0.0,
+        pu_mach_shift_max: 0.0,
     };
 }
 
@@ -301,7 +326,7 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 8] = [
+        let nonneg: [(&'static str, f64); 13] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
             ("coast_cd0_increment", v.coast_cd0_increment),
@@ -309,6 +334,11 @@ impl GuidanceConfig {
             ("phi_min", l.phi_min),
             ("tau_gamma_track_s", l.tau_gamma_track_s),
             ("tau_gamma_dot_bias_s", l.tau_gamma_dot_bias_s),
+            ("pu_gain_late", l.pu_gain_late),
+            ("pu_gain_early", l.pu_gain_early),
+            ("pu_lh2_fraction_at_pull", l.pu_lh2_fraction_at_pull),
+            ("pu_lh2_fraction_per_mach", l.pu_lh2_fraction_per_mach),
+            ("pu_mach_shift_max", l.pu_mach_shift_max),
             ("omega_rad_s", p.omega_rad_s),
         ];
         for (field, value) in nonneg {
@@ -326,6 +356,12 @@ impl GuidanceConfig {
             return Err(ConfigError {
                 field: "alpha_min_rad",
                 expected: "finite alpha_min_rad < alpha_max_rad",
+            });
+        }
+        if (l.pu_gain_late > 0.0 || l.pu_gain_early > 0.0) && !(l.pu_lh2_fraction_per_mach > 0.0) {
+            return Err(ConfigError {
+                field: "pu_lh2_fraction_per_mach",
+                expected: "a number > 0 when a PU gain is > 0",
             });
         }
         if l.phi_min >= 1.0 {

@@ -43,12 +43,13 @@
 mod laws;
 
 use crate::coast;
-use crate::config::{ConfigError, GuidanceConfig, LawParameters};
+use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry};
 use crate::law::SolveStatus;
 use crate::model::OnboardTables;
 use crate::orbit;
 use crate::phase::{self, Phase, Previous, TransitionInput};
+use crate::pu;
 use crate::reference;
 use crate::schedule::{AirBreather, Schedule};
 use crate::validate::{self, TickGate};
@@ -89,6 +90,8 @@ pub struct GuidanceState {
     gamma_dot_bias: laws::GammaDotBias,
     /// The time-sliced coast predictor of the cut-off (advanced on armed steps).
     predictor: coast::CoastPredictor,
+    /// Propellant utilization: the tank-aware pull-up Mach ([`crate::pu`]).
+    pu: pu::Utilization,
 }
 
 impl GuidanceState {
@@ -118,6 +121,7 @@ impl GuidanceState {
             gamma_track: laws::GammaTrack::default(),
             gamma_dot_bias: laws::GammaDotBias::default(),
             predictor: coast::CoastPredictor::new(),
+            pu: pu::Utilization::default(),
         }
     }
 
@@ -335,6 +339,14 @@ impl Guidance {
             (ra - planet.radius_m, false)
         };
         let pitch = alpha + nav.gamma_rad;
+        // Propellant utilization: point C at the tank-aware pull-up Mach (crate::pu; exactly
+        // design.mach_pull when PU is off).
+        let design_c = DesignParameters {
+            mach_pull: st
+                .pu
+                .pull_mach(phase, nav, previous.as_ref(), &design, &law_p),
+            ..design
+        };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
         // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
         // *and* the persistence rule) is the very decision that gives this step's own command
@@ -353,7 +365,7 @@ impl Guidance {
                 pitch_rad: pitch,
                 previous,
             },
-            &design,
+            &design_c,
             &law_p,
         );
         let cut_now = phase != Phase::Coast && t.next == Phase::Coast;

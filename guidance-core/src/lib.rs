@@ -59,6 +59,7 @@ pub mod math;
 pub mod model;
 pub mod orbit;
 pub mod phase;
+pub mod pu;
 pub mod reference;
 pub mod schedule;
 pub mod table;

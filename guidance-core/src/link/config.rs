@@ -3,17 +3,17 @@
 //! node that has no mission file of its own (the processor-in-the-loop firmware,
 //! `targets/mps2-an386`), before the session's HELLO.
 //!
-//! Layout ([`CONFIG_BLOB_LEN`] = 1,827 bytes, little-endian, every `f64` as its bit pattern so the
+//! Layout ([`CONFIG_BLOB_LEN`] = 1,867 bytes, little-endian, every `f64` as its bit pattern so the
 //! node's kernel is configured bit for bit like the host's):
 //!
 //! | offset | size | field |
 //! |---:|---:|---|
 //! | 0 | 4 | magic [`CONFIG_MAGIC`] = `b"SGCF"` |
-//! | 4 | 280 | the 35 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
-//! | 284 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
-//! | 1053 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
-//! | 1438 | 1 + 384 | ram/scramjet table: same |
-//! | 1823 | 4 | CRC-32 of bytes 0..1823 ([`crc32`]) |
+//! | 4 | 320 | the 40 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
+//! | 324 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
+//! | 1093 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
+//! | 1478 | 1 + 384 | ram/scramjet table: same |
+//! | 1863 | 4 | CRC-32 of bytes 0..1863 ([`crc32`]) |
 //!
 //! Decoding is bounded and panic-free; a bad magic, CRC, table or cruise-law code (the one
 //! `f64` that is an enum: [`CruiseThrottle::code`], 0 or 1) is a typed [`LinkError`].
@@ -28,12 +28,12 @@ use crate::table::Table1;
 /// First four bytes of a configuration blob.
 pub const CONFIG_MAGIC: [u8; 4] = *b"SGCF";
 /// Number of `f64` fields of [`GuidanceConfig`], count.
-const CONFIG_F64S: usize = 35;
+const CONFIG_F64S: usize = 40;
 /// Length of a configuration blob, bytes.
 pub const CONFIG_BLOB_LEN: usize =
     4 + CONFIG_F64S * 8 + (1 + TABLE_CAPACITY * 6 * 8) + 2 * (1 + TABLE_CAPACITY * 3 * 8) + 4;
 
-const _: () = assert!(CONFIG_BLOB_LEN == 1827);
+const _: () = assert!(CONFIG_BLOB_LEN == 1867);
 
 fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
     let (d, v, l, p) = (&c.design, &c.vehicle, &c.law, &c.planet);
@@ -69,6 +69,11 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
         l.guidance_period_s,
         l.tau_gamma_track_s,
         l.tau_gamma_dot_bias_s,
+        l.pu_gain_late,
+        l.pu_gain_early,
+        l.pu_lh2_fraction_at_pull,
+        l.pu_lh2_fraction_per_mach,
+        l.pu_mach_shift_max,
         p.radius_m,
         p.mu_m3_s2,
         p.omega_rad_s,
@@ -77,7 +82,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
 }
 
 fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
-    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, tau_gamma_dot_bias_s, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
+    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, tau_gamma_dot_bias_s, pu_gain_late, pu_gain_early, pu_lh2_fraction_at_pull, pu_lh2_fraction_per_mach, pu_mach_shift_max, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
         *f;
     Some(GuidanceConfig {
         design: DesignParameters {
@@ -117,6 +122,11 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
             guidance_period_s,
             tau_gamma_track_s,
             tau_gamma_dot_bias_s,
+            pu_gain_late,
+            pu_gain_early,
+            pu_lh2_fraction_at_pull,
+            pu_lh2_fraction_per_mach,
+            pu_mach_shift_max,
         },
         planet: Planet {
             radius_m,
@@ -265,6 +275,15 @@ mod tests {
             config_fields(&c).map(f64::to_bits),
             config_fields(&config).map(f64::to_bits)
         );
+        // The propellant-utilization keys travel too (zero in the fixture).
+        let mut pu = config;
+        pu.law.pu_gain_late = 0.75;
+        pu.law.pu_gain_early = 0.25;
+        pu.law.pu_lh2_fraction_at_pull = 0.33194;
+        pu.law.pu_lh2_fraction_per_mach = 0.02835;
+        pu.law.pu_mach_shift_max = 2.0;
+        let (c, _) = decode_config(&encode_config(&pu, &tables)).unwrap();
+        assert_eq!(c, pu);
         assert_eq!(t.aero, tables.aero);
         assert_eq!(t.turboramjet, tables.turboramjet);
         assert_eq!(t.ramscramjet, tables.ramscramjet);

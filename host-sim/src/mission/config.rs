@@ -157,6 +157,24 @@ pub struct LawSection {
     /// default when the key is absent) = no estimate (docs/model.md, "Flight-path tracking").
     #[serde(default)]
     pub tau_gamma_dot_bias_s: f64,
+    /// Propellant utilization: gain of the tank-aware pull-up Mach shift when less LH2 than
+    /// nominal was burned (later pull-up) [-]; 0 with `pu_gain_early` 0 (the defaults when the keys
+    /// are absent) = the pull-up at M_pull (docs/model.md, "Propellant utilization").
+    #[serde(default)]
+    pub pu_gain_late: f64,
+    /// PU: the gain when more LH2 than nominal was burned (earlier pull-up) [-].
+    #[serde(default)]
+    pub pu_gain_early: f64,
+    /// PU: the nominal flight's LH2 burned at M_pull, fraction of the initial mass [-].
+    #[serde(default)]
+    pub pu_lh2_fraction_at_pull: f64,
+    /// PU: the nominal flight's LH2 burned per Mach in the late cruise, fraction of the initial
+    /// mass [1/Mach].
+    #[serde(default)]
+    pub pu_lh2_fraction_per_mach: f64,
+    /// PU: largest shift of the pull-up Mach [-].
+    #[serde(default)]
+    pub pu_mach_shift_max: f64,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -547,7 +565,7 @@ impl Mission {
                 "a finite number >= 0",
             ));
         }
-        let ranges: [(&str, f64, f64, f64); 16] = [
+        let ranges: [(&str, f64, f64, f64); 21] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -579,6 +597,21 @@ impl Mission {
             ("law.phi_min", l.phi_min, 0.0, 0.99),
             ("law.tau_gamma_track_s", l.tau_gamma_track_s, 0.0, 1e5),
             ("law.tau_gamma_dot_bias_s", l.tau_gamma_dot_bias_s, 0.0, 1e5),
+            ("law.pu_gain_late", l.pu_gain_late, 0.0, 10.0),
+            ("law.pu_gain_early", l.pu_gain_early, 0.0, 10.0),
+            (
+                "law.pu_lh2_fraction_at_pull",
+                l.pu_lh2_fraction_at_pull,
+                0.0,
+                1.0,
+            ),
+            (
+                "law.pu_lh2_fraction_per_mach",
+                l.pu_lh2_fraction_per_mach,
+                0.0,
+                1.0,
+            ),
+            ("law.pu_mach_shift_max", l.pu_mach_shift_max, 0.0, 10.0),
             ("vehicle.tps_area_fraction", v.tps_area_fraction, 0.0, 1.0),
             ("rocket.gamma", r.gamma, 1.01, 1.67),
             ("propellant.ullage_fraction", p.ullage_fraction, 0.0, 0.5),
@@ -636,6 +669,11 @@ impl Mission {
             guidance_period_s: self.mission.guidance_period_s,
             tau_gamma_track_s: l.tau_gamma_track_s,
             tau_gamma_dot_bias_s: l.tau_gamma_dot_bias_s,
+            pu_gain_late: l.pu_gain_late,
+            pu_gain_early: l.pu_gain_early,
+            pu_lh2_fraction_at_pull: l.pu_lh2_fraction_at_pull,
+            pu_lh2_fraction_per_mach: l.pu_lh2_fraction_per_mach,
+            pu_mach_shift_max: l.pu_mach_shift_max,
         }
     }
 

@@ -171,3 +171,71 @@ fn flight_path_feedback_keys_parse_default_to_off_set_and_reject_out_of_range() 
         assert!(e.contains(key), "{e}");
     }
 }
+
+#[test]
+fn propellant_utilization_keys_default_to_off_set_and_reject_out_of_range() {
+    let m = Mission::reference().unwrap();
+    let l = m.law_parameters();
+    // The reference mission carries the keys with both gains 0 (PU off: the kernel of before).
+    assert_eq!((l.pu_gain_late, l.pu_gain_early), (0.0, 0.0));
+    assert_eq!(l.pu_lh2_fraction_at_pull, 0.33194);
+    assert_eq!(l.pu_lh2_fraction_per_mach, 0.02835);
+    assert_eq!(l.pu_mach_shift_max, 2.0);
+    // Absent: 0.
+    let mut text = REFERENCE_MISSION_TOML.to_string();
+    for k in [
+        "pu_gain_late = 0.0",
+        "pu_gain_early = 0.0",
+        "pu_lh2_fraction_at_pull = 0.33194",
+        "pu_lh2_fraction_per_mach = 0.02835",
+        "pu_mach_shift_max = 2.0",
+    ] {
+        assert!(text.contains(k), "{k}");
+        text = text.replace(k, "");
+    }
+    let l = Mission::from_toml_str(&text, "m.toml", &[])
+        .unwrap()
+        .law_parameters();
+    assert_eq!(
+        (
+            l.pu_gain_late,
+            l.pu_gain_early,
+            l.pu_lh2_fraction_at_pull,
+            l.pu_lh2_fraction_per_mach,
+            l.pu_mach_shift_max
+        ),
+        (0.0, 0.0, 0.0, 0.0, 0.0)
+    );
+    // --set reaches them.
+    let m = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "ref",
+        &["law.pu_gain_late=0.75".into(), "pu_gain_early=0.25".into()],
+    )
+    .unwrap();
+    assert_eq!((m.law.pu_gain_late, m.law.pu_gain_early), (0.75, 0.25));
+    // Negative: an error naming the dotted key; a gain without a slope names the slope.
+    for key in [
+        "law.pu_gain_late",
+        "law.pu_gain_early",
+        "law.pu_lh2_fraction_at_pull",
+        "law.pu_lh2_fraction_per_mach",
+        "law.pu_mach_shift_max",
+    ] {
+        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &[format!("{key}=-1")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{e}");
+    }
+    let e = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "ref",
+        &[
+            "law.pu_gain_late=1".into(),
+            "law.pu_lh2_fraction_per_mach=0".into(),
+        ],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("law.pu_lh2_fraction_per_mach"), "{e}");
+}
