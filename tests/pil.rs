@@ -167,8 +167,10 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // Budget 64,000 (issue 12): met with the sliced predictor (measured 60,880 before the merge).
     max: 64_000,
     stack_bytes: 2048,
-    // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB)
-    flash_bytes: 71_000,
+    // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB); moved
+    // (issue 13 item 7, propellant utilization): 71,808 B measured with guidance_core::pu and its
+    // five configuration-blob fields (+1.4 kB over 70,376 B)
+    flash_bytes: 72_500,
 };
 
 #[test]
@@ -213,8 +215,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             mean: 46_500,
             max: 64_000,
             stack_bytes: 2048,
-            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor
-            flash_bytes: 71_000,
+            // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
+            // +1.4 kB of propellant utilization (guidance_core::pu), 71,808 B measured
+            flash_bytes: 72_500,
         },
     );
     let link = &v["hil"]["link"];
