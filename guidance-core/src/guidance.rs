@@ -25,10 +25,11 @@
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
 //!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
 //!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
-//! 4. **transition** ([`crate::phase::transition`]): the next phase. The command keeps the
-//!    step's phase, except on burnout: the burnout transition, decided once (a confirmed
-//!    cut-off *and* the persistence rule), already gives this step's command the coast
-//!    configuration (phase `Coast`, every engine off, the coast attitude
+//! 4. **transition** ([`crate::phase::transition`]): the next phase, with point C at the
+//!    propellant-utilization pull-up Mach of [`crate::pu`] (M_pull itself when its gains are 0).
+//!    The command keeps the step's phase, except on burnout: the burnout transition, decided
+//!    once (a confirmed cut-off *and* the persistence rule), already gives this step's command
+//!    the coast configuration (phase `Coast`, every engine off, the coast attitude
 //!    [`crate::coast::coast_alpha_rad`]): the rocket is cut in the step that takes the
 //!    transition, not one tick late, and never in a step that does not (a coast command is
 //!    final for the host, which latches its engines off on it). Every trigger and engine latch

@@ -29,8 +29,8 @@
 //! to burn the excess. The two are separate because the directions are not equally cheap: a
 //! later pull-up of a low-drag vehicle costs almost no total propellant, an earlier one of a
 //! high-drag vehicle about 0.5 kg per kg of LH2 it saves (docs/model.md). ΔM_max
-//! (`pu_mach_shift_max`) bounds the shift. **g₊ = g₋ = 0** (the defaults when the keys are absent)
-//! return M_pull itself: the kernel is bit for bit the one without PU.
+//! (`pu_mach_shift_max`) bounds the shift. **g₊ = g₋ = 0** (the defaults when the keys are
+//! absent) return M_pull itself: the kernel is bit for bit the one without PU.
 //!
 //! The shift is updated on cruise steps whose previous accepted input had nearly the same speed and
 //! mass ([`crate::phase::Previous::speed_and_mass_near`]; otherwise the last shift is held), so one
