@@ -168,8 +168,10 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     max: 64_000,
     stack_bytes: 2048,
     // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB); the time
-    // tags of issue 9 item 5: 71,120 B
-    flash_bytes: 72_000,
+    // tags of issue 9 item 5: 71,120 B; propellant utilization (issue 13 item 7,
+    // guidance_core::pu and its five configuration-blob fields): 71,808 B on its own branch,
+    // MERGED_FLASH with both
+    flash_bytes: 73_500,
 };
 
 #[test]
@@ -216,8 +218,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             max: 64_000,
             stack_bytes: 2048,
             // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
-            // the time tags (issue 9 item 5): 71,120 B
-            flash_bytes: 72_000,
+            // the time tags (issue 9 item 5): 71,120 B; +1.4 kB of propellant utilization
+            // (guidance_core::pu): MERGED_FLASH with both
+            flash_bytes: 73_500,
         },
     );
     let link = &v["hil"]["link"];

@@ -25,10 +25,11 @@
 //!    actuator clamp, the telemetry and the onboard apogee ([`crate::orbit::apogee_radius_m`]);
 //!    with the rocket lit (pull-up after THR, orbit insertion) the cut-off predicate of
 //!    [`crate::coast`] (vacuum apogee, and the post-drag coast prediction near the target);
-//! 4. **transition** ([`crate::phase::transition`]): the next phase. The command keeps the
-//!    step's phase, except on burnout: the burnout transition, decided once (a confirmed
-//!    cut-off *and* the persistence rule), already gives this step's command the coast
-//!    configuration (phase `Coast`, every engine off, the coast attitude
+//! 4. **transition** ([`crate::phase::transition`]): the next phase, with point C at the
+//!    propellant-utilization pull-up Mach of [`crate::pu`] (M_pull itself when its gains are 0).
+//!    The command keeps the step's phase, except on burnout: the burnout transition, decided
+//!    once (a confirmed cut-off *and* the persistence rule), already gives this step's command
+//!    the coast configuration (phase `Coast`, every engine off, the coast attitude
 //!    [`crate::coast::coast_alpha_rad`]): the rocket is cut in the step that takes the
 //!    transition, not one tick late, and never in a step that does not (a coast command is
 //!    final for the host, which latches its engines off on it). Every trigger and engine latch
@@ -48,12 +49,13 @@
 mod laws;
 
 use crate::coast;
-use crate::config::{ConfigError, GuidanceConfig, LawParameters};
+use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry};
 use crate::law::SolveStatus;
 use crate::model::OnboardTables;
 use crate::orbit;
 use crate::phase::{self, Phase, Previous, TransitionInput};
+use crate::pu;
 use crate::reference;
 use crate::schedule::{AirBreather, Schedule};
 use crate::validate::{self, TickGate};
@@ -98,6 +100,8 @@ pub struct GuidanceState {
     /// transition into the phase (points C and E, [`crate::phase`] "Time-tagged events"),
     /// consumed by that first command.
     pending_tag_periods: f64,
+    /// Propellant utilization: the tank-aware pull-up Mach ([`crate::pu`]).
+    pu: pu::Utilization,
 }
 
 impl GuidanceState {
@@ -129,6 +133,7 @@ impl GuidanceState {
             gamma_dot_bias: laws::GammaDotBias::default(),
             predictor: coast::CoastPredictor::new(),
             pending_tag_periods: 0.0,
+            pu: pu::Utilization::default(),
         }
     }
 
@@ -357,6 +362,14 @@ impl Guidance {
             (ra - planet.radius_m, false)
         };
         let pitch = alpha + nav.gamma_rad;
+        // Propellant utilization: point C at the tank-aware pull-up Mach (crate::pu; exactly
+        // design.mach_pull when PU is off).
+        let design_c = DesignParameters {
+            mach_pull: st
+                .pu
+                .pull_mach(phase, nav, previous.as_ref(), &design, &law_p),
+            ..design
+        };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
         // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
         // *and* the persistence rule) is the very decision that gives this step's own command
@@ -375,7 +388,7 @@ impl Guidance {
                 pitch_rad: pitch,
                 previous,
             },
-            &design,
+            &design_c,
             &law_p,
         );
         let cut_now = phase != Phase::Coast && t.next == Phase::Coast;
