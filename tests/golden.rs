@@ -33,8 +33,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved: both merged (feedback + sliced predictor; apogee 399.878 km).
     // moved (issue 9 item 5): time-tagged events (Mach-3 switch, THR, points C and E take
     // effect one period after their interpolated crossing; CMD frame carries the tag) and the
-    // predictor's density taper above the exit (apogee 399.917 km, three steps fewer).
-    ("reference", &[], 24772, "139abde7fe968cf5"),
+    // predictor's density taper above the exit (apogee 399.917 km, three steps fewer); then the
+    // review fixes: the pull-up's γ reference extrapolated to the tagged time (same steps).
+    ("reference", &[], 24772, "7be54ef2844fb0f6"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -44,9 +45,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference`, issue 13 item 7 (flight-path feedback).
         // moved: as `reference`, issue 12 sliced coast predictor (apogee 399.980 -> 399.831 km).
         // moved: both merged (apogee 399.765 km).
-        // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km).
+        // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km), and the
+        // γ reference at the tagged time.
         27084,
-        "6592f9d8be455ab4",
+        "ee94bf29881d6140",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24772 steps, `139abde7fe968cf5`) runs
+//! link fault kinds; the full reference mission (golden 24772 steps, `7be54ef2844fb0f6`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -170,8 +170,8 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB); the time
     // tags of issue 9 item 5: 71,120 B; propellant utilization (issue 13 item 7,
     // guidance_core::pu and its five configuration-blob fields): 71,808 B on its own branch,
-    // MERGED_FLASH with both
-    flash_bytes: 73_500,
+    // 73,912 B with both merged
+    flash_bytes: 74_500,
 };
 
 #[test]
@@ -219,8 +219,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             stack_bytes: 2048,
             // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
             // the time tags (issue 9 item 5): 71,120 B; +1.4 kB of propellant utilization
-            // (guidance_core::pu): MERGED_FLASH with both
-            flash_bytes: 73_500,
+            // (guidance_core::pu): 73,912 B with both merged
+            flash_bytes: 74_500,
         },
     );
     let link = &v["hil"]["link"];
@@ -250,6 +250,6 @@ fn pil_reference_mission_matches_the_golden() {
     // Moved with it: issue 12 sliced coast predictor (one step more).
     // Moved with it: both merged.
     // Moved with tests/golden.rs: issue 9 item 5 (time-tagged events, predictor taper).
-    check(&v, 24772, "139abde7fe968cf5");
+    check(&v, 24772, "7be54ef2844fb0f6");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

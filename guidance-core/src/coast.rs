@@ -43,7 +43,8 @@
 //! at h_exit to 0 at `h_exit + ` [`COAST_TAPER_M`] (5 km; the US76 density there is 2·10⁻⁸ kg/m³,
 //! its drag a fraction of a metre of apogee), and a prediction ends at `h_exit + COAST_TAPER_M`
 //! (written h_exit below): beyond it the coast is drag-free and the overshoot of the last step
-//! only adds RK4 truncation error.
+//! only adds RK4 truncation error. The taper applies only to an exit at or above the profile's
+//! 120-km top; a lower exit (the host's drag ends there) keeps the stop at the exit itself.
 //!
 //! The integration stops at the first step end with `h ≥ h_exit` (the apogee is then the Kepler
 //! apogee of that state, [`crate::orbit::apogee_radius_m`]), or when the vehicle falls back
@@ -352,10 +353,28 @@ impl Env {
     }
 }
 
+/// Height of the density taper above the exit, m: [`COAST_TAPER_M`] when the exit is at or
+/// above the top of the standard profile (120 km, where the profile is clamped and the density
+/// is 2·10⁻⁸ kg/m³), 0 below it (module docs, "Above the exit": a lower exit is the end of the
+/// host's drag, so the predictor stops there as before).
+fn taper_height_m(cfg: &GuidanceConfig) -> f64 {
+    let top = STD_PROFILE_BASE_M + STD_PROFILE_STEP_M * (STD_LN_DENSITY.len() - 1) as f64;
+    if cfg.law.coast_exit_altitude_m >= top {
+        COAST_TAPER_M
+    } else {
+        0.0
+    }
+}
+
 /// The density factor above the exit altitude h_exit (module docs, "Above the exit"): 1 below
-/// it, falling linearly to 0 at `h_exit + ` [`COAST_TAPER_M`], 0 above [-].
+/// it, falling linearly to 0 at `h_exit + ` [`taper_height_m`], 0 above [-]; 1 everywhere
+/// without a taper.
 fn exit_taper(h_m: f64, cfg: &GuidanceConfig) -> f64 {
-    let x = (h_m - cfg.law.coast_exit_altitude_m) / COAST_TAPER_M;
+    let width = taper_height_m(cfg);
+    if !(width > 0.0) {
+        return 1.0;
+    }
+    let x = (h_m - cfg.law.coast_exit_altitude_m) / width;
     if x >= 1.0 {
         0.0
     } else if x > 0.0 {
@@ -365,10 +384,10 @@ fn exit_taper(h_m: f64, cfg: &GuidanceConfig) -> f64 {
     }
 }
 
-/// The altitude at which a predicted coast ends, m: the exit altitude plus [`COAST_TAPER_M`]
+/// The altitude at which a predicted coast ends, m: the exit altitude plus the taper height
 /// (module docs, "Above the exit").
 fn prediction_end_m(cfg: &GuidanceConfig) -> f64 {
-    cfg.law.coast_exit_altitude_m + COAST_TAPER_M
+    cfg.law.coast_exit_altitude_m + taper_height_m(cfg)
 }
 
 /// The coast's rates (V̇ m/s², γ̇ rad/s, ḣ m/s) at `y`, and the drag deceleration D/m (m/s²)

@@ -236,6 +236,8 @@ impl Guidance {
     fn reject(&mut self, tick: u64, flags: Faults) -> Command {
         let mut c = self.state.last;
         c.tick = tick;
+        // A held command is flown for the whole period (its event, if any, has taken effect).
+        c.time_tag_periods = 0.0;
         c.faults = flags | Faults::INPUT_REJECTED;
         self.state.last.faults = c.faults;
         c
@@ -305,6 +307,7 @@ impl Guidance {
             nav,
             &law_p,
             phase_tag,
+            previous.map(|p| (p.tick, p.gamma_rad)),
         ));
         let gamma_dot_pull = unbias(st.gamma_track.rate_command_rad_s(
             phase,
@@ -313,6 +316,7 @@ impl Guidance {
             nav,
             &law_p,
             phase_tag,
+            previous.map(|p| (p.tick, p.gamma_rad)),
         ));
         let out = match phase {
             Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),
@@ -386,6 +390,7 @@ impl Guidance {
                 rocket_on: s.rocket_on,
                 cutoff,
                 pitch_rad: pitch,
+                tick: nav.tick,
                 previous,
             },
             &design_c,
@@ -455,6 +460,8 @@ impl Guidance {
             speed_m_s: nav.speed_m_s,
             mass_kg: nav.mass_kg,
             pitch_rad: pitch,
+            gamma_rad: nav.gamma_rad,
+            tick: nav.tick,
         });
         cmd
     }

@@ -163,13 +163,14 @@ pub struct Command {
     pub ramscramjet_throttle: f64,
     /// Rocket on (full thrust) or off.
     pub rocket_on: bool,
-    /// Time tag of the command within its guidance period, in periods, [0, 1): the command takes
+    /// Time tag of the command within its guidance period, in periods, [0, 1]: the command takes
     /// effect at `(tick + time_tag_periods)·Δt`; until then the previous command holds. 0 (every
-    /// ordinary step) means at once. An engine or phase event (Mach-3 switch, THR ignition,
-    /// points C and E) carries the fraction of the sampling period in which its trigger crossed
-    /// its threshold ([`crate::phase`], "Time-tagged events"): the event then takes effect one
-    /// period after the crossing, wherever the crossing falls between two ticks, so the flight
-    /// is continuous in the design parameters.
+    /// ordinary step, and every held command) means at once. An engine or phase event (Mach-3
+    /// switch, THR ignition, points C and E) carries the position in the sampling period at which
+    /// its trigger crossed its threshold ([`crate::phase`], "Time-tagged events"): the event then
+    /// takes effect a fixed latency after the crossing (one period for the engine events, two
+    /// for the phase events), wherever the crossing falls between two ticks, so the flight is
+    /// continuous in the design parameters.
     pub time_tag_periods: f64,
     /// Fault flags ([`Faults`]; module docs).
     pub faults: Faults,

@@ -42,16 +42,20 @@
 //! τ = clamp((x* − x_{k−1}) / (x_k − x_{k−1}), 0, 1)       (linear interpolation; NaN → 0)
 //! ```
 //!
-//! ([`crossing_fraction`]) and the event's command carries [`Command::time_tag_periods`]
-//! `= τ`: the host applies it at `(tick + τ)·Δt` and holds the previous command until then. The
-//! event therefore takes effect one sampling period after the (interpolated) crossing, a
-//! constant latency, and as the crossing moves across a tick the tag goes from 1 on one tick
-//! to 0 on the next: the same flown timeline, continuous. The engine events (Mach-3 switch,
-//! THR ignition) change the command of the step that detects them; the phase events (points C
-//! and E) change the law from the next step ([`Transition::event_tag_periods`]), whose first
-//! command carries the tag; the pitch latched at point E is interpolated to the crossing the
-//! same way. Point A' (a solve saturation) and burnout (located inside the step by the host,
-//! [`crate::coast`]) are not tagged.
+//! ([`crossing_fraction`]; a crossing outside the period — the threshold was passed earlier, a
+//! late latch — gives 0, at once) and the event's command carries [`Command::time_tag_periods`]
+//! `= τ` ([`event_tag`]: `1 − n·(1 − τ)` over a sampling interval of n ticks after rejected
+//! inputs): the host applies it at `(tick + τ)·Δt` and holds the previous command until then.
+//! The engine events (Mach-3 switch, THR ignition) change the command of the step that detects
+//! them: they take effect one period after the (interpolated) crossing. The phase events
+//! (points C and E) change the law from the next step ([`Transition::event_tag_periods`]),
+//! whose first command carries the tag: two periods after the crossing. Either latency is
+//! constant, and as the crossing moves across a tick the tag goes from 1 on one tick to 0 on
+//! the next: nearly the same flown timeline (the held command at τ → 1 is the one of a tick
+//! earlier than the fresh one at τ → 0, an O(ċ·Δt²) difference). The pitch latched at point E
+//! is interpolated to the crossing, and the pull-up's γ reference is the measured γ
+//! extrapolated to the tagged time. Point A' (a solve saturation) and burnout (located inside
+//! the step by the host, [`crate::coast`]) are not tagged.
 //!
 //! [`Command::time_tag_periods`]: crate::Command::time_tag_periods
 
@@ -141,19 +145,35 @@ pub struct Previous {
     pub mass_kg: f64,
     /// Commanded pitch θ = α + γ, rad (point E's latched pitch is interpolated from it).
     pub pitch_rad: f64,
+    /// Flight-path angle, rad (the pull-up's γ reference is extrapolated from it).
+    pub gamma_rad: f64,
+    /// Tick of the input [guidance ticks] (the time tags' sampling interval).
+    pub tick: u64,
 }
 
 /// Position τ ∈ [0, 1] of the crossing of `threshold` within the sampling period from the value
-/// `previous` to `now` (module docs, "Time-tagged events"): the linear interpolant's root, 0 when
-/// it cannot be located (NaN, no change).
+/// `previous` to `now` (module docs, "Time-tagged events"): the linear interpolant's root; 0 when
+/// it cannot be located (NaN, no change) or lies outside the period (the threshold was passed
+/// before it: a late latch acts at once).
 pub fn crossing_fraction(previous: f64, now: f64, threshold: f64) -> f64 {
     let tau = (threshold - previous) / (now - previous);
-    if tau.is_nan() || tau < 0.0 {
-        0.0
-    } else if tau > 1.0 {
-        1.0
-    } else {
+    if tau > 0.0 && tau <= 1.0 {
         tau
+    } else {
+        0.0
+    }
+}
+
+/// The time tag [guidance periods, 0..=1] of an event whose trigger crossed at fraction `tau`
+/// ([`crossing_fraction`]) of a sampling interval of `ticks` guidance periods (more than one
+/// after rejected inputs): the event takes effect one period after the crossing, so the tag is
+/// `1 − ticks·(1 − τ)`, clamped to [0, 1] (module docs, "Time-tagged events").
+pub fn event_tag(tau: f64, ticks: u64) -> f64 {
+    let tag = 1.0 - ticks as f64 * (1.0 - tau);
+    if tag > 0.0 && tag <= 1.0 {
+        tag
+    } else {
+        0.0
     }
 }
 
@@ -181,6 +201,8 @@ pub struct TransitionInput {
     pub cutoff: bool,
     /// Commanded pitch θ = α + γ of the step, rad.
     pub pitch_rad: f64,
+    /// Tick of the step's input [guidance ticks].
+    pub tick: u64,
     /// The previous accepted step (`None` on the first): the persistence rule (module docs).
     pub previous: Option<Previous>,
 }
@@ -238,15 +260,21 @@ pub fn transition(
     match phase {
         Phase::InitialAscent if point_a => to(Phase::Cruise),
         Phase::Cruise if point_c => Transition {
-            event_tag_periods: crossing_fraction(prev.mach, input.mach, design.mach_pull),
+            event_tag_periods: event_tag(
+                crossing_fraction(prev.mach, input.mach, design.mach_pull),
+                input.tick.saturating_sub(prev.tick),
+            ),
             ..to(Phase::PullUp)
         },
         Phase::PullUp | Phase::OrbitInsertion if burnout => to(Phase::Coast),
         Phase::PullUp if point_e_q || point_e_mach => {
-            let tau = if point_e_q {
-                crossing_fraction(prev.q_pa, input.q_pa, law.q_ab_min_pa)
-            } else {
-                crossing_fraction(prev.mach, input.mach, law.mach_ab_max)
+            // The earlier crossing when both limits fired in the period.
+            let tau_q = crossing_fraction(prev.q_pa, input.q_pa, law.q_ab_min_pa);
+            let tau_m = crossing_fraction(prev.mach, input.mach, law.mach_ab_max);
+            let tau = match (point_e_q, point_e_mach) {
+                (true, true) if tau_m < tau_q => tau_m,
+                (true, _) => tau_q,
+                _ => tau_m,
             };
             // The pitch at the crossing (module docs); the step's own pitch if not finite.
             let pitch = prev.pitch_rad + tau * (input.pitch_rad - prev.pitch_rad);
@@ -257,7 +285,7 @@ pub fn transition(
                 } else {
                     input.pitch_rad
                 }),
-                event_tag_periods: tau,
+                event_tag_periods: event_tag(tau, input.tick.saturating_sub(prev.tick)),
             }
         }
         _ => stay,
@@ -276,6 +304,7 @@ mod tests {
             rocket_on,
             cutoff,
             pitch_rad: 0.2,
+            tick: 10,
             previous: Some(Previous {
                 q_pa,
                 mach: 15.0,
@@ -285,6 +314,8 @@ mod tests {
                 speed_m_s: 4400.0,
                 mass_kg: 300_000.0,
                 pitch_rad: 0.2,
+                gamma_rad: 0.0,
+                tick: 9,
             }),
         }
     }
@@ -355,11 +386,18 @@ mod tests {
         // decreasing variable (point E's q, THR's thrust-to-weight)
         assert_eq!(crossing_fraction(6_000.0, 4_000.0, 5_500.0), 0.25);
         // outside the period clamps; no change or NaN gives 0 (at once)
-        assert_eq!(crossing_fraction(2.0, 2.5, 3.0), 1.0);
+        assert_eq!(crossing_fraction(2.0, 2.5, 3.0), 0.0);
+        assert_eq!(crossing_fraction(2.5, 3.0, 3.0), 1.0);
         assert_eq!(crossing_fraction(3.1, 3.2, 3.0), 0.0);
         assert_eq!(crossing_fraction(3.0, 3.0, 3.0), 0.0);
         assert_eq!(crossing_fraction(f64::NAN, 3.0, 3.0), 0.0);
         assert_eq!(crossing_fraction(1.0, f64::INFINITY, 3.0), 0.0);
+        // the tag: one period after the crossing, over a sampling interval of n ticks
+        assert_eq!(event_tag(0.5, 1), 0.5);
+        assert_eq!(event_tag(0.75, 2), 0.5);
+        assert_eq!(event_tag(0.2, 2), 0.0);
+        assert_eq!(event_tag(1.0, 3), 1.0);
+        assert_eq!(event_tag(f64::NAN, 1), 0.0);
     }
 
     #[test]

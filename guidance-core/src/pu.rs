@@ -138,6 +138,8 @@ mod tests {
             speed_m_s: 4000.0,
             mass_kg,
             pitch_rad: 0.0,
+            gamma_rad: 0.0,
+            tick: 0,
         }
     }
 

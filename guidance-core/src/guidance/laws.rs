@@ -120,7 +120,10 @@ pub(super) fn schedule(
     let mut event_tag = 0.0;
     if engine_before == AirBreather::Turboramjet && engine == AirBreather::RamScramjet {
         if let Some(p) = previous {
-            event_tag = phase::crossing_fraction(p.mach, nav.mach, law.mach_switch);
+            event_tag = phase::event_tag(
+                phase::crossing_fraction(p.mach, nav.mach, law.mach_switch),
+                nav.tick.saturating_sub(p.tick),
+            );
         }
     }
     let ab_full = match engine {
@@ -148,8 +151,11 @@ pub(super) fn schedule(
     let lit_before = sched.rocket_lit;
     let rocket_on = sched.thr_trigger(phase, tw_pct, prev_pct, design.thr);
     if phase == Phase::PullUp && rocket_on && !lit_before {
-        if let Some(p) = prev_pct {
-            event_tag = phase::crossing_fraction(p, tw_pct, design.thr);
+        if let (Some(p), Some(prev)) = (prev_pct, previous) {
+            event_tag = phase::event_tag(
+                phase::crossing_fraction(p, tw_pct, design.thr),
+                nav.tick.saturating_sub(prev.tick),
+            );
         }
     }
     let rocket_thrust = if rocket_on {
@@ -247,8 +253,10 @@ impl GammaTrack {
     /// The commanded γ̇ of `tracked` when the step's `phase` is that phase, rad/s: `rate_rad_s`
     /// plus the tracking correction (module docs of [`GammaTrack`]); `rate_rad_s` itself when
     /// tracking is off (τ = 0) or the phase is another one. Latches the reference on the
-    /// phase's first input, whose command carries the time tag `tag_periods`. Non-finite
-    /// intermediate values give the design rate.
+    /// phase's first input, whose command carries the time tag `tag_periods`: γ_entry is then
+    /// the measured γ extrapolated to the tagged time along the slope from `previous` (the
+    /// previous accepted input's (tick, γ rad), if any). Non-finite intermediate values give the
+    /// design rate.
     pub fn rate_command_rad_s(
         &mut self,
         phase: Phase,
@@ -257,6 +265,7 @@ impl GammaTrack {
         nav: &NavInput,
         law: &LawParameters,
         tag_periods: f64,
+        previous: Option<(u64, f64)>,
     ) -> f64 {
         let tau = law.tau_gamma_track_s;
         if phase != tracked || !(tau > 0.0) {
@@ -267,7 +276,7 @@ impl GammaTrack {
                 phase_code: tracked.code(),
                 tick0: nav.tick,
                 tag0_periods: tag_periods,
-                gamma0_rad: nav.gamma_rad,
+                gamma0_rad: gamma_at_tag(nav, tag_periods, previous),
             };
         }
         let dt = (nav.tick.saturating_sub(self.tick0) as f64 - self.tag0_periods)
@@ -281,6 +290,24 @@ impl GammaTrack {
         } else {
             rate_rad_s
         }
+    }
+}
+
+/// The measured γ of `nav` extrapolated `tag_periods` of a period ahead along the slope from
+/// `previous` ((tick, γ rad) of the previous accepted input), rad; γ itself without a tag, a
+/// previous input, or a finite result.
+fn gamma_at_tag(nav: &NavInput, tag_periods: f64, previous: Option<(u64, f64)>) -> f64 {
+    match previous {
+        Some((tick, gamma)) if tag_periods > 0.0 && nav.tick > tick => {
+            let slope = (nav.gamma_rad - gamma) / (nav.tick - tick) as f64;
+            let g = nav.gamma_rad + tag_periods * slope;
+            if g.is_finite() {
+                g
+            } else {
+                nav.gamma_rad
+            }
+        }
+        _ => nav.gamma_rad,
     }
 }
 

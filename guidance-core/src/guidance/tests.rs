@@ -40,6 +40,8 @@ fn seed_previous(g: &mut Guidance, n: &NavInput) {
         speed_m_s: n.speed_m_s,
         mass_kg: n.mass_kg,
         pitch_rad: 0.0,
+        gamma_rad: n.gamma_rad,
+        tick: n.tick.saturating_sub(1),
     });
 }
 
@@ -395,6 +397,7 @@ proptest! {
             prop_assert!((0.0..=1.0).contains(&c.turboramjet_throttle));
             prop_assert!((0.0..=1.0).contains(&c.ramscramjet_throttle));
             prop_assert!(c.turboramjet_throttle == 0.0 || c.ramscramjet_throttle == 0.0);
+            prop_assert!((0.0..=1.0).contains(&c.time_tag_periods), "tag {}", c.time_tag_periods);
             let t = c.telemetry;
             for x in [t.gamma_dot_cmd_rad_s, t.v_dot_cmd_m_s2, t.q_dot_cmd_pa_s, t.ab_thrust_est_n,
                       t.rocket_thrust_est_n, t.apogee_altitude_m, t.pitch_rad] {
@@ -688,6 +691,7 @@ fn gamma_tracking_corrects_a_sinking_initial_ascent() {
         &n1,
         &law,
         0.0,
+        None,
     );
     assert_eq!(c1, rate);
     // 50 ticks (10 s) later γ has not moved: γ_ref − γ = 1.18e-3·10 s.
@@ -699,17 +703,18 @@ fn gamma_tracking_corrects_a_sinking_initial_ascent() {
         &n2,
         &law,
         0.0,
+        None,
     );
     let expected = rate + rate * 10.0 / tau;
     assert!((c2 - expected).abs() < 1e-12, "{c2} vs {expected}");
     // Another phase is not tracked; the pull-up latches its own reference on its first input.
     assert_eq!(
-        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law, 0.0),
+        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law, 0.0, None),
         1.02e-5
     );
     let n3 = nav(90, 4400.0, 0.001, 33_000.0, 260_000.0, 88_000.0);
     assert_eq!(
-        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law, 0.0),
+        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law, 0.0, None),
         1.02e-5
     );
     // In the kernel: a tracked kernel's first command equals the open-loop one.
