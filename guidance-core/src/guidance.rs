@@ -300,14 +300,17 @@ impl Guidance {
         // The model is asked for the desired γ̇ minus the estimated model error (exactly the
         // desired rate when there is no estimate).
         let unbias = |rate: f64| if bias == 0.0 { rate } else { rate - bias };
+        let entry = laws::PhaseEntry {
+            tag_periods: phase_tag,
+            previous: previous.map(|p| (p.tick, p.gamma_rad)),
+        };
         let gamma_dot_ascent = unbias(st.gamma_track.rate_command_rad_s(
             phase,
             Phase::InitialAscent,
             design.ascent_gamma_rate_rad_s,
             nav,
             &law_p,
-            phase_tag,
-            previous.map(|p| (p.tick, p.gamma_rad)),
+            entry,
         ));
         let gamma_dot_pull = unbias(st.gamma_track.rate_command_rad_s(
             phase,
@@ -315,8 +318,7 @@ impl Guidance {
             design.pullup_gamma_rate_rad_s,
             nav,
             &law_p,
-            phase_tag,
-            previous.map(|p| (p.tick, p.gamma_rad)),
+            entry,
         ));
         let out = match phase {
             Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),

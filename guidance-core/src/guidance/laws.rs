@@ -253,10 +253,9 @@ impl GammaTrack {
     /// The commanded γ̇ of `tracked` when the step's `phase` is that phase, rad/s: `rate_rad_s`
     /// plus the tracking correction (module docs of [`GammaTrack`]); `rate_rad_s` itself when
     /// tracking is off (τ = 0) or the phase is another one. Latches the reference on the
-    /// phase's first input, whose command carries the time tag `tag_periods`: γ_entry is then
-    /// the measured γ extrapolated to the tagged time along the slope from `previous` (the
-    /// previous accepted input's (tick, γ rad), if any). Non-finite intermediate values give the
-    /// design rate.
+    /// phase's first input, whose command carries the time tag `entry.tag_periods`: γ_entry is
+    /// then the measured γ extrapolated to the tagged time along the slope from `entry.previous`
+    /// ([`PhaseEntry`]). Non-finite intermediate values give the design rate.
     pub fn rate_command_rad_s(
         &mut self,
         phase: Phase,
@@ -264,8 +263,7 @@ impl GammaTrack {
         rate_rad_s: f64,
         nav: &NavInput,
         law: &LawParameters,
-        tag_periods: f64,
-        previous: Option<(u64, f64)>,
+        entry: PhaseEntry,
     ) -> f64 {
         let tau = law.tau_gamma_track_s;
         if phase != tracked || !(tau > 0.0) {
@@ -275,8 +273,8 @@ impl GammaTrack {
             *self = Self {
                 phase_code: tracked.code(),
                 tick0: nav.tick,
-                tag0_periods: tag_periods,
-                gamma0_rad: gamma_at_tag(nav, tag_periods, previous),
+                tag0_periods: entry.tag_periods,
+                gamma0_rad: gamma_at_tag(nav, entry.tag_periods, entry.previous),
             };
         }
         let dt = (nav.tick.saturating_sub(self.tick0) as f64 - self.tag0_periods)
@@ -291,6 +289,15 @@ impl GammaTrack {
             rate_rad_s
         }
     }
+}
+
+/// How a phase's first command starts (for [`GammaTrack`]'s latch).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PhaseEntry {
+    /// The command's time tag, guidance periods [0, 1].
+    pub tag_periods: f64,
+    /// The previous accepted input's (tick, γ rad), if any.
+    pub previous: Option<(u64, f64)>,
 }
 
 /// The measured γ of `nav` extrapolated `tag_periods` of a period ahead along the slope from

@@ -690,8 +690,7 @@ fn gamma_tracking_corrects_a_sinking_initial_ascent() {
         rate,
         &n1,
         &law,
-        0.0,
-        None,
+        laws::PhaseEntry::default(),
     );
     assert_eq!(c1, rate);
     // 50 ticks (10 s) later γ has not moved: γ_ref − γ = 1.18e-3·10 s.
@@ -702,19 +701,32 @@ fn gamma_tracking_corrects_a_sinking_initial_ascent() {
         rate,
         &n2,
         &law,
-        0.0,
-        None,
+        laws::PhaseEntry::default(),
     );
     let expected = rate + rate * 10.0 / tau;
     assert!((c2 - expected).abs() < 1e-12, "{c2} vs {expected}");
     // Another phase is not tracked; the pull-up latches its own reference on its first input.
     assert_eq!(
-        t.rate_command_rad_s(Phase::Cruise, Phase::PullUp, 1.02e-5, &n2, &law, 0.0, None),
+        t.rate_command_rad_s(
+            Phase::Cruise,
+            Phase::PullUp,
+            1.02e-5,
+            &n2,
+            &law,
+            laws::PhaseEntry::default()
+        ),
         1.02e-5
     );
     let n3 = nav(90, 4400.0, 0.001, 33_000.0, 260_000.0, 88_000.0);
     assert_eq!(
-        t.rate_command_rad_s(Phase::PullUp, Phase::PullUp, 1.02e-5, &n3, &law, 0.0, None),
+        t.rate_command_rad_s(
+            Phase::PullUp,
+            Phase::PullUp,
+            1.02e-5,
+            &n3,
+            &law,
+            laws::PhaseEntry::default()
+        ),
         1.02e-5
     );
     // In the kernel: a tracked kernel's first command equals the open-loop one.

@@ -254,8 +254,8 @@ pub const CRC_LEN: usize = 4;
 /// NAV payload length, bytes: tick (8) + nine `f64` (72).
 pub const NAV_PAYLOAD_LEN: usize = 8 + 9 * 8;
 
-/// CMD payload length, bytes: tick (8) + three `f64` commands (24) + seven `f64` telemetry (56)
-/// + the time tag (8) + faults (4) + solve iterations (4) + phase, rocket on, solve status,
+/// CMD payload length, bytes: tick (8), three `f64` commands (24), seven `f64` telemetry (56),
+/// the time tag (8), faults (4), solve iterations (4), and phase, rocket on, solve status,
 /// reserved (1 each).
 pub const CMD_PAYLOAD_LEN: usize = 8 + 3 * 8 + 7 * 8 + 8 + 4 + 4 + 4;
 
