@@ -7,6 +7,12 @@
 //! step, as flight software runs. The kernel sees navigation and air data (US76 at the true
 //! altitude); the plant flies the [`TruthVehicle`], never the kernel's model of it.
 //!
+//! A time-tagged command (an engine or phase event, [`Command::time_tag_periods`] τ > 0,
+//! `guidance_core::phase` "Time-tagged events") is flown from `(tick + τ)·Δt`: the step is two
+//! RK4 steps, the previous flown command over τ·Δt and the new one over (1 − τ)·Δt (`advance`);
+//! the event times reported (engine switch, pull-up, ignition, air-breathing shutdown) are the
+//! tagged times, and the propellant of the held part is booked to the previous command's phase.
+//!
 //! # Burnout
 //!
 //! In any step with the rocket on (pull-up after THR, orbit insertion) burnout is located within
