@@ -147,7 +147,10 @@ fn check(v: &serde_json::Value, steps: u64, digest: &str) {
 /// predictor (issue 12 item 5), before the feedback: mean 39,677, max 60,880. Both merged
 /// (`ssto pil --json`, 1 min 50 s): mean 41,449, p99 53,440, max 61,160 (0 steps over 64,000);
 /// phase means initial ascent 44,017, cruise 46,455, pull-up 32,962, orbit insertion 17,860,
-/// coast 11,631; stack 1,356 B; flash 70,376 B.
+/// coast 11,631; stack 1,356 B; flash 70,376 B. With issue 9's time-tagged events and issue
+/// 13's propellant utilization (off) merged (`ssto pil --json` on main after `9fc7ce1`): mean
+/// 42,147, p99 54,160, max 63,120 (0 over 64,000); phase means initial ascent 44,734, cruise
+/// 47,139, pull-up 33,711, orbit insertion 18,724, coast 12,260; flash 73,816 B.
 const FULL_MISSION_BOUNDS: Bounds = Bounds {
     phase_mean: &[
         ("initial ascent", 46_000),
@@ -159,7 +162,8 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
         // the sliced predictor's stages in the last ~100 steps (was 36,649 with 13 whole-coast
         // predictions of 2.15 M each)
         ("orbit insertion", 19_000),
-        ("coast", 12_200),
+        // 12,260 with the time tags and the PU code merged (the per-step PU bookkeeping)
+        ("coast", 12_800),
     ],
     // Budget 40,000 (issue 12): NOT met, 41,449 (the flight-path feedback's ≈ 2,000 per step on
     // top of the sliced predictor's 39,677).
