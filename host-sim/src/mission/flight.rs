@@ -670,8 +670,9 @@ struct Held {
 
 /// The plant state `h_s` into a guidance period of length `dt_s` from `y`, under `cmd` (its
 /// first RK4 stage `k1` at `y`) — or, for a time-tagged command, under the held previous
-/// command up to `tag·dt_s` and `cmd` after it (guidance_core::phase, "Time-tagged events").
-/// Without a hold this is exactly `plant.rk4_from(y, cmd, h_s, k1, trig)`.
+/// command up to `tag·dt_s` and `cmd` after it (guidance_core::phase, "Time-tagged events"),
+/// with the state where the held part ended (`Some` only when `h_s` goes past it). Without a
+/// hold this is exactly `plant.rk4_from(y, cmd, h_s, k1, trig)`.
 #[allow(clippy::too_many_arguments)]
 fn advance(
     plant: &mut Plant<'_>,
@@ -682,16 +683,16 @@ fn advance(
     hold: Option<Held>,
     h_s: f64,
     dt_s: f64,
-) -> PlantState {
+) -> (PlantState, Option<PlantState>) {
     match hold {
-        None => plant.rk4_from(y, cmd, h_s, k1, trig),
+        None => (plant.rk4_from(y, cmd, h_s, k1, trig), None),
         Some(held) => {
             let h0 = held.tag_periods * dt_s;
             if h_s <= h0 {
-                plant.rk4(y, &held.cmd, h_s)
+                (plant.rk4(y, &held.cmd, h_s), None)
             } else {
                 let ya = plant.rk4(y, &held.cmd, h0);
-                plant.rk4(&ya, cmd, h_s - h0)
+                (plant.rk4(&ya, cmd, h_s - h0), Some(ya))
             }
         }
     }
@@ -976,7 +977,7 @@ fn fly_traced(
                 load_factor: ev.load_factor,
             });
         }
-        let mut y1 = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, dt, dt);
+        let (mut y1, held_end) = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, dt, dt);
         let burning =
             cmd.rocket_on && (cmd.phase == Phase::PullUp || cmd.phase == Phase::OrbitInsertion);
         let tk = tick as f64;
@@ -991,22 +992,21 @@ fn fly_traced(
             let m0 = cutoff_margin(setup, &predictor, disp, &y, tick, tk);
             let hi = burnout_fraction(
                 |f| {
-                    let yf = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, f * dt, dt);
+                    let (yf, _) = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, f * dt, dt);
                     cutoff_margin(setup, &predictor, disp, &yf, tick, tk + f)
                 },
                 m0,
                 m1,
             );
-            let yb = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, hi * dt, dt);
+            let (yb, _) = advance(&mut plant, &y, &cmd, &ev.rates, trig, hold, hi * dt, dt);
             let nb = nav_at(disp, &yb, 0, tick);
             record_burnout(&mut traj, setup, t + hi * dt, &yb, &nb);
             cut = true;
             y1 = plant.rk4(&yb, &coast_command(&cmd, setup), (1.0 - hi) * dt);
         }
-        match hold {
+        match (hold, held_end) {
             // The held part of the period belongs to the previous command's phase.
-            Some(h) if h.cmd.phase != cmd.phase && !cut => {
-                let ya = plant.rk4(&y, &h.cmd, h.tag_periods * dt);
+            (Some(h), Some(ya)) if h.cmd.phase != cmd.phase && !cut => {
                 *phase_slot(&mut traj.by_phase, h.cmd.phase) += y.mass_kg - ya.mass_kg;
                 *phase_slot(&mut traj.by_phase, cmd.phase) += ya.mass_kg - y1.mass_kg;
             }
