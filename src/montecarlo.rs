@@ -353,7 +353,25 @@ pub fn run_montecarlo(
     if opts.json {
         Ok(serde_json::to_string_pretty(&stats).map_err(OutputError::from)? + "\n")
     } else {
-        Ok(statistics_text(&stats))
+        let n = campaign.nominal();
+        let policy = match &disp.policy {
+            Some(p) => format!(
+                "; policy: reserves LH2 {:.1} %, LOX {:.1} %, PU gains {}/{} (F_C {:.5}, s {:.5}/Mach)",
+                100.0 * p.lh2_reserve_fraction,
+                100.0 * p.lox_reserve_fraction,
+                p.pu_gain_late,
+                p.pu_gain_early,
+                n.pu_reference.map_or(f64::NAN, |r| r.0),
+                n.pu_reference.map_or(f64::NAN, |r| r.1),
+            ),
+            None => String::new(),
+        };
+        Ok(format!(
+            "nominal design: payload {:.0} kg, scale {:.4}{policy}\n{}",
+            n.payload_kg,
+            n.vehicle_scale,
+            statistics_text(&stats)
+        ))
     }
 }
 

@@ -35,7 +35,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // effect one period after their interpolated crossing; CMD frame carries the tag) and the
     // predictor's density taper above the exit (apogee 399.917 km, three steps fewer); then the
     // review fixes: the pull-up's γ reference extrapolated to the tagged time (same steps).
-    ("reference", &[], 24772, "7be54ef2844fb0f6"),
+    // moved (issue 13 item 7): the acceleration feedback of the handover cruise
+    // (law.tau_v_dot_bias_s = 30 s): the cruise flies a_h, 70 s shorter (payload 20,186 kg,
+    // apogee 399.880 km, 393 steps fewer).
+    ("reference", &[], 24379, "71438312a522848b"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -47,8 +50,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: both merged (apogee 399.765 km).
         // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km), and the
         // γ reference at the tagged time.
-        27084,
-        "ee94bf29881d6140",
+        // moved: as `reference`, the acceleration feedback (apogee 399.608 km).
+        26632,
+        "a807e228899a1bbf",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -34,10 +34,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: issue 12 sliced coast predictor (one step more).
         // Moved with it: both merged.
         // Moved with it: issue 9 item 5 (time-tagged events, CMD frame v3; predictor taper).
-        assert_eq!(v["trajectory_digest"], "7be54ef2844fb0f6", "{t}");
+        // Moved with it: issue 13 item 7, the cruise's acceleration feedback.
+        assert_eq!(v["trajectory_digest"], "71438312a522848b", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24772);
+        assert_eq!(k["count"], 24379);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

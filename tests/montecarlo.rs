@@ -41,10 +41,20 @@ fn read(dir: &Path, name: &str) -> String {
     std::fs::read_to_string(dir.join(name)).unwrap()
 }
 
-/// The dispersions text with every width and mean set to zero.
+/// The dispersions text with every width and mean set to zero and without the `[policy]`
+/// section (the campaign then flies the mission as given: its nominal is the mission's golden).
 fn zero_dispersions_text() -> String {
+    zero_widths(DEFAULT_DISPERSIONS_TOML.split("[policy]").next().unwrap())
+}
+
+/// The embedded dispersions with every width and mean set to zero, `[policy]` kept.
+fn zero_dispersions_with_policy_text() -> String {
+    zero_widths(DEFAULT_DISPERSIONS_TOML)
+}
+
+fn zero_widths(text: &str) -> String {
     let mut s = String::new();
-    for line in DEFAULT_DISPERSIONS_TOML.lines() {
+    for line in text.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
         if [
             "three_sigma",
@@ -236,6 +246,55 @@ fn a_zero_dispersion_campaign_flies_the_nominal_trajectory() {
             (nominal.guidance_steps, nominal.trajectory_digest.clone())
         );
     }
+}
+
+/// Under the embedded `[policy]` (per-tank reserves, PU on with the reference derived from the
+/// sized design's own nominal flight) a zero-dispersion sample flies the campaign's nominal
+/// flight bit for bit. The shortened mission never reaches M_pull: no PU reference, the
+/// reserves alone (its nominal is the sizing loop's flight).
+#[test]
+fn a_zero_dispersion_campaign_under_the_policy_flies_its_nominal() {
+    let m = mission(&[SHORT]);
+    let d = Dispersions::from_toml_str(&zero_dispersions_with_policy_text(), "zero").unwrap();
+    assert!(d.policy.is_some());
+    let c = Campaign::new(&m, &d, 1).unwrap();
+    assert_eq!(c.nominal().pu_reference, None);
+    assert_eq!(c.nominal().budget.lox_reserve_fraction, 0.08);
+    let o = c.fly(0, false).outcome;
+    assert_eq!(
+        (o.guidance_steps, o.digest.clone()),
+        (
+            c.nominal().guidance_steps,
+            c.nominal().trajectory_digest.clone()
+        )
+    );
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "a full flight: run with --release")]
+fn release_zero_dispersion_campaign_under_the_policy_flies_its_pu_nominal() {
+    let m = mission(&[]);
+    let d = Dispersions::from_toml_str(&zero_dispersions_with_policy_text(), "zero").unwrap();
+    let c = Campaign::new(&m, &d, 1).unwrap();
+    let (f_c, s) = c
+        .nominal()
+        .pu_reference
+        .expect("the reference mission cruises to M_pull");
+    // The sized policy design's LH2 burned at M_pull and per Mach: near the reference design's
+    // (0.32863, 0.02810; the policy's larger LH2 reserve grows the vehicle).
+    assert!(
+        (f_c - 0.3286).abs() < 0.01 && (s - 0.0281).abs() < 0.002,
+        "{f_c} {s}"
+    );
+    let o = c.fly(0, false).outcome;
+    assert_eq!(
+        (o.guidance_steps, o.digest.clone()),
+        (
+            c.nominal().guidance_steps,
+            c.nominal().trajectory_digest.clone()
+        )
+    );
+    assert!(o.success, "{:?}", o.failure_class);
 }
 
 /// The full reference mission: zero dispersions reproduce the nominal (golden) flight bit for

@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24772 steps, `7be54ef2844fb0f6`) runs
+//! link fault kinds; the full reference mission (golden 24379 steps, `71438312a522848b`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -254,6 +254,7 @@ fn pil_reference_mission_matches_the_golden() {
     // Moved with it: issue 12 sliced coast predictor (one step more).
     // Moved with it: both merged.
     // Moved with tests/golden.rs: issue 9 item 5 (time-tagged events, predictor taper).
-    check(&v, 24772, "7be54ef2844fb0f6");
+    // Moved with tests/golden.rs: issue 13 item 7 (the cruise's acceleration feedback).
+    check(&v, 24379, "71438312a522848b");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

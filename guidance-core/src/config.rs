@@ -191,6 +191,21 @@ pub struct LawParameters {
     /// ΔM_max: largest PU shift of the pull-up Mach [-].
     #[cfg_attr(feature = "serde", serde(default))]
     pub pu_mach_shift_max: f64,
+    /// Time constant of the onboard estimate ε̂ of the model's V̇ error in the cruise, s; 0 = no
+    /// estimate (the paper's open-loop handover). With τ_v > 0 every cruise step updates
+    /// `ε̂ ← ε̂ + min(Δt/τ_v, 1)·((V_k − V_{k−1})/Δt − V̇_model,k−1 − ε̂)`, bounded by
+    /// ±[`crate::guidance`]'s `V_DOT_BIAS_MAX_M_S2`, and the ram/scramjet's handover cruise asks
+    /// the model for `a_h − ε̂`, so the vehicle's real acceleration holds a_h
+    /// ([`crate::guidance`] module docs; docs/model.md, "Acceleration feedback").
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub tau_v_dot_bias_s: f64,
+    /// Floor of the insertion's pitch hold, rad; 0 = none (the paper's pitch latched at point E).
+    /// With θ_min > 0 the constant-pitch phase holds `max(θ_E, θ_min)`: a point E that comes late
+    /// (the air-breather ran on in dense air) latches a flat pitch, and the rocket then reaches
+    /// orbital speed low in the air, where the cut-off's drag-loss prediction is least accurate
+    /// (docs/model.md, "Insertion pitch floor").
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub pitch_hold_min_rad: f64,
 }
 
 impl LawParameters {
@@ -224,6 +239,8 @@ impl LawParameters {
         pu_lh2_fraction_at_pull: 0.0,
         pu_lh2_fraction_per_mach: 0.0,
         pu_mach_shift_max: 0.0,
+        tau_v_dot_bias_s: 0.0,
+        pitch_hold_min_rad: 0.0,
     };
 }
 
@@ -326,7 +343,7 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 13] = [
+        let nonneg: [(&'static str, f64); 15] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
             ("coast_cd0_increment", v.coast_cd0_increment),
@@ -339,6 +356,8 @@ impl GuidanceConfig {
             ("pu_lh2_fraction_at_pull", l.pu_lh2_fraction_at_pull),
             ("pu_lh2_fraction_per_mach", l.pu_lh2_fraction_per_mach),
             ("pu_mach_shift_max", l.pu_mach_shift_max),
+            ("tau_v_dot_bias_s", l.tau_v_dot_bias_s),
+            ("pitch_hold_min_rad", l.pitch_hold_min_rad),
             ("omega_rad_s", p.omega_rad_s),
         ];
         for (field, value) in nonneg {

@@ -94,6 +94,9 @@ pub struct GuidanceState {
     gamma_track: laws::GammaTrack,
     /// The onboard estimate of the model's γ̇ error in phases 1–3 ([`laws::GammaDotBias`]).
     gamma_dot_bias: laws::GammaDotBias,
+    /// The onboard estimate of the model's V̇ error in the ram/scramjet cruise
+    /// ([`laws::VDotBias`]).
+    v_dot_bias: laws::VDotBias,
     /// The time-sliced coast predictor of the cut-off (advanced on armed steps).
     predictor: coast::CoastPredictor,
     /// Time tag of the current phase's first command, in guidance periods [0, 1]: set by the
@@ -131,6 +134,7 @@ impl GuidanceState {
             phi_guess: 0.5,
             gamma_track: laws::GammaTrack::default(),
             gamma_dot_bias: laws::GammaDotBias::default(),
+            v_dot_bias: laws::VDotBias::default(),
             predictor: coast::CoastPredictor::new(),
             pending_tag_periods: 0.0,
             pu: pu::Utilization::default(),
@@ -282,6 +286,7 @@ impl Guidance {
             previous,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
+        let v_bias = st.v_dot_bias.update(phase, s.engine, nav, &law_p);
         // This step's time tag: the phase event that started the phase on the previous step, or
         // an engine event of this step (crate::phase, "Time-tagged events").
         let phase_tag = st.pending_tag_periods;
@@ -330,6 +335,7 @@ impl Guidance {
                 &mut st.sj_saturated,
                 &mut st.sat_pending,
                 &mut st.handover,
+                v_bias,
             ),
             Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev),
             Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),
@@ -441,12 +447,21 @@ impl Guidance {
             telemetry,
         };
         if let Some(p) = t.pitch_hold_rad {
-            st.pitch_hold_rad = p;
+            // The pitch latched at point E, floored at θ_min when one is set (LawParameters).
+            let floor = law_p.pitch_hold_min_rad;
+            st.pitch_hold_rad = if floor > 0.0 && p < floor { floor } else { p };
         }
         st.gamma_dot_bias.record(
             cmd_phase,
             nav,
             out.gamma_dot_model_rad_s,
+            cmd.time_tag_periods,
+        );
+        st.v_dot_bias.record(
+            cmd_phase,
+            s.engine,
+            nav,
+            out.v_dot_model_m_s2,
             cmd.time_tag_periods,
         );
         if t.next != phase {

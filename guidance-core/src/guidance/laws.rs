@@ -71,6 +71,9 @@ pub(super) struct LawOutput {
     /// The model's γ̇ at the returned controls, rad/s (0 for the open-loop laws): what the
     /// γ̇-error estimate ([`GammaDotBias`]) compares the next measured γ̇ with.
     pub(super) gamma_dot_model_rad_s: f64,
+    /// The model's V̇ at the returned controls, m/s² (0 for the open-loop laws): what the
+    /// V̇-error estimate ([`VDotBias`]) compares the next measured V̇ with.
+    pub(super) v_dot_model_m_s2: f64,
 }
 
 impl LawOutput {
@@ -84,6 +87,7 @@ impl LawOutput {
             gamma_dot_cmd_rad_s: 0.0,
             v_dot_cmd_m_s2: 0.0,
             gamma_dot_model_rad_s: 0.0,
+            v_dot_model_m_s2: 0.0,
         }
     }
 
@@ -96,6 +100,7 @@ impl LawOutput {
             gamma_dot_cmd_rad_s: s.gamma_dot_cmd_rad_s,
             v_dot_cmd_m_s2,
             gamma_dot_model_rad_s: s.rates.gamma_dot_rad_s,
+            v_dot_model_m_s2: s.rates.v_dot_m_s2,
         }
     }
 }
@@ -390,6 +395,93 @@ impl GammaDotBias {
     }
 }
 
+/// Bound of the onboard V̇-error estimate ([`VDotBias`]), m/s²: about twice the handover
+/// acceleration of the reference mission (1.09 m/s²), far above what a ±10 % drag error leaves
+/// at the cruise's drag (≈ 0.2 m/s²), so it only limits a runaway of a faulty input.
+pub const V_DOT_BIAS_MAX_M_S2: f64 = 2.0;
+
+/// The onboard estimate ε̂ of the model's V̇ error in the ram/scramjet cruise
+/// ([`LawParameters::tau_v_dot_bias_s`]; SI units): the acceleration feedback of the handover
+/// cruise.
+///
+/// ```text
+/// V̇_meas = (V_k − V_{k−1})/Δt,   Δt = (k − k_prev)·Δt_tick
+/// ε̂ ← clamp(ε̂ + min(Δt/τ_v, 1)·(V̇_meas − V̇_model,k−1 − ε̂), ±V_DOT_BIAS_MAX_M_S2)
+/// ```
+///
+/// with V̇_model,k−1 the model's V̇ at the previous accepted step's controls. The handover
+/// cruise then asks the model for `a_h − ε̂`, so the *real* acceleration holds a_h (the
+/// open-loop law held the model's: a vehicle with 10 % more drag than its onboard model cruised
+/// ≈ 18 % slower, and the longer cruise, not the drag itself, burned most of its extra LH2).
+/// The estimate runs only while the ram/scramjet flies the cruise: it starts from 0 at the
+/// engine switch (the turboramjet's error is another engine's) and is frozen elsewhere;
+/// `τ_v = 0` keeps ε̂ = 0 (the paper's law bit for bit).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct VDotBias {
+    /// The previous accepted step of the ram/scramjet cruise: (tick, V m/s, model V̇ m/s²).
+    previous: Option<(u64, f64, f64)>,
+    /// The estimate ε̂, m/s².
+    estimate_m_s2: f64,
+}
+
+impl VDotBias {
+    /// Update ε̂ with the step's input (the ram/scramjet cruise only) and return the ε̂ to use
+    /// this step, m/s² (0 when the estimator is off or outside that segment).
+    pub fn update(
+        &mut self,
+        phase: Phase,
+        engine: AirBreather,
+        nav: &NavInput,
+        law: &LawParameters,
+    ) -> f64 {
+        let tau = law.tau_v_dot_bias_s;
+        if !(tau > 0.0) || phase != Phase::Cruise || engine != AirBreather::RamScramjet {
+            return 0.0;
+        }
+        if let Some((tick0, v0, model0)) = self.previous {
+            let dt = nav.tick.saturating_sub(tick0) as f64 * law.guidance_period_s;
+            if dt > 0.0 {
+                let measured = (nav.speed_m_s - v0) / dt;
+                let gain = clamp(dt / tau, 0.0, 1.0);
+                let raw = self.estimate_m_s2 + gain * (measured - model0 - self.estimate_m_s2);
+                // As in GammaDotBias: a non-finite update is skipped, not clamped.
+                if raw.is_finite() {
+                    self.estimate_m_s2 = clamp(raw, -V_DOT_BIAS_MAX_M_S2, V_DOT_BIAS_MAX_M_S2);
+                }
+            }
+        }
+        self.estimate_m_s2
+    }
+
+    /// Remember the step's input and the model's V̇ at its command (the ram/scramjet cruise
+    /// only; elsewhere the memory is cleared). A tagged command's period is flown partly on the
+    /// previous command: the model's V̇ over it is the blend
+    /// `V̇_model + τ·(V̇_model,prev − V̇_model)`, as in [`GammaDotBias::record`].
+    pub fn record(
+        &mut self,
+        phase: Phase,
+        engine: AirBreather,
+        nav: &NavInput,
+        v_dot_model_m_s2: f64,
+        tag_periods: f64,
+    ) {
+        let v_dot_model_m_s2 = match self.previous {
+            Some((_, _, prev)) if tag_periods > 0.0 => {
+                v_dot_model_m_s2 + tag_periods * (prev - v_dot_model_m_s2)
+            }
+            _ => v_dot_model_m_s2,
+        };
+        if phase == Phase::Cruise
+            && engine == AirBreather::RamScramjet
+            && v_dot_model_m_s2.is_finite()
+        {
+            self.previous = Some((nav.tick, nav.speed_m_s, v_dot_model_m_s2));
+        } else {
+            self.previous = None;
+        }
+    }
+}
+
 /// Phase 1: γ̇_c = γ̇_ascent (with the γ tracking of [`GammaTrack`] when on) and
 /// `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
 pub(super) fn initial_ascent(
@@ -487,6 +579,7 @@ pub(super) fn cruise(
     sj_saturated: &mut bool,
     sat_pending: &mut bool,
     handover: &mut Handover,
+    v_dot_bias_m_s2: f64,
 ) -> LawOutput {
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
         let sol = law::solve_alpha(
@@ -504,7 +597,14 @@ pub(super) fn cruise(
     }
     let a = if guess.0.is_finite() { guess.0 } else { 0.0 };
     let cl = s.fm.aero.cl(a);
-    let drag = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
+    let drag_model = s.fc.q_pa * s.fm.reference_area_m2 * s.fm.aero.cd(cl);
+    // The fuel-optimal cap φ* sees the estimated V̇ error as extra drag (m·(−ε̂)): the drag the
+    // vehicle actually flies against, as far as the estimate can tell thrust and drag apart.
+    let drag = if v_dot_bias_m_s2 == 0.0 {
+        drag_model
+    } else {
+        drag_model - s.fc.mass_kg * v_dot_bias_m_s2
+    };
     let phi_opt = law::cruise_throttle(
         drag,
         s.fm.ab_full_thrust_n,
@@ -512,6 +612,12 @@ pub(super) fn cruise(
         s.limits.phi_min,
     );
     let a_h = handover.accel_at_switch_m_s2(law_p.mach_switch);
+    // The model is asked for a_h minus its estimated V̇ error (VDotBias; a_h itself without one).
+    let a_model = if v_dot_bias_m_s2 == 0.0 {
+        a_h
+    } else {
+        a_h - v_dot_bias_m_s2
+    };
     let mut held: Option<LawOutput> = None;
     let mut saturating = false;
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
@@ -519,17 +625,17 @@ pub(super) fn cruise(
             &s.fc,
             &s.fm,
             GammaRateCommand::QHold(s.qhold),
-            a_h,
+            a_model,
             guess,
             &s.limits,
         );
         if sol.status == SolveStatus::PhiSaturated {
             if phi_opt >= 1.0 {
-                held = Some(LawOutput::from_solution(&sol, 1.0, a_h));
+                held = Some(LawOutput::from_solution(&sol, 1.0, a_model));
                 saturating = true;
             }
         } else if sol.phi <= phi_opt {
-            held = Some(LawOutput::from_solution(&sol, sol.phi, a_h));
+            held = Some(LawOutput::from_solution(&sol, sol.phi, a_model));
         }
     }
     let out = match held {

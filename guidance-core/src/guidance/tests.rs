@@ -820,3 +820,96 @@ fn feedback_kernel_outputs_stay_finite_and_within_limits_on_a_noisy_climb() {
         assert!((0.0..=1.0).contains(&c.turboramjet_throttle));
     }
 }
+
+#[test]
+fn v_dot_bias_estimate_learns_a_constant_model_error_in_the_scramjet_cruise_only() {
+    // A plant whose V̇ is always the model's minus 0.2 m/s² (more drag than the model): the
+    // estimate converges to −0.2 and the handover cruise asks the model for that much more.
+    let law = LawParameters {
+        tau_v_dot_bias_s: 5.0,
+        ..LawParameters::REFERENCE
+    };
+    let sj = AirBreather::RamScramjet;
+    let mut b = laws::VDotBias::default();
+    let mut v = 2_000.0;
+    let model_rate = 1.09;
+    let error = -0.2;
+    let mut est = 0.0;
+    for k in 1..=500u64 {
+        let n = nav(k, v, 0.0, 30_000.0, 300_000.0, 90_000.0);
+        est = b.update(Phase::Cruise, sj, &n, &law);
+        b.record(Phase::Cruise, sj, &n, model_rate, 0.0);
+        v += (model_rate + error) * law.guidance_period_s;
+    }
+    assert!((est - error).abs() < 1e-8, "{est}");
+    // Not applied with the turboramjet or outside the cruise; off (τ_v = 0) it is always 0.
+    let n = nav(501, v, 0.0, 30_000.0, 300_000.0, 90_000.0);
+    assert_eq!(
+        b.update(Phase::Cruise, AirBreather::Turboramjet, &n, &law),
+        0.0
+    );
+    assert_eq!(b.update(Phase::PullUp, sj, &n, &law), 0.0);
+    let mut off = laws::VDotBias::default();
+    assert_eq!(
+        off.update(Phase::Cruise, sj, &n, &LawParameters::REFERENCE),
+        0.0
+    );
+    // A non-cruise record clears the memory: the estimate restarts from the next pair.
+    b.record(Phase::PullUp, sj, &n, model_rate, 0.0);
+    let e = b.update(Phase::Cruise, sj, &n, &law);
+    assert!((e - est).abs() < 1e-8, "no pair, no update: {e}");
+}
+
+#[test]
+fn v_dot_bias_estimate_is_bounded_and_finite_on_wild_inputs() {
+    let law = LawParameters {
+        tau_v_dot_bias_s: 0.2,
+        ..LawParameters::REFERENCE
+    };
+    let sj = AirBreather::RamScramjet;
+    let mut b = laws::VDotBias::default();
+    for (k, v) in [
+        (1u64, 2_000.0),
+        (2, 1e9),
+        (3, -1e300),
+        (4, f64::NAN),
+        (5, 2_000.0),
+    ] {
+        let n = nav(k, v, 0.0, 30_000.0, 300_000.0, 90_000.0);
+        let e = b.update(Phase::Cruise, sj, &n, &law);
+        assert!(e.is_finite() && e.abs() <= laws::V_DOT_BIAS_MAX_M_S2, "{e}");
+        b.record(Phase::Cruise, sj, &n, f64::INFINITY, 0.0);
+        b.record(Phase::Cruise, sj, &n, 0.0, 0.3);
+    }
+}
+
+#[test]
+fn v_dot_bias_off_is_the_open_loop_handover_bit_for_bit_and_on_stays_in_limits() {
+    // τ_v = 0 is the fixture; on, a scramjet cruise with a speed that lags the model keeps
+    // every command finite and inside the actuator limits.
+    let mut a = kernel();
+    let mut cfg = config();
+    cfg.law.tau_v_dot_bias_s = 0.0;
+    let mut b = Guidance::with_reference_tables(cfg).unwrap();
+    cfg.law.tau_v_dot_bias_s = 1.0;
+    let mut on = Guidance::with_reference_tables(cfg).unwrap();
+    let l = on.config().law;
+    for k in 1..300u64 {
+        let n = nav(
+            k,
+            4.0 * 295.07 + 0.1 * k as f64,
+            0.0,
+            25_000.0,
+            300_000.0,
+            90_000.0,
+        );
+        assert_eq!(
+            command_bits_digest(&a.step(&n)),
+            command_bits_digest(&b.step(&n))
+        );
+        let c = on.step(&n);
+        assert!(c.alpha_rad >= l.alpha_min_rad && c.alpha_rad <= l.alpha_max_rad);
+        assert!((0.0..=1.0).contains(&c.ramscramjet_throttle));
+        assert!(c.telemetry.v_dot_cmd_m_s2.is_finite());
+    }
+}

@@ -175,6 +175,15 @@ pub struct LawSection {
     /// PU: largest shift of the pull-up Mach [-].
     #[serde(default)]
     pub pu_mach_shift_max: f64,
+    /// Time constant of the onboard estimate of the model's V̇ error in the ram/scramjet cruise,
+    /// s; 0 (the default when the key is absent) = the open-loop handover (docs/model.md,
+    /// "Acceleration feedback").
+    #[serde(default)]
+    pub tau_v_dot_bias_s: f64,
+    /// Floor of the insertion's pitch hold, deg; 0 (the default when the key is absent) = none
+    /// (docs/model.md, "Insertion pitch floor").
+    #[serde(default)]
+    pub pitch_hold_min_deg: f64,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -233,8 +242,25 @@ pub struct PropellantSection {
     pub lox_density_kg_m3: f64,
     /// Tank ullage as a fraction of the propellant volume [-].
     pub ullage_fraction: f64,
-    /// Reserve/residual propellant as a fraction of the propellant burned [-].
+    /// Reserve/residual propellant as a fraction of the propellant burned [-]: the LH2 tank's,
+    /// and the LOX tank's too unless `lox_reserve_fraction` is given.
     pub reserve_fraction: f64,
+    /// LOX tank's flight-performance reserve as a fraction of the LOX burned [-]; absent = the
+    /// same as `reserve_fraction` (docs/montecarlo.md, "Reserve policy").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lox_reserve_fraction: Option<f64>,
+}
+
+impl PropellantSection {
+    /// The LH2 tank's reserve fraction [-].
+    pub fn lh2_reserve(&self) -> f64 {
+        self.reserve_fraction
+    }
+
+    /// The LOX tank's reserve fraction [-]: `lox_reserve_fraction`, else `reserve_fraction`.
+    pub fn lox_reserve(&self) -> f64 {
+        self.lox_reserve_fraction.unwrap_or(self.reserve_fraction)
+    }
 }
 
 /// `[calibration]`: every calibration factor, in one place (docs/model.md gives the reasons).
@@ -565,7 +591,7 @@ impl Mission {
                 "a finite number >= 0",
             ));
         }
-        let ranges: [(&str, f64, f64, f64); 21] = [
+        let ranges: [(&str, f64, f64, f64); 24] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -612,10 +638,13 @@ impl Mission {
                 1.0,
             ),
             ("law.pu_mach_shift_max", l.pu_mach_shift_max, 0.0, 10.0),
+            ("law.tau_v_dot_bias_s", l.tau_v_dot_bias_s, 0.0, 1e5),
+            ("law.pitch_hold_min_deg", l.pitch_hold_min_deg, 0.0, 45.0),
             ("vehicle.tps_area_fraction", v.tps_area_fraction, 0.0, 1.0),
             ("rocket.gamma", r.gamma, 1.01, 1.67),
             ("propellant.ullage_fraction", p.ullage_fraction, 0.0, 0.5),
             ("propellant.reserve_fraction", p.reserve_fraction, 0.0, 0.5),
+            ("propellant.lox_reserve_fraction", p.lox_reserve(), 0.0, 0.5),
             ("mission.togw_kg", m.togw_kg, 1_000.0, 10_000_000.0),
         ];
         for (k, x, lo, hi) in ranges {
@@ -674,6 +703,8 @@ impl Mission {
             pu_lh2_fraction_at_pull: l.pu_lh2_fraction_at_pull,
             pu_lh2_fraction_per_mach: l.pu_lh2_fraction_per_mach,
             pu_mach_shift_max: l.pu_mach_shift_max,
+            tau_v_dot_bias_s: l.tau_v_dot_bias_s,
+            pitch_hold_min_rad: l.pitch_hold_min_deg * rad,
         }
     }
 

@@ -419,11 +419,12 @@ pub fn evaluate_flight(
     summarize(mission, s, sizing.0, sizing.1, flown)
 }
 
-/// Tank volume (m³) for `burned_kg` of a propellant of density `rho_kg_m3`: the burned mass plus
-/// the reserve fraction, plus ullage, `V = m·(1 + r)·(1 + u)/ρ` (the sizing loop's requirement).
-pub fn tank_volume_m3(mission: &Mission, burned_kg: f64, rho_kg_m3: f64) -> f64 {
+/// Tank volume (m³) for `burned_kg` of a propellant of density `rho_kg_m3` with the tank's
+/// reserve fraction `reserve` [-]: the burned mass plus the reserve, plus ullage,
+/// `V = m·(1 + r)·(1 + u)/ρ` (the sizing loop's requirement).
+pub fn tank_volume_m3(mission: &Mission, burned_kg: f64, rho_kg_m3: f64, reserve: f64) -> f64 {
     let p = &mission.propellant;
-    burned_kg * (1.0 + p.reserve_fraction) * (1.0 + p.ullage_fraction) / rho_kg_m3
+    burned_kg * (1.0 + reserve) * (1.0 + p.ullage_fraction) / rho_kg_m3
 }
 
 /// TPS areal mass (kg/m²) from the flight's stagnation heat-load proxy `heat_load_j_m2`
@@ -467,8 +468,18 @@ pub(crate) fn summarize(
         ultimate_load_factor: v.ultimate_load_factor,
         // Tanks sized to what the mission burns plus reserve and ullage (the body may hold more
         // volume than one of them needs: the sizing loop scales on the larger requirement).
-        lh2_volume_m3: tank_volume_m3(mission, lh2, mission.propellant.lh2_density_kg_m3),
-        lox_volume_m3: tank_volume_m3(mission, lox, mission.propellant.lox_density_kg_m3),
+        lh2_volume_m3: tank_volume_m3(
+            mission,
+            lh2,
+            mission.propellant.lh2_density_kg_m3,
+            mission.propellant.lh2_reserve(),
+        ),
+        lox_volume_m3: tank_volume_m3(
+            mission,
+            lox,
+            mission.propellant.lox_density_kg_m3,
+            mission.propellant.lox_reserve(),
+        ),
         turboramjet_count: v.turboramjet_count,
         turboramjet_airflow_kg_s: 1.225 * 0.8 * a0 * d.turboramjet_inlet_area_m2
             / f64::from(v.turboramjet_count),
@@ -501,7 +512,13 @@ pub(crate) fn summarize(
     let ok = traj.failure.is_none() && ins.is_some();
     let circ = ins.map(|i| i.circularization_propellant_kg).unwrap_or(0.0);
     let prop = lh2 + lox;
-    let reserve = mission.propellant.reserve_fraction * prop;
+    // Each tank's reserve (the same fraction of both unless `lox_reserve_fraction` is set: then
+    // exactly `reserve_fraction · (lh2 + lox)` as before).
+    let reserve = if mission.propellant.lox_reserve_fraction.is_none() {
+        mission.propellant.reserve_fraction * prop
+    } else {
+        mission.propellant.lh2_reserve() * lh2 + mission.propellant.lox_reserve() * lox
+    };
     let payload = togw - dry_kg - prop - reserve;
     let impulse = traj.state.impulse_n_s + circ * g0 * rocket.vacuum_isp_s;
     let atm_coast = if traj.coast_exit_time_s.is_finite() {

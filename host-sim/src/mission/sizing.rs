@@ -83,13 +83,14 @@ pub fn evaluate_with(
             return summarize(mission, s, iterations, false, flown);
         }
         let (lh2, lox) = (flown.lh2, flown.lox);
-        let k = (1.0 + p.reserve_fraction) * (1.0 + p.ullage_fraction);
+        let k_lh2 = (1.0 + p.lh2_reserve()) * (1.0 + p.ullage_fraction);
+        let k_lox = (1.0 + p.lox_reserve()) * (1.0 + p.ullage_fraction);
         let s_lh2 = math::pow(
-            lh2 * k / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3),
+            lh2 * k_lh2 / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3),
             1.0 / 3.0,
         );
         let s_lox = math::pow(
-            lox * k / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3),
+            lox * k_lox / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3),
             1.0 / 3.0,
         );
         let g = s_lh2.max(s_lox);

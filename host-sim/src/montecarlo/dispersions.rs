@@ -229,6 +229,26 @@ pub struct Actuator {
     pub engine_switch_delay_s: Scalar,
 }
 
+/// `[policy]`: the flight-performance reserve and propellant-utilization policy the campaign's
+/// vehicle is sized and flown with (docs/montecarlo.md, "Reserve policy"). The reserve that
+/// covers a set of dispersions is a product of the dispersion analysis, so it lives beside them;
+/// absent = the mission as given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Policy {
+    /// LH2 tank's reserve, fraction of the LH2 burned [-] (`propellant.reserve_fraction`).
+    pub lh2_reserve_fraction: f64,
+    /// LOX tank's reserve, fraction of the LOX burned [-] (`propellant.lox_reserve_fraction`).
+    pub lox_reserve_fraction: f64,
+    /// PU gain for a later pull-up [-] (`law.pu_gain_late`); its nominal-flight constants are
+    /// derived by the campaign from the sized design's own nominal flight.
+    pub pu_gain_late: f64,
+    /// PU gain for an earlier pull-up [-] (`law.pu_gain_early`).
+    pub pu_gain_early: f64,
+    /// Where the values come from.
+    pub source: String,
+}
+
 /// The whole dispersions file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -249,6 +269,9 @@ pub struct Dispersions {
     pub navigation: Navigation,
     /// `[actuator]`.
     pub actuator: Actuator,
+    /// `[policy]` (optional): the reserve and PU policy of the campaign's vehicle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy: Option<Policy>,
 }
 
 impl Dispersions {
@@ -327,6 +350,18 @@ impl Dispersions {
             }
             Ok(())
         };
+        if let Some(p) = &self.policy {
+            for (key, v, hi) in [
+                ("policy.lh2_reserve_fraction", p.lh2_reserve_fraction, 0.5),
+                ("policy.lox_reserve_fraction", p.lox_reserve_fraction, 0.5),
+                ("policy.pu_gain_late", p.pu_gain_late, 10.0),
+                ("policy.pu_gain_early", p.pu_gain_early, 10.0),
+            ] {
+                if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+                    return Err(bad(key, v, &format!("a finite number in [0, {hi}]")));
+                }
+            }
+        }
         for (name, s) in self.all_scalars() {
             width(format!("{name}.three_sigma"), s.three_sigma)?;
             if !s.mean.is_finite() || s.mean.abs() > 1e6 {

@@ -45,6 +45,72 @@ pub enum CampaignError {
     BadTables,
 }
 
+/// Width of the PU slope's Mach interval below M_pull [-]: `s = (F(M_pull) − F(M_pull − ΔM))/ΔM`.
+pub const PU_SLOPE_MACH_INTERVAL: f64 = 2.0;
+
+/// The PU reference of a recorded nominal flight (`crate::mission::flight::Sample`s): the LH2
+/// burned as a fraction of the first sample's mass, `F = (m₀ − m)/m₀`, interpolated linearly in
+/// Mach over the cruise samples (phase 2; only LH2 burns there), at `mach_pull` (F_C) and its
+/// slope per Mach over the [`PU_SLOPE_MACH_INTERVAL`] below it (s): `(F_C, s)`, or `None` when
+/// the cruise does not span that interval.
+pub fn pu_reference(
+    samples: &[crate::mission::flight::Sample],
+    mach_pull: f64,
+) -> Option<(f64, f64)> {
+    let m0 = samples.first()?.mass_kg;
+    let cruise: Vec<(f64, f64)> = samples
+        .iter()
+        .filter(|x| x.phase == 2)
+        .map(|x| (x.mach, (m0 - x.mass_kg) / m0))
+        .collect();
+    let at = |m: f64| -> Option<f64> {
+        cruise.windows(2).find_map(|w| {
+            let ((a, fa), (b, fb)) = (w[0], w[1]);
+            (a <= m && m <= b && b > a).then(|| fa + (fb - fa) * (m - a) / (b - a))
+        })
+    };
+    let f_c = at(mach_pull)?;
+    let f_lo = at(mach_pull - PU_SLOPE_MACH_INTERVAL)?;
+    let s = (f_c - f_lo) / PU_SLOPE_MACH_INTERVAL;
+    (f_c.is_finite() && s.is_finite() && s > 0.0).then_some((f_c, s))
+}
+
+/// The mission a campaign flies under a `[policy]` (module docs): the reserves set, PU off,
+/// sized; the sized design's nominal flight gives the PU reference; then the PU gains on.
+/// Returns the mission (PU on when the nominal flight gave a reference: one that does not cruise
+/// through M_pull, e.g. a shortened test mission, flies without PU), the PU-off sizing's
+/// evaluation (the tanks) and the reference.
+fn policy_mission(
+    mission: &Mission,
+    p: &dispersions::Policy,
+) -> Result<
+    (
+        Mission,
+        crate::mission::evaluate::Evaluation,
+        Option<(f64, f64)>,
+    ),
+    CampaignError,
+> {
+    let mut m = *mission;
+    m.propellant.reserve_fraction = p.lh2_reserve_fraction;
+    m.propellant.lox_reserve_fraction = Some(p.lox_reserve_fraction);
+    m.law.pu_gain_late = 0.0;
+    m.law.pu_gain_early = 0.0;
+    let ev = evaluate(&m, false);
+    let raw = guidance_core::reference::tables().map_err(|_| CampaignError::BadTables)?;
+    let tables = calibrated_tables(&m, &raw);
+    let recorded =
+        crate::mission::flight::fly(&flight_setup(&m, &tables, ev.summary.vehicle_scale, true));
+    let reference = pu_reference(&recorded.samples, m.design.mach_pull);
+    if let Some((f_c, s)) = reference {
+        m.law.pu_gain_late = p.pu_gain_late;
+        m.law.pu_gain_early = p.pu_gain_early;
+        m.law.pu_lh2_fraction_at_pull = f_c;
+        m.law.pu_lh2_fraction_per_mach = s;
+    }
+    Ok((m, ev, reference))
+}
+
 /// The nominal design a campaign flies.
 #[derive(Debug, Clone, Serialize)]
 pub struct Nominal {
@@ -58,6 +124,11 @@ pub struct Nominal {
     pub guidance_steps: u64,
     /// Its trajectory digest.
     pub trajectory_digest: String,
+    /// Payload of the sized nominal design, kg (under the campaign's `[policy]` when it has one).
+    pub payload_kg: f64,
+    /// The PU reference (F_C [-], s [1/Mach]) derived from the nominal flight under a `[policy]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pu_reference: Option<(f64, f64)>,
 }
 
 /// A Monte Carlo campaign: mission, dispersions, seed and the sized nominal design.
@@ -77,11 +148,26 @@ impl Campaign {
         dispersions: &Dispersions,
         seed: u64,
     ) -> Result<Self, CampaignError> {
-        let ev = evaluate(mission, false);
+        let (mission, ev, pu) = match &dispersions.policy {
+            Some(p) => policy_mission(mission, p)?,
+            None => (*mission, evaluate(mission, false), None),
+        };
+        let mission = &mission;
         let s = ev.summary.vehicle_scale;
         let raw = guidance_core::reference::tables().map_err(|_| CampaignError::BadTables)?;
         let tables = calibrated_tables(mission, &raw);
         let setup = flight_setup(mission, &tables, s, false);
+        // Under a policy with PU on the nominal flight is the sized design flown with it (what a
+        // zero-dispersion sample flies); otherwise the sizing loop's final flight.
+        let (steps, digest) = if pu.is_some() {
+            let t = crate::mission::flight::fly(&setup);
+            (t.steps, t.digest.hex())
+        } else {
+            (
+                ev.summary.guidance_steps,
+                ev.summary.trajectory_digest.clone(),
+            )
+        };
         Ok(Self {
             mission: *mission,
             dispersions: dispersions.clone(),
@@ -94,10 +180,13 @@ impl Campaign {
                     reserve_kg: ev.summary.reserve_kg,
                     lh2_kg: ev.summary.lh2_kg,
                     lox_kg: ev.summary.lox_kg,
-                    reserve_fraction: mission.propellant.reserve_fraction,
+                    reserve_fraction: mission.propellant.lh2_reserve(),
+                    lox_reserve_fraction: mission.propellant.lox_reserve(),
                 },
-                guidance_steps: ev.summary.guidance_steps,
-                trajectory_digest: ev.summary.trajectory_digest,
+                guidance_steps: steps,
+                trajectory_digest: digest,
+                payload_kg: ev.summary.payload_kg,
+                pu_reference: pu,
             },
             setup,
         })

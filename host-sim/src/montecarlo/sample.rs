@@ -340,17 +340,19 @@ pub struct Budget {
     pub lh2_kg: f64,
     /// Nominal LOX used, kg.
     pub lox_kg: f64,
-    /// Reserve fraction r [-].
+    /// LH2 tank's reserve fraction r [-].
     pub reserve_fraction: f64,
+    /// LOX tank's reserve fraction [-] (= `reserve_fraction` unless the mission sets
+    /// `propellant.lox_reserve_fraction`).
+    pub lox_reserve_fraction: f64,
 }
 
 impl Budget {
     /// The tanks loaded for a propellant-loading offset `loading` [-].
     pub fn tanks(&self, loading: f64) -> crate::mission::flight::Tanks {
-        let k = (1.0 + self.reserve_fraction) * (1.0 + loading);
         crate::mission::flight::Tanks {
-            lh2_kg: self.lh2_kg * k,
-            lox_kg: self.lox_kg * k,
+            lh2_kg: self.lh2_kg * ((1.0 + self.reserve_fraction) * (1.0 + loading)),
+            lox_kg: self.lox_kg * ((1.0 + self.lox_reserve_fraction) * (1.0 + loading)),
         }
     }
 }
@@ -399,7 +401,7 @@ pub fn outcome(
         )
     });
     let margin = margins.map(|(a, b)| a + b);
-    let r = budget.reserve_fraction;
+    let (r, r_lox) = (budget.reserve_fraction, budget.lox_reserve_fraction);
     let over_reserve = margins.map(|(a, b)| {
         let ra = if budget.lh2_kg > 0.0 {
             a / (r * budget.lh2_kg)
@@ -407,7 +409,7 @@ pub fn outcome(
             0.0
         };
         let rb = if budget.lox_kg > 0.0 {
-            b / (r * budget.lox_kg)
+            b / (r_lox * budget.lox_kg)
         } else {
             0.0
         };

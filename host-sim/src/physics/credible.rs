@@ -274,8 +274,18 @@ pub fn figures(mission: &Mission, raw: &OnboardTables, ev: &Evaluation) -> Vec<F
         true,
     ));
     let p = &mission.propellant;
-    let lh2_v = tank_volume_m3(mission, ev.summary.lh2_kg, p.lh2_density_kg_m3);
-    let lox_v = tank_volume_m3(mission, ev.summary.lox_kg, p.lox_density_kg_m3);
+    let lh2_v = tank_volume_m3(
+        mission,
+        ev.summary.lh2_kg,
+        p.lh2_density_kg_m3,
+        p.lh2_reserve(),
+    );
+    let lox_v = tank_volume_m3(
+        mission,
+        ev.summary.lox_kg,
+        p.lox_density_kg_m3,
+        p.lox_reserve(),
+    );
     out.push(figure(
         "LH2 tank mass per volume".into(),
         ev.dry.lh2_tank_kg / lh2_v,

@@ -59,6 +59,8 @@ fn kernel_field_key(field: &str) -> &'static str {
         "pu_lh2_fraction_at_pull" => "law.pu_lh2_fraction_at_pull",
         "pu_lh2_fraction_per_mach" => "law.pu_lh2_fraction_per_mach",
         "pu_mach_shift_max" => "law.pu_mach_shift_max",
+        "tau_v_dot_bias_s" => "law.tau_v_dot_bias_s",
+        "pitch_hold_min_rad" => "law.pitch_hold_min_deg",
         "guidance_period_s" => "mission.guidance_period_s",
         "target_orbit_altitude_m" => "mission.target_orbit_altitude_m",
         _ => "mission",

@@ -178,16 +178,16 @@ fn propellant_utilization_keys_default_to_off_set_and_reject_out_of_range() {
     let l = m.law_parameters();
     // The reference mission carries the keys with both gains 0 (PU off: the kernel of before).
     assert_eq!((l.pu_gain_late, l.pu_gain_early), (0.0, 0.0));
-    assert_eq!(l.pu_lh2_fraction_at_pull, 0.33194);
-    assert_eq!(l.pu_lh2_fraction_per_mach, 0.02835);
+    assert_eq!(l.pu_lh2_fraction_at_pull, 0.32863);
+    assert_eq!(l.pu_lh2_fraction_per_mach, 0.02810);
     assert_eq!(l.pu_mach_shift_max, 2.0);
     // Absent: 0.
     let mut text = REFERENCE_MISSION_TOML.to_string();
     for k in [
         "pu_gain_late = 0.0",
         "pu_gain_early = 0.0",
-        "pu_lh2_fraction_at_pull = 0.33194",
-        "pu_lh2_fraction_per_mach = 0.02835",
+        "pu_lh2_fraction_at_pull = 0.32863",
+        "pu_lh2_fraction_per_mach = 0.02810",
         "pu_mach_shift_max = 2.0",
     ] {
         assert!(text.contains(k), "{k}");
@@ -238,4 +238,44 @@ fn propellant_utilization_keys_default_to_off_set_and_reject_out_of_range() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("law.pu_lh2_fraction_per_mach"), "{e}");
+}
+
+#[test]
+fn acceleration_feedback_and_lox_reserve_keys_default_set_and_reject_out_of_range() {
+    let m = Mission::reference().unwrap();
+    assert_eq!(m.law.tau_v_dot_bias_s, 30.0);
+    assert_eq!(m.law_parameters().tau_v_dot_bias_s, 30.0);
+    assert_eq!(m.propellant.lox_reserve(), 0.02);
+    // Absent: no estimate, and the LOX reserve is the LH2 one.
+    let text = REFERENCE_MISSION_TOML
+        .replace("tau_v_dot_bias_s = 30.0", "")
+        .replace("lox_reserve_fraction = 0.02", "");
+    let m = Mission::from_toml_str(&text, "m.toml", &["reserve_fraction=0.05".into()]).unwrap();
+    assert_eq!(m.law_parameters().tau_v_dot_bias_s, 0.0);
+    assert_eq!(m.propellant.lox_reserve_fraction, None);
+    assert_eq!(
+        (m.propellant.lh2_reserve(), m.propellant.lox_reserve()),
+        (0.05, 0.05)
+    );
+    // --set reaches them; out of range names the dotted key.
+    let m = Mission::from_toml_str(
+        REFERENCE_MISSION_TOML,
+        "ref",
+        &[
+            "law.tau_v_dot_bias_s=10".into(),
+            "propellant.lox_reserve_fraction=0.08".into(),
+        ],
+    )
+    .unwrap();
+    assert_eq!(m.law.tau_v_dot_bias_s, 10.0);
+    assert_eq!(m.propellant.lox_reserve(), 0.08);
+    for (key, bad) in [
+        ("law.tau_v_dot_bias_s", "-1"),
+        ("propellant.lox_reserve_fraction", "0.6"),
+    ] {
+        let e = Mission::from_toml_str(REFERENCE_MISSION_TOML, "ref", &[format!("{key}={bad}")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(key), "{e}");
+    }
 }
