@@ -259,7 +259,7 @@ fn a_zero_dispersion_campaign_under_the_policy_flies_its_nominal() {
     assert!(d.policy.is_some());
     let c = Campaign::new(&m, &d, 1).unwrap();
     assert_eq!(c.nominal().pu_reference, None);
-    assert_eq!(c.nominal().budget.lox_reserve_fraction, 0.08);
+    assert_eq!(c.nominal().budget.lox_reserve_fraction, 0.10);
     let o = c.fly(0, false).outcome;
     assert_eq!(
         (o.guidance_steps, o.digest.clone()),

@@ -249,6 +249,11 @@ impl Guidance {
 
     /// One guidance step: navigation input in, command out (module docs; equations in
     /// [`crate::law`], [`crate::phase`], [`crate::schedule`]). Total and deterministic.
+    // On the bare-metal target the step is inlined into its caller, so its locals share the
+    // caller's frame (the PIL firmware's serve loop reuses the dead configuration blob's slot
+    // for them): the painted stack of `targets/mps2-an386` measures the step path below that
+    // frame (docs/architecture.md, "Processor-in-the-loop").
+    #[cfg_attr(target_os = "none", inline(always))]
     pub fn step(&mut self, nav: &NavInput) -> Command {
         let bad = validate::sample_faults(nav);
         let tick_bad = self.state.ticks.check(nav.tick);
@@ -268,17 +273,19 @@ impl Guidance {
     }
 
     /// Stages 2–4 on an accepted input.
+    #[cfg_attr(target_os = "none", inline(always))]
     fn update(&mut self, nav: &NavInput) -> Command {
-        let cfg = self.config;
-        let planet = cfg.planet;
-        let law_p = cfg.law;
-        let design = cfg.design;
+        // By reference, not by copy: the step's frame is on the flight path's stack (PIL).
+        let cfg = &self.config;
+        let planet = &cfg.planet;
+        let law_p = &cfg.law;
+        let design = &cfg.design;
         let st = &mut self.state;
         let phase = st.phase;
         let previous = st.previous;
-        let bias = st.gamma_dot_bias.update(phase, nav, &law_p);
+        let bias = st.gamma_dot_bias.update(phase, nav, law_p);
         let mut s = schedule(
-            &cfg,
+            cfg,
             &mut self.tables,
             &mut st.schedule,
             phase,
@@ -286,7 +293,7 @@ impl Guidance {
             previous,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
-        let v_bias = st.v_dot_bias.update(phase, s.engine, nav, &law_p);
+        let v_bias = st.v_dot_bias.update(phase, s.engine, nav, law_p);
         // This step's time tag: the phase event that started the phase on the previous step, or
         // an engine event of this step (crate::phase, "Time-tagged events").
         let phase_tag = st.pending_tag_periods;
@@ -314,7 +321,7 @@ impl Guidance {
             Phase::InitialAscent,
             design.ascent_gamma_rate_rad_s,
             nav,
-            &law_p,
+            law_p,
             entry,
         ));
         let gamma_dot_pull = unbias(st.gamma_track.rate_command_rad_s(
@@ -322,7 +329,7 @@ impl Guidance {
             Phase::PullUp,
             design.pullup_gamma_rate_rad_s,
             nav,
-            &law_p,
+            law_p,
             entry,
         ));
         let out = match phase {
@@ -330,7 +337,7 @@ impl Guidance {
             Phase::Cruise => cruise(
                 &s,
                 nav.mach,
-                &law_p,
+                law_p,
                 guess,
                 &mut st.sj_saturated,
                 &mut st.sat_pending,
@@ -338,8 +345,8 @@ impl Guidance {
                 v_bias,
             ),
             Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev),
-            Phase::OrbitInsertion => orbit_insertion(nav, &law_p, st.pitch_hold_rad),
-            Phase::Coast => coast(&law_p),
+            Phase::OrbitInsertion => orbit_insertion(nav, law_p, st.pitch_hold_rad),
+            Phase::Coast => coast(law_p),
         };
         match out.status {
             SolveStatus::Fallback => flags |= Faults::SOLVE_FALLBACK,
@@ -361,7 +368,7 @@ impl Guidance {
         // advances by its bounded slice (crate::coast, "Sliced predictor").
         let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
         let (apogee_alt, cutoff) = if armed {
-            let c = st.predictor.step(nav, &cfg, &self.tables.aero);
+            let c = st.predictor.step(nav, cfg, &self.tables.aero);
             (c.vacuum_apogee_altitude_m, c.confirmed())
         } else {
             let ra = orbit::apogee_radius_m(
@@ -379,8 +386,8 @@ impl Guidance {
         let design_c = DesignParameters {
             mach_pull: st
                 .pu
-                .pull_mach(phase, nav, previous.as_ref(), &design, &law_p),
-            ..design
+                .pull_mach(phase, nav, previous.as_ref(), design, law_p),
+            ..*design
         };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
         // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
@@ -402,11 +409,11 @@ impl Guidance {
                 previous,
             },
             &design_c,
-            &law_p,
+            law_p,
         );
         let cut_now = phase != Phase::Coast && t.next == Phase::Coast;
         let (cmd_phase, alpha, phi) = if cut_now {
-            (Phase::Coast, coast::coast_alpha_rad(&law_p), 0.0)
+            (Phase::Coast, coast::coast_alpha_rad(law_p), 0.0)
         } else {
             (phase, alpha, phi)
         };
