@@ -193,34 +193,43 @@ impl<const N: usize, const C: usize> Table1<N, C> {
     }
 
     /// Interpolate at `x`, walking the bracket from `cursor` (updated).
+    ///
+    /// The walk reads each bracket as one two-element slice and the end rows are copied only when
+    /// returned: the same bracket and the same operations as a plain indexed walk, so the same
+    /// bits.
     pub fn lookup(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
-        let n = self.x.len();
-        let first = self.y.first().copied().unwrap_or([0.0; C]);
-        if x.is_nan() || n < MIN_POINTS {
-            return Lookup {
-                values: first,
-                range: Range::Invalid,
-            };
-        }
-        if x < self.x_min() {
+        let xs: &[f64] = &self.x;
+        let ys: &[[f64; C]] = &self.y;
+        let n = xs.len();
+        let (x_first, x_last) = match (xs.first(), xs.last()) {
+            (Some(&a), Some(&b)) if !x.is_nan() && n >= MIN_POINTS => (a, b),
+            _ => {
+                return Lookup {
+                    values: ys.first().copied().unwrap_or([0.0; C]),
+                    range: Range::Invalid,
+                }
+            }
+        };
+        if x < x_first {
             cursor.k = 0;
             return Lookup {
-                values: first,
+                values: ys.first().copied().unwrap_or([0.0; C]),
                 range: Range::Below,
             };
         }
-        if x > self.x_max() {
+        if x > x_last {
             cursor.k = n - 2;
             return Lookup {
-                values: self.y.last().copied().unwrap_or([0.0; C]),
+                values: ys.last().copied().unwrap_or([0.0; C]),
                 range: Range::Above,
             };
         }
-        // Walk the bracket: at most n steps in either direction.
+        // Walk the bracket: at most n steps in either direction (k stays in 0..=n-2).
         let mut k = if cursor.k > n - 2 { n - 2 } else { cursor.k };
         for _ in 0..n {
-            let lo = self.x.get(k).copied().unwrap_or(f64::NEG_INFINITY);
-            let hi = self.x.get(k + 1).copied().unwrap_or(f64::INFINITY);
+            let Some(&[lo, hi]) = xs.get(k..k + 2) else {
+                break;
+            };
             if x < lo && k > 0 {
                 k -= 1;
             } else if x > hi && k + 2 < n {
@@ -230,10 +239,14 @@ impl<const N: usize, const C: usize> Table1<N, C> {
             }
         }
         cursor.k = k;
-        let x0 = self.x.get(k).copied().unwrap_or(0.0);
-        let x1 = self.x.get(k + 1).copied().unwrap_or(1.0);
-        let y0 = self.y.get(k).copied().unwrap_or([0.0; C]);
-        let y1 = self.y.get(k + 1).copied().unwrap_or(y0);
+        let (x0, x1) = match xs.get(k..k + 2) {
+            Some(&[x0, x1]) => (x0, x1),
+            _ => (0.0, 1.0),
+        };
+        let (y0, y1) = match ys.get(k..k + 2) {
+            Some([y0, y1]) => (*y0, *y1),
+            _ => ([0.0; C], [0.0; C]),
+        };
         let mut values = y0;
         if x != x0 {
             let w = (x - x0) / (x1 - x0);
