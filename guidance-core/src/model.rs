@@ -261,12 +261,11 @@ pub struct GammaTrig {
 }
 
 impl GammaTrig {
-    /// The sine and cosine of `gamma_rad` (rad).
+    /// The sine and cosine of `gamma_rad` (rad), by `math::sin_cos` (one argument reduction, the
+    /// bits of `math::sin` and `math::cos` called apart).
     pub fn of(gamma_rad: f64) -> Self {
-        Self {
-            sin: math::sin(gamma_rad),
-            cos: math::cos(gamma_rad),
-        }
+        let (sin, cos) = math::sin_cos(gamma_rad);
+        Self { sin, cos }
     }
 }
 
@@ -278,7 +277,7 @@ pub fn rates_with(
     phi: f64,
     trig: GammaTrig,
 ) -> Rates {
-    let (sa, ca) = (math::sin(alpha_rad), math::cos(alpha_rad));
+    let (sa, ca) = math::sin_cos(alpha_rad);
     rates_with_trig(fc, fm, alpha_rad, phi, trig, sa, ca)
 }
 

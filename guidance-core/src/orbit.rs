@@ -259,11 +259,11 @@ pub fn time_to_apogee_s(orbit: &OsculatingOrbit, mu: f64) -> f64 {
     if nu == PI {
         return 0.0;
     }
-    let half = 0.5 * nu;
+    let (sin_half, cos_half) = math::sin_cos(0.5 * nu);
     let big_e = 2.0
         * math::atan2(
-            math::sqrt(1.0 - e) * math::sin(half),
-            math::sqrt(1.0 + e) * math::cos(half),
+            math::sqrt(1.0 - e) * sin_half,
+            math::sqrt(1.0 + e) * cos_half,
         );
     let mean = big_e - e * math::sin(big_e);
     let a = orbit.semi_major_axis_m;
@@ -332,10 +332,11 @@ pub fn apogee_radius_m(
     omega_rad_s: f64,
     mu_m3_s2: f64,
 ) -> f64 {
+    let (sin_gamma, cos_gamma) = math::sin_cos(gamma_rad);
     apogee_radius_trig_m(
         speed_m_s,
-        math::sin(gamma_rad),
-        math::cos(gamma_rad),
+        sin_gamma,
+        cos_gamma,
         radius_m,
         omega_rad_s,
         mu_m3_s2,

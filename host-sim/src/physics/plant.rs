@@ -192,10 +192,8 @@ pub struct AlphaTrig {
 impl AlphaTrig {
     /// `(sin α, cos α)` of `c.alpha_rad` through [`crate::math`].
     pub fn of(c: &Command) -> Self {
-        Self {
-            sin: math::sin(c.alpha_rad),
-            cos: math::cos(c.alpha_rad),
-        }
+        let (sin, cos) = math::sin_cos(c.alpha_rad);
+        Self { sin, cos }
     }
 }
 
