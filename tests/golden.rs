@@ -35,7 +35,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // effect one period after their interpolated crossing; CMD frame carries the tag) and the
     // predictor's density taper above the exit (apogee 399.917 km, three steps fewer); then the
     // review fixes: the pull-up's γ reference extrapolated to the tagged time (same steps).
-    ("reference", &[], 24772, "7be54ef2844fb0f6"),
+    // moved (issue 11, wt-perf2): the sizing loop converges to a different s within 5e-10 (secant
+    // on the volume residual, Newton first step: 5 flights, s 1.02563782300438 ->
+    // 1.0256378230259924, payload 18,937.923663 -> 18,937.923658 kg); same steps.
+    ("reference", &[], 24772, "f955b59406eb67a4"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -47,8 +50,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: both merged (apogee 399.765 km).
         // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km), and the
         // γ reference at the tagged time.
+        // moved: as `reference`, the sizing loop converges to a different s within 5e-10
+        // (s 1.0242827360780289 -> 1.024282736079593); same steps.
         27084,
-        "ee94bf29881d6140",
+        "002779cab1f1906d",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -34,7 +34,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: issue 12 sliced coast predictor (one step more).
         // Moved with it: both merged.
         // Moved with it: issue 9 item 5 (time-tagged events, CMD frame v3; predictor taper).
-        assert_eq!(v["trajectory_digest"], "7be54ef2844fb0f6", "{t}");
+        // Moved with it: issue 11, the sizing loop converges to a different s within 5e-10.
+        assert_eq!(v["trajectory_digest"], "f955b59406eb67a4", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24772);

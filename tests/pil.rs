@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24772 steps, `7be54ef2844fb0f6`) runs
+//! link fault kinds; the full reference mission (golden 24772 steps, `f955b59406eb67a4`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -254,6 +254,8 @@ fn pil_reference_mission_matches_the_golden() {
     // Moved with it: issue 12 sliced coast predictor (one step more).
     // Moved with it: both merged.
     // Moved with tests/golden.rs: issue 9 item 5 (time-tagged events, predictor taper).
-    check(&v, 24772, "7be54ef2844fb0f6");
+    // Moved with tests/golden.rs: issue 11, the sizing loop converges to a different s within
+    // 5e-10 (the in-process digest; not yet re-run on qemu when it was moved).
+    check(&v, 24772, "f955b59406eb67a4");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

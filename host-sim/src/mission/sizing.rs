@@ -12,24 +12,34 @@
 //!
 //! (r reserve fraction, u ullage fraction; the masses are those of a whole mission flown with the
 //! vehicle at scale s, since the aero reference area changes the trajectory). The sized vehicle is
-//! the fixed point `s = g(s)`: the loop solves the residual `F(s) = g(s) − s = 0`
+//! the fixed point `s = g(s)`: the loop stops on the residual `F(s) = g(s) − s`, and steps on the
+//! same condition written in volumes, `H(s) = v(s) − s³` with `v(s) = g(s)³` the larger of the two
+//! required tank volumes over the reference one (the argument of the cube roots above):
 //!
 //! ```text
-//! s₁ = g(s₀)                                             (one fixed-point step)
-//! s_{k+1} = s_k − F(s_k)·(s_k − s_{k−1})/(F(s_k) − F(s_{k−1}))   (secant, k ≥ 1)
+//! s₁ = s₀ − H(s₀)/(κ·v(s₀)/s₀ − 3·s₀²)                  (Newton with a model slope, κ = 1)
+//! s_{k+1} = s_k − H(s_k)·(s_k − s_{k−1})/(H(s_k) − H(s_{k−1}))   (secant, k ≥ 1)
 //! ```
 //!
-//! started from `initial_scale` (or a caller-supplied s, e.g. the previous design's). The secant
-//! step is bounded to a factor 2 either way of s_k, and falls back to the fixed-point step
-//! `s_{k+1} = g(s_k)` when the secant is undefined (equal residuals, non-finite values). The loop
-//! stops when the flown scale meets the tanks, `|F(s_k)| ≤ tol·s_k` (`[sizing] tolerance`), after
-//! at most `max_iterations` flights (at least one); the evaluation reported is the flight at that
+//! The first step models the burned propellant as proportional to the scale (`v ∝ s^κ`, κ =
+//! [`PROPELLANT_SCALE_EXPONENT`]; the fixed-point step `s₁ = g(s₀)` of the loop before was κ = 0);
+//! it falls back to `g(s₀)` where that slope is not negative. In volumes the cube root and the
+//! available volume s³ are out of the residual: what is left to interpolate is the burned
+//! propellant m(s), and the secant's error constant (|H″/2H′| ≈ 0.2 at the reference design
+//! against |F″/2F′| ≈ 1–2) is smaller.
+//!
+//! The loop starts from `initial_scale` (or a caller-supplied s, e.g. the previous design's).
+//! Every step is bounded to a factor 2 either way of s_k, and falls back to the fixed-point step
+//! `s_{k+1} = g(s_k)` when it is undefined (equal residuals, non-finite values). The loop stops
+//! when the flown scale meets the tanks, `|F(s_k)| ≤ tol·s_k` (`[sizing] tolerance`), after at
+//! most `max_iterations` flights (at least one); the evaluation reported is the flight at that
 //! s_k. A failed flight ends the loop at once (not converged). Every step is a fixed sequence of
 //! IEEE operations on the flights' results, so the loop is deterministic.
 //!
-//! The secant converges superlinearly (order ≈ 1.6) where the fixed-point iteration contracts only
-//! by |g′(s)| per flight; the reference mission sizes in 4–5 flights instead of 17
-//! (`docs/performance.md`).
+//! Once F has changed sign the steps are safeguarded by bisection of the bracket (below, in the
+//! loop); a secant step that cuts the residual at least [`FAST_REDUCTION`]-fold is kept even when
+//! the bracket has not halved (its far end can stay put while the iterates converge from one
+//! side). The reference mission sizes in 5 flights (`docs/performance.md`).
 //!
 //! Only the reported flight's trajectory digest is computed ([`crate::mission::flight::fly_logged`]
 //! logs the guidance inputs and commands of each flight; the last flight's log is digested).
@@ -44,6 +54,12 @@ use guidance_core::model::OnboardTables;
 
 /// Bound of one secant step: s_{k+1} within [s_k/2, 2·s_k].
 const MAX_STEP_FACTOR: f64 = 2.0;
+
+/// The first step's model of the burned propellant, `m ∝ s^κ` [-] (module docs).
+pub const PROPELLANT_SCALE_EXPONENT: f64 = 1.0;
+
+/// A step that cuts |H| at least by this factor [-] is not bisected for a slow bracket.
+pub const FAST_REDUCTION: f64 = 0.1;
 
 /// A flight of the loop whose residual is negative (tanks larger than needed), kept as the
 /// bracket's feasible end.
@@ -65,7 +81,7 @@ pub fn evaluate_with(
     let v = &mission.vehicle;
     let tol = mission.sizing.tolerance;
     let mut s = s0.unwrap_or(v.initial_scale);
-    // The previous flight's (s, F(s)), for the secant.
+    // The previous flight's (s, H(s)), for the secant.
     let mut previous: Option<(f64, f64)> = None;
     // The bracket of a sign change of F: the latest (s, F > 0) and the latest flight with F < 0.
     let mut short: Option<(f64, f64)> = None;
@@ -84,16 +100,12 @@ pub fn evaluate_with(
         }
         let (lh2, lox) = (flown.lh2, flown.lox);
         let k = (1.0 + p.reserve_fraction) * (1.0 + p.ullage_fraction);
-        let s_lh2 = math::pow(
-            lh2 * k / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3),
-            1.0 / 3.0,
-        );
-        let s_lox = math::pow(
-            lox * k / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3),
-            1.0 / 3.0,
-        );
-        let g = s_lh2.max(s_lox);
+        // Required tank volumes over the reference ones: the cubes of the scales that hold them.
+        let v_lh2 = lh2 * k / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3);
+        let v_lox = lox * k / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3);
+        let g = math::pow(v_lh2, 1.0 / 3.0).max(math::pow(v_lox, 1.0 / 3.0));
         let residual = g - s;
+        let volume_residual = v_lh2.max(v_lox) - s * s * s;
         let done = residual.abs() <= tol * s;
         if done || !g.is_finite() || iterations >= mission.sizing.max_iterations {
             flown.traj.digest = log.digest();
@@ -120,24 +132,43 @@ pub fn evaluate_with(
             }
         }
         let mut s_next = match previous {
-            Some((s_prev, r_prev)) => secant_step(s, residual, s_prev, r_prev).unwrap_or(g),
-            None => g,
+            Some((s_prev, r_prev)) => secant_step(s, volume_residual, s_prev, r_prev).unwrap_or(g),
+            None => first_step(s, volume_residual, v_lh2.max(v_lox)).unwrap_or(g),
         };
         if let Some((lo, hi)) = bracket {
             let width = hi - lo;
             // The secant is kept while it lands inside the bracket, the residual at least halves
-            // per flight and the bracket at least every two flights; else bisect (F is not smooth
-            // there: it steps where an event of the flight moves by one guidance tick).
+            // per flight and the bracket at least every two flights (or the residual fell at least
+            // tenfold: converging from one side); else bisect (F is not smooth there: it steps
+            // where an event of the flight moves by one guidance tick).
             let inside = s_next > lo && s_next < hi;
             let shrinking =
-                previous.is_some_and(|(_, r_prev)| residual.abs() <= 0.5 * r_prev.abs());
-            if !inside || !shrinking || width > 0.5 * widths[0] {
+                previous.is_some_and(|(_, r_prev)| volume_residual.abs() <= 0.5 * r_prev.abs());
+            let fast = previous
+                .is_some_and(|(_, r_prev)| volume_residual.abs() <= FAST_REDUCTION * r_prev.abs());
+            if !inside || !shrinking || (width > 0.5 * widths[0] && !fast) {
                 s_next = 0.5 * (lo + hi);
             }
             widths = [widths[1], width];
         }
-        previous = Some((s, residual));
+        previous = Some((s, volume_residual));
         s = s_next;
+    }
+}
+
+/// The first step from (s, H(s)) with the model slope `H′ = κ·v/s − 3s²` (`v` the required
+/// volume ratio v(s), module docs), bounded to [s/2, 2·s]; `None` unless that slope is negative
+/// and the step finite.
+fn first_step(s: f64, h: f64, v: f64) -> Option<f64> {
+    let slope = PROPELLANT_SCALE_EXPONENT * v / s - 3.0 * s * s;
+    if !(slope < 0.0) {
+        return None;
+    }
+    let next = s - h / slope;
+    if next.is_finite() {
+        Some(next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR))
+    } else {
+        None
     }
 }
 
@@ -164,6 +195,19 @@ mod tests {
     fn secant_solves_a_line_in_one_step() {
         // F(s) = 2 − s: from (1, 1) and (1.5, 0.5) the secant lands on 2.
         assert_eq!(secant_step(1.5, 0.5, 1.0, 1.0), Some(2.0));
+    }
+
+    #[test]
+    fn first_step_is_newton_on_the_volume_residual() {
+        // v = 1.5·s at s = 1 (v ∝ s): H = 0.5, H′ = 1.5 − 3; the root of 1.5·s − s³ is √1.5.
+        let next = first_step(1.0, 0.5, 1.5).unwrap();
+        assert_eq!(next, 1.0 - 0.5 / (1.5 - 3.0));
+        assert!((next - 1.5f64.sqrt()).abs() < 0.12);
+        // A required volume of 3·s³ or more: no descent slope, the caller falls back to g(s).
+        assert_eq!(first_step(1.0, 2.0, 3.0), None);
+        assert_eq!(first_step(1.0, f64::NAN, 1.5), None);
+        // Bounded to a factor 2.
+        assert_eq!(first_step(1.0, 100.0, 2.9), Some(2.0));
     }
 
     #[test]
