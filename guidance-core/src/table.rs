@@ -126,6 +126,19 @@ pub struct Table1<const N: usize, const C: usize> {
     y: heapless::Vec<[f64; C], N>,
 }
 
+/// `y0 + w·(y1 − y0)` column by column, `w = (x − x0)/(x1 − x0)`; exactly `y0` at `x = x0`.
+#[inline]
+fn interpolate<const C: usize>(x: f64, x0: f64, x1: f64, y0: &[f64; C], y1: &[f64; C]) -> [f64; C] {
+    let mut values = *y0;
+    if x != x0 {
+        let w = (x - x0) / (x1 - x0);
+        for (v, (a, b)) in values.iter_mut().zip(y0.iter().zip(y1.iter())) {
+            *v = a + w * (b - a);
+        }
+    }
+    values
+}
+
 impl<const N: usize, const C: usize> Table1<N, C> {
     /// Build from breakpoints and rows of values, validating once.
     ///
@@ -194,12 +207,26 @@ impl<const N: usize, const C: usize> Table1<N, C> {
 
     /// Interpolate at `x`, walking the bracket from `cursor` (updated).
     ///
-    /// The walk reads each bracket as one two-element slice and the end rows are copied only when
-    /// returned: the same bracket and the same operations as a plain indexed walk, so the same
-    /// bits.
+    /// A lookup inside the remembered bracket returns at once; otherwise the bracket is walked,
+    /// and the end rows are copied only when returned. The same bracket and the same operations
+    /// as a plain walk from the cursor, so the same bits.
     pub fn lookup(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
         let xs: &[f64] = &self.x;
         let ys: &[[f64; C]] = &self.y;
+        // The common case: `x` still in the remembered bracket, x_k <= x <= x_{k+1} (false for
+        // NaN). The walk below would stay at k and the range tests would pass (x_0 <= x_k and
+        // x_{k+1} <= x_{n-1}): the same k, the same interpolation.
+        if let (Some(&[x0, x1]), Some([y0, y1])) = (
+            xs.get(cursor.k..cursor.k + 2),
+            ys.get(cursor.k..cursor.k + 2),
+        ) {
+            if x0 <= x && x <= x1 {
+                return Lookup {
+                    values: interpolate(x, x0, x1, y0, y1),
+                    range: Range::Inside,
+                };
+            }
+        }
         let n = xs.len();
         let (x_first, x_last) = match (xs.first(), xs.last()) {
             (Some(&a), Some(&b)) if !x.is_nan() && n >= MIN_POINTS => (a, b),
@@ -247,15 +274,8 @@ impl<const N: usize, const C: usize> Table1<N, C> {
             Some([y0, y1]) => (*y0, *y1),
             _ => ([0.0; C], [0.0; C]),
         };
-        let mut values = y0;
-        if x != x0 {
-            let w = (x - x0) / (x1 - x0);
-            for (v, (a, b)) in values.iter_mut().zip(y0.iter().zip(y1.iter())) {
-                *v = a + w * (b - a);
-            }
-        }
         Lookup {
-            values,
+            values: interpolate(x, x0, x1, &y0, &y1),
             range: Range::Inside,
         }
     }
