@@ -121,7 +121,34 @@ pub const BANDS: Bands = Bands {
 };
 
 /// Checks 1–3 (module docs): the reasons to reject `nav` whatever its tick (empty if none).
+///
+/// An input with every field inside its band ([`BANDS`]: finite bounds, so the field is finite;
+/// each lower bound at or above its domain limit of check 1) passes checks 1 and 2, and only
+/// check 3 is left: that case is tested first, the same flags as [`all_sample_checks`].
 pub fn sample_faults(nav: &NavInput) -> Faults {
+    let b = BANDS;
+    if b.speed_m_s.contains(nav.speed_m_s)
+        && b.gamma_rad.contains(nav.gamma_rad)
+        && b.altitude_m.contains(nav.altitude_m)
+        && b.range_m.contains(nav.range_m)
+        && b.mass_kg.contains(nav.mass_kg)
+        && b.mach.contains(nav.mach)
+        && b.q_pa.contains(nav.q_pa)
+        && b.static_pressure_pa.contains(nav.static_pressure_pa)
+        && b.density_scale_height_m
+            .contains(nav.density_scale_height_m)
+    {
+        return if air_data_consistent(nav) {
+            Faults::empty()
+        } else {
+            Faults::INCONSISTENT_AIR_DATA
+        };
+    }
+    all_sample_checks(nav)
+}
+
+/// Checks 1–3 one by one ([`sample_faults`] without its in-band shortcut).
+fn all_sample_checks(nav: &NavInput) -> Faults {
     let fields = nav.fields();
     let mut bad = Faults::empty();
     if fields.iter().any(|x| !x.is_finite()) {
@@ -240,6 +267,60 @@ impl TickGate {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn in_band_shortcut_gives_the_flags_of_every_check() {
+        // Band ends, just outside them, the domain limits of check 1, non-finite values, and a
+        // consistent reference sample; each field varied alone and in pairs.
+        let base = nav(2.0, 0.5 * GAMMA_AIR * 3.0e4 * 4.0);
+        let f0 = base.fields();
+        let b = BANDS;
+        let bands = [
+            b.speed_m_s,
+            b.gamma_rad,
+            b.altitude_m,
+            b.range_m,
+            b.mass_kg,
+            b.mach,
+            b.q_pa,
+            b.static_pressure_pa,
+            b.density_scale_height_m,
+        ];
+        let values = |band: Band| {
+            let (lo, hi) = (band.lo, band.hi);
+            [
+                lo,
+                hi,
+                lo - lo.abs().max(1.0) * 1e-9,
+                hi + hi.abs() * 1e-9,
+                0.0,
+                -0.0,
+                1.0,
+                MIN_SPEED_M_S,
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                0.5 * (lo + hi),
+            ]
+        };
+        let mut checked = 0;
+        for (i, &bi) in bands.iter().enumerate() {
+            for x in values(bi) {
+                for (j, &bj) in bands.iter().enumerate() {
+                    for y in values(bj) {
+                        let mut f = f0;
+                        f[i] = x;
+                        f[j] = y;
+                        let n = NavInput::from_fields(1, f);
+                        assert_eq!(sample_faults(&n), all_sample_checks(&n), "{f:?}");
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(sample_faults(&base), Faults::empty());
+        assert!(checked > 10_000);
+    }
 
     fn nav(mach: f64, q: f64) -> NavInput {
         NavInput {
