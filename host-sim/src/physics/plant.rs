@@ -246,6 +246,10 @@ impl<'a> Plant<'a> {
 
     /// [`Plant::eval`] with the truth air state at `y`'s altitude ([`Plant::air`]`(y.altitude_m)`:
     /// US76 or its dispersed version, which the caller already has) and the command's [`AlphaTrig`]: the same operations, bit for bit.
+    ///
+    /// Always inlined: in the RK4 stages, which keep only the rates, the compiler drops the
+    /// unused outputs (load factor, peaks); the same operations on what is kept, so the same bits.
+    #[inline(always)]
     pub fn eval_with(
         &mut self,
         y: &PlantState,
