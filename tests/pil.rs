@@ -174,8 +174,11 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // the sliced predictor's code (68,376 B) and the flight-path feedback (+2.1 kB); the time
     // tags of issue 9 item 5: 71,120 B; propellant utilization (issue 13 item 7,
     // guidance_core::pu and its five configuration-blob fields): 71,808 B on its own branch,
-    // 73,912 B with both merged
-    flash_bytes: 74_500,
+    // 73,912 B with both merged; issue 11 (wt-perf2, +2.0 kB for fewer instructions per step):
+    // libm's sincos for the kernel's sin/cos pairs (+976 B), the table lookup's in-bracket
+    // return (+416 B), the in-band shortcut of the input checks (+640 B): 75,848 B (llvm-size -A
+    // of the release firmware at wt-perf2 7930167, 73,816 B at main 394a58c; qemu not run)
+    flash_bytes: 76_500,
 };
 
 #[test]
@@ -223,8 +226,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             stack_bytes: 2048,
             // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
             // the time tags (issue 9 item 5): 71,120 B; +1.4 kB of propellant utilization
-            // (guidance_core::pu): 73,912 B with both merged
-            flash_bytes: 74_500,
+            // (guidance_core::pu): 73,912 B with both merged; issue 11 (wt-perf2): 75,848 B
+            // (the same firmware as the full mission's, above)
+            flash_bytes: 76_500,
         },
     );
     let link = &v["hil"]["link"];
