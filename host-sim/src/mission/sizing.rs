@@ -161,7 +161,7 @@ pub fn evaluate_with(
 /// and the step finite.
 fn first_step(s: f64, h: f64, v: f64) -> Option<f64> {
     let slope = PROPELLANT_SCALE_EXPONENT * v / s - 3.0 * s * s;
-    if !(slope < 0.0) {
+    if slope.is_nan() || slope >= 0.0 {
         return None;
     }
     let next = s - h / slope;
