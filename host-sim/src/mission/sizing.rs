@@ -25,8 +25,8 @@
 //! [`PROPELLANT_SCALE_EXPONENT`]; the fixed-point step `s₁ = g(s₀)` of the loop before was κ = 0);
 //! it falls back to `g(s₀)` where that slope is not negative. In volumes the cube root and the
 //! available volume s³ are out of the residual: what is left to interpolate is the burned
-//! propellant m(s), and the secant's error constant (|H″/2H′| ≈ 0.2 at the reference design
-//! against |F″/2F′| ≈ 1–2) is smaller.
+//! propellant m(s), and the secant's error constant is smaller (on the reference design the first
+//! secant step's error ratio e₃/(e₁·e₂) was ≈ 0.3 on H against ≈ 1.5 on F).
 //!
 //! The loop starts from `initial_scale` (or a caller-supplied s, e.g. the previous design's).
 //! Every step is bounded to a factor 2 either way of s_k, and falls back to the fixed-point step
