@@ -35,10 +35,14 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // effect one period after their interpolated crossing; CMD frame carries the tag) and the
     // predictor's density taper above the exit (apogee 399.917 km, three steps fewer); then the
     // review fixes: the pull-up's γ reference extrapolated to the tagged time (same steps).
+    // moved (issue 11, wt-perf2): the sizing loop converges to a different s within 5e-10 (secant
+    // on the volume residual, Newton first step: 5 flights, s 1.02563782300438 ->
+    // 1.0256378230259924, payload 18,937.923663 -> 18,937.923658 kg); same steps.
     // moved (issue 13 item 7): the acceleration feedback of the handover cruise
     // (law.tau_v_dot_bias_s = 30 s): the cruise flies a_h, 70 s shorter (payload 20,186 kg,
     // apogee 399.880 km, 393 steps fewer).
-    ("reference", &[], 24379, "71438312a522848b"),
+    // moved: both merged (wt-perf2 sizing loop + acceleration feedback; 5 sizing flights).
+    ("reference", &[], 24379, "b69536e3fe9da71b"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -50,9 +54,12 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: both merged (apogee 399.765 km).
         // moved: as `reference`, time-tagged events and the taper (apogee 399.800 km), and the
         // γ reference at the tagged time.
+        // moved: as `reference`, the sizing loop converges to a different s within 5e-10
+        // (s 1.0242827360780289 -> 1.024282736079593); same steps.
         // moved: as `reference`, the acceleration feedback (apogee 399.608 km).
+        // moved: both merged (wt-perf2 sizing loop + acceleration feedback).
         26632,
-        "a807e228899a1bbf",
+        "a16324975346b096",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

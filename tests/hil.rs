@@ -34,8 +34,10 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: issue 12 sliced coast predictor (one step more).
         // Moved with it: both merged.
         // Moved with it: issue 9 item 5 (time-tagged events, CMD frame v3; predictor taper).
+        // Moved with it: issue 11, the sizing loop converges to a different s within 5e-10.
         // Moved with it: issue 13 item 7, the cruise's acceleration feedback.
-        assert_eq!(v["trajectory_digest"], "71438312a522848b", "{t}");
+        // Moved with it: both merged.
+        assert_eq!(v["trajectory_digest"], "b69536e3fe9da71b", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24379);

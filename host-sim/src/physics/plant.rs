@@ -192,10 +192,8 @@ pub struct AlphaTrig {
 impl AlphaTrig {
     /// `(sin α, cos α)` of `c.alpha_rad` through [`crate::math`].
     pub fn of(c: &Command) -> Self {
-        Self {
-            sin: math::sin(c.alpha_rad),
-            cos: math::cos(c.alpha_rad),
-        }
+        let (sin, cos) = math::sin_cos(c.alpha_rad);
+        Self { sin, cos }
     }
 }
 
@@ -248,6 +246,10 @@ impl<'a> Plant<'a> {
 
     /// [`Plant::eval`] with the truth air state at `y`'s altitude ([`Plant::air`]`(y.altitude_m)`:
     /// US76 or its dispersed version, which the caller already has) and the command's [`AlphaTrig`]: the same operations, bit for bit.
+    ///
+    /// Always inlined: in the RK4 stages, which keep only the rates, the compiler drops the
+    /// unused outputs (load factor, peaks); the same operations on what is kept, so the same bits.
+    #[inline(always)]
     pub fn eval_with(
         &mut self,
         y: &PlantState,
