@@ -177,8 +177,12 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // 73,912 B with both merged; issue 11 (wt-perf2, +2.0 kB for fewer instructions per step):
     // libm's sincos for the kernel's sin/cos pairs (+976 B), the table lookup's in-bracket
     // return (+416 B), the in-band shortcut of the input checks (+640 B): 75,848 B (llvm-size -A
-    // of the release firmware at wt-perf2 7930167, 73,816 B at main 394a58c; qemu not run)
-    flash_bytes: 76_500,
+    // of the release firmware at wt-perf2 7930167, 73,816 B at main 394a58c; qemu not run);
+    // merged with issue 13's acceleration feedback, pitch floor (two blob fields) and the
+    // step inlined into the serve loop on the target: 77,028 B (`ssto pil --json` at 93c0558:
+    // mean 41,789, p99 52,760, max 60,920; phase means 43,376 / 47,035 / 32,567 / 18,012 /
+    // 11,892; stack 1,472 B)
+    flash_bytes: 78_000,
 };
 
 #[test]
