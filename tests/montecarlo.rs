@@ -469,8 +469,10 @@ fn regress_short_campaign_statistics_digest() {
         // moved at the merge with issue 9 (handover cruise law, refitted calibration); moved at
         // the merge of issue 11 (US76 exp·ln: a few ulp in the truth air; no burnout in 100 s);
         // moved by issue 13 item 7 (γ tracking and γ̇-error estimate in the reference mission);
-        // moved by issue 9 item 5 (the digest carries the commands' time tag)
-        (Some("9c5bbc146ff2a8f5"), Some("4dfba7cfee627a4c"))
+        // moved by issue 9 item 5 (the digest carries the commands' time tag);
+        // moved by issue 13 item 7's [policy] in the embedded dispersions (the campaign's vehicle
+        // sized with 3.5 % LH2 and 10 % LOX reserves: another scale and tank load)
+        (Some("801ae30fe9b1eb68"), Some("27a689744b70d5fb"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

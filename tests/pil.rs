@@ -231,8 +231,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             // moved (issue 13 item 7): +2.1 kB of flight-path feedback code; the sliced predictor;
             // the time tags (issue 9 item 5): 71,120 B; +1.4 kB of propellant utilization
             // (guidance_core::pu): 73,912 B with both merged; issue 11 (wt-perf2): 75,848 B
-            // (the same firmware as the full mission's, above)
-            flash_bytes: 76_500,
+            // (the same firmware as the full mission's, above); merged with issue 13's
+            // acceleration feedback and pitch floor: 77,028 B
+            flash_bytes: 78_000,
         },
     );
     let link = &v["hil"]["link"];

@@ -293,7 +293,7 @@ impl Guidance {
             previous,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
-        let v_bias = st.v_dot_bias.update(phase, s.engine, nav, law_p);
+        s.v_dot_bias_m_s2 = st.v_dot_bias.update(phase, s.engine, nav, law_p);
         // This step's time tag: the phase event that started the phase on the previous step, or
         // an engine event of this step (crate::phase, "Time-tagged events").
         let phase_tag = st.pending_tag_periods;
@@ -342,7 +342,6 @@ impl Guidance {
                 &mut st.sj_saturated,
                 &mut st.sat_pending,
                 &mut st.handover,
-                v_bias,
             ),
             Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev),
             Phase::OrbitInsertion => orbit_insertion(nav, law_p, st.pitch_hold_rad),

@@ -51,6 +51,9 @@ pub(super) struct Scheduled {
     /// periods [0, 1]: the crossing's position in the sampling period ([`crate::phase`],
     /// "Time-tagged events"); 0 when no event.
     pub(super) event_tag_periods: f64,
+    /// The onboard estimate ε̂ of the model's V̇ error ([`VDotBias`]), m/s²; set by the step
+    /// after the schedule (0 here), read by the handover cruise.
+    pub(super) v_dot_bias_m_s2: f64,
 }
 
 /// What a phase law returns: controls before the actuator clamp, and the commanded rates.
@@ -226,6 +229,7 @@ pub(super) fn schedule(
         },
         heat_release_x1: x1,
         event_tag_periods: event_tag,
+        v_dot_bias_m_s2: 0.0,
     }
 }
 
@@ -579,8 +583,8 @@ pub(super) fn cruise(
     sj_saturated: &mut bool,
     sat_pending: &mut bool,
     handover: &mut Handover,
-    v_dot_bias_m_s2: f64,
 ) -> LawOutput {
+    let v_dot_bias_m_s2 = s.v_dot_bias_m_s2;
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
         let sol = law::solve_alpha(
             &s.fc,

@@ -75,6 +75,13 @@ pub fn pu_reference(
     (f_c.is_finite() && s.is_finite() && s > 0.0).then_some((f_c, s))
 }
 
+/// The mission under a policy, the PU-off sizing's evaluation and the PU reference (F_C, s).
+type PolicyMission = (
+    Mission,
+    crate::mission::evaluate::Evaluation,
+    Option<(f64, f64)>,
+);
+
 /// The mission a campaign flies under a `[policy]` (module docs): the reserves set, PU off,
 /// sized; the sized design's nominal flight gives the PU reference; then the PU gains on.
 /// Returns the mission (PU on when the nominal flight gave a reference: one that does not cruise
@@ -83,14 +90,7 @@ pub fn pu_reference(
 fn policy_mission(
     mission: &Mission,
     p: &dispersions::Policy,
-) -> Result<
-    (
-        Mission,
-        crate::mission::evaluate::Evaluation,
-        Option<(f64, f64)>,
-    ),
-    CampaignError,
-> {
+) -> Result<PolicyMission, CampaignError> {
     let mut m = *mission;
     m.propellant.reserve_fraction = p.lh2_reserve_fraction;
     m.propellant.lox_reserve_fraction = Some(p.lox_reserve_fraction);
