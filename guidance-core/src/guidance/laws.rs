@@ -343,10 +343,8 @@ fn gamma_at_tag(nav: &NavInput, tag_periods: f64, previous: Option<(u64, f64)>) 
 /// outside phases 1–3 and on the first input of the flight; `τ_δ = 0` keeps δ̂ = 0.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct GammaDotBias {
-    /// The previous accepted step of phases 1–3: (tick, γ rad, model γ̇ rad/s).
-    previous: Option<(u64, f64, f64)>,
-    /// The estimate δ̂, rad/s.
-    estimate_rad_s: f64,
+    /// The estimate of the γ̇ error (rad/s) over γ (rad).
+    est: RateError,
 }
 
 impl GammaDotBias {
@@ -357,21 +355,9 @@ impl GammaDotBias {
         if !(tau > 0.0) || phase > Phase::PullUp {
             return 0.0;
         }
-        if let Some((tick0, gamma0, model0)) = self.previous {
-            let dt = nav.tick.saturating_sub(tick0) as f64 * law.guidance_period_s;
-            if dt > 0.0 {
-                let measured = (nav.gamma_rad - gamma0) / dt;
-                let gain = clamp(dt / tau, 0.0, 1.0);
-                let bound = law.gamma_q_max_rad / law.tau_gamma_s;
-                let raw = self.estimate_rad_s + gain * (measured - model0 - self.estimate_rad_s);
-                // A non-finite update (it cannot come from a validated input) is skipped, not
-                // clamped: the clamp maps NaN to its lower bound.
-                if raw.is_finite() {
-                    self.estimate_rad_s = clamp(raw, -bound, bound);
-                }
-            }
-        }
-        self.estimate_rad_s
+        let bound = law.gamma_q_max_rad / law.tau_gamma_s;
+        self.est
+            .update(nav.tick, nav.gamma_rad, tau, law.guidance_period_s, bound)
     }
 
     /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only). A command
@@ -385,14 +371,56 @@ impl GammaDotBias {
         gamma_dot_model_rad_s: f64,
         tag_periods: f64,
     ) {
-        let gamma_dot_model_rad_s = match self.previous {
-            Some((_, _, prev)) if tag_periods > 0.0 => {
-                gamma_dot_model_rad_s + tag_periods * (prev - gamma_dot_model_rad_s)
+        self.est.record(
+            phase <= Phase::PullUp,
+            nav.tick,
+            nav.gamma_rad,
+            gamma_dot_model_rad_s,
+            tag_periods,
+        );
+    }
+}
+
+/// The first-order estimate shared by [`GammaDotBias`] and [`VDotBias`]: of the error of a
+/// model rate ẋ_model against the measured one, `(x_k − x_{k−1})/Δt`, low-pass filtered with
+/// gain min(Δt/τ, 1) and bounded (units: those of ẋ).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct RateError {
+    /// The previous accepted step: (tick, x, model ẋ over its period).
+    previous: Option<(u64, f64, f64)>,
+    /// The estimate.
+    estimate: f64,
+}
+
+impl RateError {
+    /// One update from the input's (tick, x) with time constant `tau_s` (> 0), tick period
+    /// `period_s` and bound ±`bound`; returns the estimate.
+    fn update(&mut self, tick: u64, x: f64, tau_s: f64, period_s: f64, bound: f64) -> f64 {
+        if let Some((tick0, x0, model0)) = self.previous {
+            let dt = tick.saturating_sub(tick0) as f64 * period_s;
+            if dt > 0.0 {
+                let measured = (x - x0) / dt;
+                let gain = clamp(dt / tau_s, 0.0, 1.0);
+                let raw = self.estimate + gain * (measured - model0 - self.estimate);
+                // A non-finite update (it cannot come from a validated input) is skipped, not
+                // clamped: the clamp maps NaN to its lower bound.
+                if raw.is_finite() {
+                    self.estimate = clamp(raw, -bound, bound);
+                }
             }
-            _ => gamma_dot_model_rad_s,
+        }
+        self.estimate
+    }
+
+    /// Remember (tick, x) and the model's rate at the step's command when `active` (else forget
+    /// the previous step), blended over a tagged period with the previous one's.
+    fn record(&mut self, active: bool, tick: u64, x: f64, model: f64, tag_periods: f64) {
+        let model = match self.previous {
+            Some((_, _, prev)) if tag_periods > 0.0 => model + tag_periods * (prev - model),
+            _ => model,
         };
-        if phase <= Phase::PullUp && gamma_dot_model_rad_s.is_finite() {
-            self.previous = Some((nav.tick, nav.gamma_rad, gamma_dot_model_rad_s));
+        if active && model.is_finite() {
+            self.previous = Some((tick, x, model));
         } else {
             self.previous = None;
         }
@@ -422,10 +450,8 @@ pub const V_DOT_BIAS_MAX_M_S2: f64 = 2.0;
 /// `τ_v = 0` keeps ε̂ = 0 (the paper's law bit for bit).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct VDotBias {
-    /// The previous accepted step of the ram/scramjet cruise: (tick, V m/s, model V̇ m/s²).
-    previous: Option<(u64, f64, f64)>,
-    /// The estimate ε̂, m/s².
-    estimate_m_s2: f64,
+    /// The estimate of the V̇ error (m/s²) over V (m/s).
+    est: RateError,
 }
 
 impl VDotBias {
@@ -442,19 +468,13 @@ impl VDotBias {
         if !(tau > 0.0) || phase != Phase::Cruise || engine != AirBreather::RamScramjet {
             return 0.0;
         }
-        if let Some((tick0, v0, model0)) = self.previous {
-            let dt = nav.tick.saturating_sub(tick0) as f64 * law.guidance_period_s;
-            if dt > 0.0 {
-                let measured = (nav.speed_m_s - v0) / dt;
-                let gain = clamp(dt / tau, 0.0, 1.0);
-                let raw = self.estimate_m_s2 + gain * (measured - model0 - self.estimate_m_s2);
-                // As in GammaDotBias: a non-finite update is skipped, not clamped.
-                if raw.is_finite() {
-                    self.estimate_m_s2 = clamp(raw, -V_DOT_BIAS_MAX_M_S2, V_DOT_BIAS_MAX_M_S2);
-                }
-            }
-        }
-        self.estimate_m_s2
+        self.est.update(
+            nav.tick,
+            nav.speed_m_s,
+            tau,
+            law.guidance_period_s,
+            V_DOT_BIAS_MAX_M_S2,
+        )
     }
 
     /// Remember the step's input and the model's V̇ at its command (the ram/scramjet cruise
@@ -469,20 +489,13 @@ impl VDotBias {
         v_dot_model_m_s2: f64,
         tag_periods: f64,
     ) {
-        let v_dot_model_m_s2 = match self.previous {
-            Some((_, _, prev)) if tag_periods > 0.0 => {
-                v_dot_model_m_s2 + tag_periods * (prev - v_dot_model_m_s2)
-            }
-            _ => v_dot_model_m_s2,
-        };
-        if phase == Phase::Cruise
-            && engine == AirBreather::RamScramjet
-            && v_dot_model_m_s2.is_finite()
-        {
-            self.previous = Some((nav.tick, nav.speed_m_s, v_dot_model_m_s2));
-        } else {
-            self.previous = None;
-        }
+        self.est.record(
+            phase == Phase::Cruise && engine == AirBreather::RamScramjet,
+            nav.tick,
+            nav.speed_m_s,
+            v_dot_model_m_s2,
+            tag_periods,
+        );
     }
 }
 
