@@ -18,6 +18,11 @@
 //! reserve (times the loading dispersion); a sample that empties one before burnout fails
 //! (`tank_dry`). A nominal design that does not reach orbit gives unlimited tanks.
 //!
+//! Under the dispersions file's `[policy]` ([`dispersions::Policy`]) the campaign's vehicle is
+//! the mission re-sized with the policy's per-tank reserves (PU off), its nominal flight is
+//! recorded once to derive the PU reference (F_C, s) of that design ([`pu_reference`]), and the
+//! samples (and the reported nominal flight) fly with the policy's PU gains and that reference.
+//!
 //! [`Campaign::run`] flies a list of sample indices in parallel (rayon) and returns their JSON
 //! lines in the order of the list, so the output is the same bytes for any thread count and any
 //! split into shards; a sample flown alone ([`Campaign::fly`]) gives the same line.
