@@ -354,17 +354,20 @@ pub fn run_montecarlo(
         Ok(serde_json::to_string_pretty(&stats).map_err(OutputError::from)? + "\n")
     } else {
         let n = campaign.nominal();
-        let policy = match &disp.policy {
-            Some(p) => format!(
-                "; policy: reserves LH2 {:.1} %, LOX {:.1} %, PU gains {}/{} (F_C {:.5}, s {:.5}/Mach)",
+        let policy = match (&disp.policy, n.pu_reference) {
+            (Some(p), Some((f_c, s))) => format!(
+                "; policy: reserves LH2 {:.1} %, LOX {:.1} %, PU gains {}/{} (F_C {f_c:.5}, s {s:.5}/Mach)",
                 100.0 * p.lh2_reserve_fraction,
                 100.0 * p.lox_reserve_fraction,
                 p.pu_gain_late,
                 p.pu_gain_early,
-                n.pu_reference.map_or(f64::NAN, |r| r.0),
-                n.pu_reference.map_or(f64::NAN, |r| r.1),
             ),
-            None => String::new(),
+            (Some(p), None) => format!(
+                "; policy: reserves LH2 {:.1} %, LOX {:.1} %, PU off (the nominal flight does not cruise through M_pull)",
+                100.0 * p.lh2_reserve_fraction,
+                100.0 * p.lox_reserve_fraction,
+            ),
+            (None, _) => String::new(),
         };
         Ok(format!(
             "nominal design: payload {:.0} kg, scale {:.4}{policy}\n{}",

@@ -39,7 +39,7 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // on the volume residual, Newton first step: 5 flights, s 1.02563782300438 ->
     // 1.0256378230259924, payload 18,937.923663 -> 18,937.923658 kg); same steps.
     // moved (issue 13 item 7): the acceleration feedback of the handover cruise
-    // (law.tau_v_dot_bias_s = 30 s): the cruise flies a_h, 70 s shorter (payload 20,186 kg,
+    // (law.tau_v_dot_bias_s = 30 s): the cruise flies a_h, the flight 74 s shorter (payload 20,186 kg,
     // apogee 399.880 km, 393 steps fewer).
     // moved: both merged (wt-perf2 sizing loop + acceleration feedback; 5 sizing flights).
     ("reference", &[], 24379, "b69536e3fe9da71b"),

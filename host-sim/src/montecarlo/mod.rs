@@ -92,28 +92,22 @@ type PolicyMission = (
 /// Returns the mission (PU on when the nominal flight gave a reference: one that does not cruise
 /// through M_pull, e.g. a shortened test mission, flies without PU), the PU-off sizing's
 /// evaluation (the tanks) and the reference.
-fn policy_mission(
-    mission: &Mission,
-    p: &dispersions::Policy,
-) -> Result<PolicyMission, CampaignError> {
+fn policy_mission(mission: &Mission, p: &dispersions::Policy) -> PolicyMission {
     let mut m = *mission;
     m.propellant.reserve_fraction = p.lh2_reserve_fraction;
     m.propellant.lox_reserve_fraction = Some(p.lox_reserve_fraction);
     m.law.pu_gain_late = 0.0;
     m.law.pu_gain_early = 0.0;
-    let ev = evaluate(&m, false);
-    let raw = guidance_core::reference::tables().map_err(|_| CampaignError::BadTables)?;
-    let tables = calibrated_tables(&m, &raw);
-    let recorded =
-        crate::mission::flight::fly(&flight_setup(&m, &tables, ev.summary.vehicle_scale, true));
-    let reference = pu_reference(&recorded.samples, m.design.mach_pull);
+    // Recorded: the sizing loop's reported flight (at the sized scale) gives the PU reference.
+    let ev = evaluate(&m, true);
+    let reference = pu_reference(&ev.samples, m.design.mach_pull);
     if let Some((f_c, s)) = reference {
         m.law.pu_gain_late = p.pu_gain_late;
         m.law.pu_gain_early = p.pu_gain_early;
         m.law.pu_lh2_fraction_at_pull = f_c;
         m.law.pu_lh2_fraction_per_mach = s;
     }
-    Ok((m, ev, reference))
+    (m, ev, reference)
 }
 
 /// The nominal design a campaign flies.
@@ -154,7 +148,7 @@ impl Campaign {
         seed: u64,
     ) -> Result<Self, CampaignError> {
         let (mission, ev, pu) = match &dispersions.policy {
-            Some(p) => policy_mission(mission, p)?,
+            Some(p) => policy_mission(mission, p),
             None => (*mission, evaluate(mission, false), None),
         };
         let mission = &mission;
