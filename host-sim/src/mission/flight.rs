@@ -60,7 +60,7 @@
 use crate::mission::digest::Fnv1a64;
 use crate::physics::atmosphere::{us76, AirState};
 use crate::physics::plant::{apogee_altitude_m, AlphaTrig, Plant, PlantState, TruthVehicle};
-use crate::physics::truth::TruthDispersion;
+use crate::physics::truth::{TruthDispersion, TruthModel};
 use guidance_core::coast;
 use guidance_core::model::OnboardTables;
 use guidance_core::{Command, Guidance, GuidanceConfig, NavInput, Phase, Planet};
@@ -407,13 +407,25 @@ pub const NAV_FIELDS: [&str; 9] = [
     "density_scale_height_m",
 ];
 
+/// The noise stream of each [`NAV_FIELDS`] entry ([`crate::montecarlo::rng::stream_id`] of its
+/// name, hashed at compile time).
+const NAV_STREAMS: [u64; 9] = {
+    let mut s = [0u64; 9];
+    let mut i = 0;
+    while i < 9 {
+        s[i] = crate::montecarlo::rng::stream_id(NAV_FIELDS[i]);
+        i += 1;
+    }
+    s
+};
+
 /// Whether the error of each [`NAV_FIELDS`] entry is relative (true: `x·(1 + e)`) or absolute
 /// (false: `x + e`, in the field's unit).
 pub const NAV_RELATIVE: [bool; 9] = [false, false, false, false, true, true, true, true, true];
 
 /// Navigation errors: a bias and a white noise per [`NAV_FIELDS`] entry (absolute in the field's
 /// unit, or relative, [`NAV_RELATIVE`]); the noise of tick k is `σ·N(0, 1)` from the counter-based
-/// generator ([`crate::montecarlo::rng`]) at `(key, field, k)`.
+/// generator ([`crate::montecarlo::rng::normal_icdf`]) at `(key, field, k)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NavErrors {
     /// Bias per field.
@@ -431,9 +443,8 @@ impl NavErrors {
         for (i, x) in v.iter_mut().enumerate() {
             let mut e = self.bias[i];
             if self.noise_sigma[i] != 0.0 {
-                let stream = crate::montecarlo::rng::stream_id(NAV_FIELDS[i]);
-                e +=
-                    self.noise_sigma[i] * crate::montecarlo::rng::normal(self.key, stream, counter);
+                e += self.noise_sigma[i]
+                    * crate::montecarlo::rng::normal_icdf(self.key, NAV_STREAMS[i], counter);
             }
             if e != 0.0 {
                 *x = if NAV_RELATIVE[i] {
@@ -481,14 +492,31 @@ pub struct FlightDispersion {
     pub tanks: Option<Tanks>,
 }
 
+/// A [`FlightDispersion`] as flown: the description and its truth model, built once per flight
+/// ([`TruthModel`]: the plant's air and the kernel's air data are the same function).
+struct Flown<'a> {
+    disp: &'a FlightDispersion,
+    truth: TruthModel,
+}
+
+impl<'a> Flown<'a> {
+    fn new(disp: &'a FlightDispersion) -> Self {
+        Self {
+            disp,
+            truth: TruthModel::new(&disp.truth),
+        }
+    }
+}
+
 /// The kernel's input at state `y`: perfect US76 navigation (`None`), or truth air data with
 /// the navigation errors of tick `counter`.
-fn nav_at(disp: Option<&FlightDispersion>, y: &PlantState, tick: u64, counter: u64) -> NavInput {
+fn nav_at(disp: Option<&Flown>, y: &PlantState, tick: u64, counter: u64) -> NavInput {
     match disp {
         None => nav_of(y, tick),
-        Some(d) => d
+        Some(f) => f
+            .disp
             .nav
-            .apply(&nav_from_air(y, tick, &d.truth.air(y.altitude_m)), counter),
+            .apply(&nav_from_air(y, tick, &f.truth.air(y.altitude_m)), counter),
     }
 }
 
@@ -547,7 +575,7 @@ impl Actuators {
 fn cutoff_margin(
     setup: &FlightSetup,
     predictor: &coast::CoastPredictor,
-    disp: Option<&FlightDispersion>,
+    disp: Option<&Flown>,
     y: &PlantState,
     counter: u64,
     tick: f64,
@@ -805,8 +833,10 @@ fn fly_traced(
     mut log: Option<&mut StepLog>,
 ) -> Trajectory {
     let mut traj = empty_trajectory();
-    let mut plant =
-        Plant::new(&setup.vehicle, &setup.tables, &setup.planet).with_truth(disp.map(|d| &d.truth));
+    let flown = disp.map(Flown::new);
+    let disp = flown.as_ref();
+    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet)
+        .with_truth(disp.map(|f| &f.truth));
     let mut actuators = Actuators::default();
     let dt = setup.dt_s;
     let exit_alt = setup.guidance.law.coast_exit_altitude_m;
@@ -844,7 +874,7 @@ fn fly_traced(
             traj.failure = Some(fail(FailureReason::PropellantExhausted));
             break;
         }
-        if let Some(t) = disp.and_then(|d| d.tanks) {
+        if let Some(t) = disp.and_then(|f| f.disp.tanks) {
             if !cut && (y.lh2_used_kg >= t.lh2_kg || y.lox_used_kg >= t.lox_kg) {
                 traj.failure = Some(fail(FailureReason::TankDry));
                 break;
@@ -869,7 +899,7 @@ fn fly_traced(
         let air = plant.air(y.altitude_m);
         let nav = match disp {
             None => nav_from_air(&y, tick, &air),
-            Some(d) => d.nav.apply(&nav_from_air(&y, tick, &air), tick),
+            Some(f) => f.disp.nav.apply(&nav_from_air(&y, tick, &air), tick),
         };
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
@@ -901,7 +931,7 @@ fn fly_traced(
         }
         let cmd = if cut { engines_off(&cmd) } else { cmd };
         let cmd = match disp {
-            Some(d) => actuators.respond(&d.actuator, &cmd, tick, dt),
+            Some(f) => actuators.respond(&f.disp.actuator, &cmd, tick, dt),
             None => cmd,
         };
         // A time-tagged command (an engine or phase event) takes effect `tag·dt` into the
@@ -1075,8 +1105,9 @@ mod tests {
             let y = PlantState::initial(v, 0.0226, 57_200.0, 143_000.0);
             let k = n + i as u64;
             let t = k as f64;
-            let kernel = p.cutoff(&nav_at(Some(&d), &y, 0, k), t, &setup.guidance);
-            let m = cutoff_margin(&setup, &p, Some(&d), &y, k, t);
+            let f = Flown::new(&d);
+            let kernel = p.cutoff(&nav_at(Some(&f), &y, 0, k), t, &setup.guidance);
+            let m = cutoff_margin(&setup, &p, Some(&f), &y, k, t);
             assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");
             reached += usize::from(kernel.reached());
             let nominal = cutoff_margin(&setup, &p, None, &y, k, t);

@@ -45,7 +45,7 @@ use crate::math;
 use crate::physics::atmosphere::{us76, AirState};
 use crate::physics::inlet::inlet_drag_coefficients;
 use crate::physics::rocket::RocketPerformance;
-use crate::physics::truth::TruthDispersion;
+use crate::physics::truth::TruthModel;
 use guidance_core::model::{
     heat_release_parameter, isp_throttle_ratio, local_speed_factor, rates_with_trig,
     stagnation_temperature_k, AeroCoefficients, FlightCondition, ForceModel, GammaTrig,
@@ -203,7 +203,7 @@ pub struct Plant<'a> {
     vehicle: &'a TruthVehicle,
     tables: &'a OnboardTables,
     planet: &'a Planet,
-    truth: Option<&'a TruthDispersion>,
+    truth: Option<&'a TruthModel>,
     aero_cursor: Cursor,
     trj_cursor: Cursor,
     sj_cursor: Cursor,
@@ -225,7 +225,7 @@ impl<'a> Plant<'a> {
 
     /// The same plant flying the dispersed truth `truth` ([`crate::physics::truth`]): air,
     /// aerodynamics, engines and wind differ from the nominal models; `None` is the nominal plant.
-    pub fn with_truth(mut self, truth: Option<&'a TruthDispersion>) -> Self {
+    pub fn with_truth(mut self, truth: Option<&'a TruthModel>) -> Self {
         self.truth = truth;
         self
     }
@@ -293,8 +293,8 @@ impl<'a> Plant<'a> {
             let mut t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
             let mut isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
             if let Some(d) = self.truth {
-                t *= d.turboramjet_thrust_factor;
-                isp *= d.turboramjet_isp_factor;
+                t *= d.dispersion.turboramjet_thrust_factor;
+                isp *= d.dispersion.turboramjet_isp_factor;
             }
             (t, t / (p.g0_m_s2 * isp))
         } else {
@@ -309,8 +309,8 @@ impl<'a> Plant<'a> {
             let mut t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
             let mut isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
             if let Some(d) = self.truth {
-                t *= d.ramscramjet_thrust_factor;
-                isp *= d.ramscramjet_isp_factor;
+                t *= d.dispersion.ramscramjet_thrust_factor;
+                isp *= d.dispersion.ramscramjet_isp_factor;
             }
             (t, t / (p.g0_m_s2 * isp))
         } else {
@@ -318,9 +318,10 @@ impl<'a> Plant<'a> {
         };
         let (t_rk, mdot_rk) = if c.rocket_on {
             match self.truth {
-                Some(d) => (
-                    veh.rocket.thrust_n(air.pressure_pa) * d.rocket_thrust_factor,
-                    veh.rocket.mass_flow_kg_s * d.rocket_thrust_factor / d.rocket_isp_factor,
+                Some(t) => (
+                    veh.rocket.thrust_n(air.pressure_pa) * t.dispersion.rocket_thrust_factor,
+                    veh.rocket.mass_flow_kg_s * t.dispersion.rocket_thrust_factor
+                        / t.dispersion.rocket_isp_factor,
                 ),
                 None => (
                     veh.rocket.thrust_n(air.pressure_pa),
@@ -361,7 +362,7 @@ impl<'a> Plant<'a> {
             (eom.v_dot_m_s2, eom.gamma_dot_rad_s, v * cg * p.radius_m / r);
         if let Some(d) = self.truth {
             // Wind W(h) along track: the air-relative equations in a moving air mass.
-            let (w, dw_dh) = d.wind.value_slope(h);
+            let (w, dw_dh) = d.dispersion.wind.value_slope(h);
             if w != 0.0 || dw_dh != 0.0 {
                 let h_dot = v * sg;
                 v_dot -= dw_dh * h_dot * cg;

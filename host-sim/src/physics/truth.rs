@@ -149,10 +149,16 @@ impl AltitudeProfile {
     /// δ(h) [-] alone: the same bits as the first part of [`AltitudeProfile::value_slope`],
     /// without the slope's sines.
     pub fn value(&self, h_m: f64) -> f64 {
+        self.value_with(h_m, |h| self.modes.value(h))
+    }
+
+    /// δ(h) with the mode sum Σ_j(h) given by `modes` (exact, or tabulated: [`TruthModel`]).
+    #[inline(always)]
+    fn value_with(&self, h_m: f64, modes: impl FnOnce(f64) -> f64) -> f64 {
         if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
             return 0.0;
         }
-        let d = self.sigma(h_m).0 * (self.bias + self.modes.value(h_m));
+        let d = self.sigma(h_m).0 * (self.bias + modes(h_m));
         if d < -0.9 {
             -0.9
         } else {
@@ -162,6 +168,12 @@ impl AltitudeProfile {
 
     /// δ(h) [-] and dδ/dh [1/m], δ clamped to ≥ −0.9 (its slope then 0).
     pub fn value_slope(&self, h_m: f64) -> (f64, f64) {
+        self.value_slope_with(h_m, |h| self.modes.value_slope(h))
+    }
+
+    /// [`AltitudeProfile::value_slope`] with the mode sum and its slope given by `modes`.
+    #[inline(always)]
+    fn value_slope_with(&self, h_m: f64, modes: impl FnOnce(f64) -> (f64, f64)) -> (f64, f64) {
         if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
             return (0.0, 0.0);
         }
@@ -171,7 +183,7 @@ impl AltitudeProfile {
         } else {
             0.0
         };
-        let (m, dm) = self.modes.value_slope(h_m);
+        let (m, dm) = modes(h_m);
         let shape = self.bias + m;
         let d = sigma * shape;
         if d < -0.9 {
@@ -263,9 +275,17 @@ impl TruthDispersion {
     /// The truth air at altitude `h_m` (module docs): US76 with the density and temperature
     /// perturbations applied.
     pub fn air(&self, h_m: f64) -> AirState {
+        self.air_with(
+            h_m,
+            self.density.value_slope(h_m),
+            self.temperature.value(h_m),
+        )
+    }
+
+    /// The truth air at `h_m` from δ_ρ, dδ_ρ/dh and δ_T.
+    #[inline(always)]
+    fn air_with(&self, h_m: f64, (dr, dr_dh): (f64, f64), dt: f64) -> AirState {
         let air = us76(h_m);
-        let (dr, dr_dh) = self.density.value_slope(h_m);
-        let dt = self.temperature.value(h_m);
         let kr = 1.0 + dr;
         let kt = 1.0 + dt;
         let inv_h = 1.0 / air.density_scale_height_m - dr_dh / kr;
@@ -297,6 +317,195 @@ impl TruthDispersion {
 impl Default for TruthDispersion {
     fn default() -> Self {
         Self::IDENTITY
+    }
+}
+
+/// Nodes per shortest wavelength of a [`ModeTable`] (its interpolation error: module docs).
+pub const NODES_PER_WAVELENGTH: f64 = 64.0;
+
+/// The most nodes a [`ModeTable`] takes; a mode sum that would need more is evaluated exactly.
+pub const MAX_NODES: usize = 1 << 16;
+
+/// Altitude range of the tabulated altitude mode sums, m (outside: exact evaluation).
+pub const TABLE_ALTITUDE_M: (f64, f64) = (-2_000.0, 150_000.0);
+
+/// Mach range of the tabulated Mach mode sums [-] (outside: exact evaluation).
+pub const TABLE_MACH: (f64, f64) = (0.0, 40.0);
+
+/// A mode sum Σ_j(x) tabulated on a uniform grid, read back by cubic Hermite interpolation of
+/// the exact values and slopes at the nodes (module docs, "Evaluation"). C¹ in x.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeTable {
+    x0: f64,
+    inv_dx: f64,
+    /// Node count − 1, as f64 (the last interval's end in grid units).
+    last: f64,
+    /// Per node: [Σ(x_i), Σ'(x_i)·Δx].
+    nodes: Vec<[f64; 2]>,
+}
+
+impl ModeTable {
+    /// The table of `modes` on `[lo, hi]` with at most `max_dx` between nodes, and at least
+    /// [`NODES_PER_WAVELENGTH`] per active wavelength; `None` when no mode is active (the sum is
+    /// then exactly 0) or the grid would exceed [`MAX_NODES`].
+    pub fn new(modes: &Modes, lo: f64, hi: f64, max_dx: f64) -> Option<Self> {
+        let mut shortest = f64::INFINITY;
+        for m in &modes.modes {
+            if m.amplitude != 0.0 && m.wavelength > 0.0 {
+                shortest = shortest.min(m.wavelength);
+            }
+        }
+        if !shortest.is_finite() || !(hi > lo) || !(max_dx > 0.0) {
+            return None;
+        }
+        let dx = max_dx.min(shortest / NODES_PER_WAVELENGTH);
+        let intervals = math::floor((hi - lo) / dx) + 1.0;
+        if !(intervals >= 1.0 && intervals < MAX_NODES as f64) {
+            return None;
+        }
+        let n = intervals as usize + 1;
+        let nodes = (0..n)
+            .map(|i| {
+                let (v, s) = modes.value_slope(lo + i as f64 * dx);
+                [v, s * dx]
+            })
+            .collect();
+        Some(Self {
+            x0: lo,
+            inv_dx: 1.0 / dx,
+            last: intervals,
+            nodes,
+        })
+    }
+
+    /// Σ(x) and dΣ/dx, or `None` outside the table (NaN included).
+    #[inline(always)]
+    pub fn value_slope(&self, x: f64) -> Option<(f64, f64)> {
+        let u = (x - self.x0) * self.inv_dx;
+        if !(u >= 0.0 && u < self.last) {
+            return None;
+        }
+        let i = u as usize;
+        let t = u - i as f64;
+        let ([v0, s0], [v1, s1]) = (self.nodes[i], self.nodes[i + 1]);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let h01 = 3.0 * t2 - 2.0 * t3;
+        let h10 = t3 - 2.0 * t2 + t;
+        let h11 = t3 - t2;
+        let value = v0 + (v1 - v0) * h01 + s0 * h10 + s1 * h11;
+        let g01 = 6.0 * (t - t2);
+        let g10 = 3.0 * t2 - 4.0 * t + 1.0;
+        let g11 = 3.0 * t2 - 2.0 * t;
+        let slope = ((v1 - v0) * g01 + s0 * g10 + s1 * g11) * self.inv_dx;
+        Some((value, slope))
+    }
+
+    /// Σ(x) alone, or `None` outside the table.
+    #[inline(always)]
+    pub fn value(&self, x: f64) -> Option<f64> {
+        let u = (x - self.x0) * self.inv_dx;
+        if !(u >= 0.0 && u < self.last) {
+            return None;
+        }
+        let i = u as usize;
+        let t = u - i as f64;
+        let ([v0, s0], [v1, s1]) = (self.nodes[i], self.nodes[i + 1]);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let h01 = 3.0 * t2 - 2.0 * t3;
+        let h10 = t3 - 2.0 * t2 + t;
+        let h11 = t3 - t2;
+        Some(v0 + (v1 - v0) * h01 + s0 * h10 + s1 * h11)
+    }
+}
+
+/// A [`TruthDispersion`] as the plant flies it: the description, with its mode sums tabulated
+/// once per flight ([`ModeTable`], module docs "Evaluation"). Built from
+/// [`TruthDispersion::IDENTITY`] it has no table and is the nominal plant bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TruthModel {
+    /// The dispersion flown.
+    pub dispersion: TruthDispersion,
+    density: Option<ModeTable>,
+    temperature: Option<ModeTable>,
+    cl_mach: Option<ModeTable>,
+    cd_mach: Option<ModeTable>,
+}
+
+impl TruthModel {
+    /// Largest node spacing of the altitude tables, m.
+    pub const MAX_DX_ALTITUDE_M: f64 = 100.0;
+    /// Largest node spacing of the Mach tables [-].
+    pub const MAX_DX_MACH: f64 = 1.0 / 64.0;
+
+    /// The model of `d` (tables built here: a few thousand sin/cos pairs).
+    pub fn new(d: &TruthDispersion) -> Self {
+        let (h_lo, h_hi) = TABLE_ALTITUDE_M;
+        let (m_lo, m_hi) = TABLE_MACH;
+        let alt = |p: &AltitudeProfile| {
+            if p.sigma_sea_level == 0.0 && p.sigma_top == 0.0 {
+                None
+            } else {
+                ModeTable::new(&p.modes, h_lo, h_hi, Self::MAX_DX_ALTITUDE_M)
+            }
+        };
+        Self {
+            dispersion: *d,
+            density: alt(&d.density),
+            temperature: alt(&d.temperature),
+            cl_mach: ModeTable::new(&d.cl_mach, m_lo, m_hi, Self::MAX_DX_MACH),
+            cd_mach: ModeTable::new(&d.cd_mach, m_lo, m_hi, Self::MAX_DX_MACH),
+        }
+    }
+
+    /// δ_ρ(h) and its slope (tabulated mode sum where the table covers h).
+    fn density(&self, h_m: f64) -> (f64, f64) {
+        let p = &self.dispersion.density;
+        p.value_slope_with(h_m, |h| {
+            match self.density.as_ref().and_then(|t| t.value_slope(h)) {
+                Some(r) => r,
+                None => p.modes.value_slope(h),
+            }
+        })
+    }
+
+    /// δ_T(h) (tabulated mode sum where the table covers h).
+    fn temperature(&self, h_m: f64) -> f64 {
+        let p = &self.dispersion.temperature;
+        p.value_with(h_m, |h| {
+            match self.temperature.as_ref().and_then(|t| t.value(h)) {
+                Some(r) => r,
+                None => p.modes.value(h),
+            }
+        })
+    }
+
+    /// A Mach mode sum: tabulated where the table covers M, exact otherwise.
+    fn mach_modes(table: &Option<ModeTable>, modes: &Modes, mach: f64) -> f64 {
+        match table {
+            None => modes.value(mach),
+            Some(t) => match t.value(mach) {
+                Some(v) => v,
+                None => modes.value(mach),
+            },
+        }
+    }
+
+    /// The truth air at altitude `h_m` ([`TruthDispersion::air`]'s equations, mode sums from
+    /// the tables).
+    pub fn air(&self, h_m: f64) -> AirState {
+        self.dispersion
+            .air_with(h_m, self.density(h_m), self.temperature(h_m))
+    }
+
+    /// The lift and drag multipliers at Mach `mach` ([`TruthDispersion::aero_factors`]'s
+    /// equations, mode sums from the tables).
+    pub fn aero_factors(&self, mach: f64) -> (f64, f64) {
+        let d = &self.dispersion;
+        let dl = Self::mach_modes(&self.cl_mach, &d.cl_mach, mach);
+        let dd = Self::mach_modes(&self.cd_mach, &d.cd_mach, mach);
+        (d.cl_factor * (1.0 + dl), d.cd_factor * (1.0 + dd))
     }
 }
 
@@ -489,11 +698,11 @@ mod tests {
         ] {
             let nominal = Plant::new(&veh, &tables, &planet).eval(&y, &c);
             let same = Plant::new(&veh, &tables, &planet)
-                .with_truth(Some(&id))
+                .with_truth(Some(&TruthModel::new(&id)))
                 .eval(&y, &c);
             assert_eq!(nominal, same);
             let other = Plant::new(&veh, &tables, &planet)
-                .with_truth(Some(&hot))
+                .with_truth(Some(&TruthModel::new(&hot)))
                 .eval(&y, &c);
             assert!(
                 other.rates.speed_m_s < nominal.rates.speed_m_s,
@@ -518,7 +727,7 @@ mod tests {
         let c = command(1.0, 0.0, false);
         let n = Plant::new(&veh, &tables, &planet).eval(&y, &c);
         let w = Plant::new(&veh, &tables, &planet)
-            .with_truth(Some(&d))
+            .with_truth(Some(&TruthModel::new(&d)))
             .eval(&y, &c);
         let (wind, slope) = d.wind.value_slope(10_000.0);
         assert!(slope > 0.0 && wind > 0.0);
