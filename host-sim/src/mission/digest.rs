@@ -1,10 +1,31 @@
-//! Trajectory digest: FNV-1a 64 over the raw bits of every guidance input and command, in order.
+//! Digests: the trajectory digest over every guidance input and command, and FNV-1a 64 for
+//! byte strings (the design history's keys).
 //!
-//! FNV-1a (Fowler–Noll–Vo, IETF draft-eastlake-fnv): `h = 0xcbf29ce484222325`; for each byte b,
-//! `h = (h XOR b) · 0x100000001b3 (mod 2⁶⁴)`. Each step feeds the [`NavInput`] fields (tick as
-//! u64 LE, then each f64's `to_bits()` LE, in declaration order) followed by the [`Command`]
-//! fields (tick, phase code, α, throttles, rocket byte, faults u32 LE, telemetry f64s, solve
-//! iterations u32, solve status u8). Printed as 16 lowercase hex digits.
+//! # Trajectory digest ([`TrajectoryDigest`])
+//!
+//! A word-wise hash over the raw bits of every guidance input and command, in order:
+//!
+//! ```text
+//! h₀ = 0xcbf29ce484222325
+//! for each 64-bit word w:   h = (h XOR w)·K mod 2⁶⁴,  h = h XOR (h >> 32),   K = 0x9e3779b97f4a7c15
+//! value = mix(h)            (the SplitMix64 finalizer)
+//! ```
+//!
+//! Every update is a bijection of h for a fixed word, so a trajectory that differs in a single
+//! word always gives a different value. Each step feeds the [`NavInput`] words (tick, then each
+//! f64's `to_bits()` in declaration order), then the [`Command`] words: tick, α, the two
+//! throttles, the time tag, the telemetry f64s in declaration order, then
+//! `phase | rocket << 8 | solve_status << 16` and `faults | solve_iterations << 32`. Printed as 16
+//! lowercase hex digits.
+//!
+//! It replaced a byte-wise FNV-1a 64 over the same fields (issue 13): FNV's one multiply per
+//! byte is a serial chain of about 190 multiplies per guidance step, about an eighth of a
+//! dispersed flight's wall time; the word hash takes 24.
+//!
+//! # FNV-1a 64 ([`Fnv1a64`])
+//!
+//! Fowler–Noll–Vo (IETF draft-eastlake-fnv): `h = 0xcbf29ce484222325`; for each byte b,
+//! `h = (h XOR b) · 0x100000001b3 (mod 2⁶⁴)`.
 
 use guidance_core::{Command, NavInput};
 
@@ -34,9 +55,45 @@ impl Fnv1a64 {
     pub fn f64(&mut self, x: f64) {
         self.bytes(&x.to_bits().to_le_bytes());
     }
+    /// The digest value.
+    pub fn value(&self) -> u64 {
+        self.0
+    }
+    /// The digest as 16 hex digits.
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// Running trajectory-digest state (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TrajectoryDigest(u64);
+
+impl Default for TrajectoryDigest {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl TrajectoryDigest {
+    /// The initial state.
+    pub const fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    /// Feed one 64-bit word.
+    #[inline(always)]
+    pub fn word(&mut self, w: u64) {
+        let h = (self.0 ^ w).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = h ^ (h >> 32);
+    }
+    /// Feed one f64's raw bits.
+    #[inline(always)]
+    pub fn f64(&mut self, x: f64) {
+        self.word(x.to_bits());
+    }
     /// Feed one guidance input.
     pub fn nav(&mut self, n: &NavInput) {
-        self.bytes(&n.tick.to_le_bytes());
+        self.word(n.tick);
         for x in [
             n.speed_m_s,
             n.gamma_rad,
@@ -53,14 +110,11 @@ impl Fnv1a64 {
     }
     /// Feed one guidance command.
     pub fn command(&mut self, c: &Command) {
-        self.bytes(&c.tick.to_le_bytes());
-        self.bytes(&[c.phase.code()]);
+        self.word(c.tick);
         self.f64(c.alpha_rad);
         self.f64(c.turboramjet_throttle);
         self.f64(c.ramscramjet_throttle);
-        self.bytes(&[u8::from(c.rocket_on)]);
         self.f64(c.time_tag_periods);
-        self.bytes(&c.faults.bits().to_le_bytes());
         let t = &c.telemetry;
         for x in [
             t.gamma_dot_cmd_rad_s,
@@ -73,16 +127,23 @@ impl Fnv1a64 {
         ] {
             self.f64(x);
         }
-        self.bytes(&t.solve_iterations.to_le_bytes());
-        self.bytes(&[t.solve_status]);
+        self.word(
+            u64::from(c.phase.code())
+                | u64::from(u8::from(c.rocket_on)) << 8
+                | u64::from(t.solve_status) << 16,
+        );
+        self.word(u64::from(c.faults.bits()) | u64::from(t.solve_iterations) << 32);
     }
-    /// The digest value.
+    /// The digest value (the state through the SplitMix64 finalizer).
     pub fn value(&self) -> u64 {
-        self.0
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
     }
     /// The digest as 16 hex digits.
     pub fn hex(&self) -> String {
-        format!("{:016x}", self.0)
+        format!("{:016x}", self.value())
     }
 }
 
@@ -98,5 +159,61 @@ mod tests {
         let mut h = Fnv1a64::new();
         h.bytes(b"foobar");
         assert_eq!(h.value(), 0x85944171f73967e8);
+    }
+
+    #[test]
+    fn trajectory_digest_sees_any_single_field_and_the_order() {
+        let nav = NavInput {
+            tick: 3,
+            speed_m_s: 1000.0,
+            gamma_rad: 0.1,
+            altitude_m: 20_000.0,
+            range_m: 1.0e5,
+            mass_kg: 3.0e5,
+            mach: 3.2,
+            q_pa: 5.0e4,
+            static_pressure_pa: 5000.0,
+            density_scale_height_m: 7000.0,
+        };
+        let digest = |n: &NavInput, c: &Command| {
+            let mut d = TrajectoryDigest::new();
+            d.nav(n);
+            d.command(c);
+            d.value()
+        };
+        let cmd = Command {
+            tick: 3,
+            phase: guidance_core::Phase::Cruise,
+            alpha_rad: 0.05,
+            turboramjet_throttle: 0.0,
+            ramscramjet_throttle: 0.7,
+            rocket_on: false,
+            time_tag_periods: 0.0,
+            faults: guidance_core::Faults::empty(),
+            telemetry: guidance_core::Telemetry::default(),
+        };
+        let base = digest(&nav, &cmd);
+        assert_eq!(base, digest(&nav, &cmd));
+        // One bit of one f64, a flag, a phase, a fault: each moves the digest.
+        let mut n2 = nav;
+        n2.mach = f64::from_bits(nav.mach.to_bits() ^ 1);
+        assert_ne!(digest(&n2, &cmd), base);
+        let mut c2 = cmd;
+        c2.rocket_on = true;
+        assert_ne!(digest(&nav, &c2), base);
+        let mut c3 = cmd;
+        c3.phase = guidance_core::Phase::PullUp;
+        assert_ne!(digest(&nav, &c3), base);
+        let mut c4 = cmd;
+        c4.telemetry.solve_iterations = 1;
+        assert_ne!(digest(&nav, &c4), base);
+        // The same words in another order.
+        let mut a = TrajectoryDigest::new();
+        a.word(1);
+        a.word(2);
+        let mut b = TrajectoryDigest::new();
+        b.word(2);
+        b.word(1);
+        assert_ne!(a.value(), b.value());
     }
 }

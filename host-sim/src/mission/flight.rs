@@ -57,7 +57,7 @@
 //! Crash (h < 0), stall (V < 30 m/s), non-finite state, propellant exhausted and time limit end
 //! the run as a [`Failure`] with its reason and time.
 
-use crate::mission::digest::Fnv1a64;
+use crate::mission::digest::TrajectoryDigest;
 use crate::physics::atmosphere::{us76, AirState};
 use crate::physics::plant::{apogee_altitude_m, AlphaTrig, Plant, PlantState, TruthVehicle};
 use crate::physics::truth::{TruthDispersion, TruthModel};
@@ -266,7 +266,7 @@ pub struct Trajectory {
     /// Kernel fault flags seen (OR over the flight).
     pub faults_seen: guidance_core::Faults,
     /// FNV-1a 64 over every guidance input and command.
-    pub digest: Fnv1a64,
+    pub digest: TrajectoryDigest,
     /// Samples (if recorded).
     pub samples: Vec<Sample>,
     /// Why the guidance link was lost, when it was.
@@ -355,7 +355,7 @@ fn empty_trajectory() -> Trajectory {
         overlap_s: 0.0,
         steps: 0,
         faults_seen: guidance_core::Faults::empty(),
-        digest: Fnv1a64::new(),
+        digest: TrajectoryDigest::new(),
         samples: Vec::new(),
         link_error: None,
     }
@@ -788,8 +788,8 @@ pub struct StepLog {
 
 impl StepLog {
     /// The trajectory digest of the logged flight (the value [`fly_with`] computes as it flies).
-    pub fn digest(&self) -> Fnv1a64 {
-        let mut d = Fnv1a64::new();
+    pub fn digest(&self) -> TrajectoryDigest {
+        let mut d = TrajectoryDigest::new();
         for (nav, cmd) in &self.steps {
             d.nav(nav);
             d.command(cmd);
