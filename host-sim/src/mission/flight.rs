@@ -439,12 +439,23 @@ pub struct NavErrors {
 impl NavErrors {
     /// `nav` with the errors of `counter` (the tick) applied.
     pub fn apply(&self, nav: &NavInput, counter: u64) -> NavInput {
+        self.apply_keyed(&self.stream_keys(), nav, counter)
+    }
+
+    /// The noise generator's stream keys, one per field ([`crate::montecarlo::rng::stream_key`]).
+    pub fn stream_keys(&self) -> [u64; 9] {
+        NAV_STREAMS.map(|s| crate::montecarlo::rng::stream_key(self.key, s))
+    }
+
+    /// [`NavErrors::apply`] with the stream keys computed once ([`NavErrors::stream_keys`]):
+    /// the same bits.
+    pub fn apply_keyed(&self, keys: &[u64; 9], nav: &NavInput, counter: u64) -> NavInput {
         let mut v = nav.fields();
         for (i, x) in v.iter_mut().enumerate() {
             let mut e = self.bias[i];
             if self.noise_sigma[i] != 0.0 {
                 e += self.noise_sigma[i]
-                    * crate::montecarlo::rng::normal_icdf(self.key, NAV_STREAMS[i], counter);
+                    * crate::montecarlo::rng::normal_icdf_keyed(keys[i], counter);
             }
             if e != 0.0 {
                 *x = if NAV_RELATIVE[i] {
@@ -497,14 +508,30 @@ pub struct FlightDispersion {
 struct Flown<'a> {
     disp: &'a FlightDispersion,
     truth: TruthModel,
+    /// The navigation noise's stream keys ([`NavErrors::stream_keys`]).
+    nav_keys: [u64; 9],
+    /// The α lag's per-step gain `1 − exp(−Δt/τ)` ([`Actuators::respond`]).
+    alpha_gain: f64,
 }
 
 impl<'a> Flown<'a> {
-    fn new(disp: &'a FlightDispersion) -> Self {
+    fn new(disp: &'a FlightDispersion, dt_s: f64) -> Self {
+        let tau = disp.actuator.alpha_lag_s;
         Self {
             disp,
             truth: TruthModel::new(&disp.truth),
+            nav_keys: disp.nav.stream_keys(),
+            alpha_gain: if tau > 0.0 {
+                1.0 - crate::math::exp(-dt_s / tau)
+            } else {
+                1.0
+            },
         }
+    }
+
+    /// The navigation errors of tick `counter` applied to `nav`.
+    fn nav(&self, nav: &NavInput, counter: u64) -> NavInput {
+        self.disp.nav.apply_keyed(&self.nav_keys, nav, counter)
     }
 }
 
@@ -513,10 +540,7 @@ impl<'a> Flown<'a> {
 fn nav_at(disp: Option<&Flown>, y: &PlantState, tick: u64, counter: u64) -> NavInput {
     match disp {
         None => nav_of(y, tick),
-        Some(f) => f
-            .disp
-            .nav
-            .apply(&nav_from_air(y, tick, &f.truth.air(y.altitude_m)), counter),
+        Some(f) => f.nav(&nav_from_air(y, tick, &f.truth.air(y.altitude_m)), counter),
     }
 }
 
@@ -529,11 +553,17 @@ struct Actuators {
 
 impl Actuators {
     /// The command the plant flies at `tick` for the kernel's `cmd`.
-    fn respond(&mut self, a: &ActuatorResponse, cmd: &Command, tick: u64, dt: f64) -> Command {
+    /// `alpha_gain`: `1 − exp(−dt/τ)` of the α lag τ ([`Flown`]).
+    fn respond(
+        &mut self,
+        a: &ActuatorResponse,
+        alpha_gain: f64,
+        cmd: &Command,
+        tick: u64,
+        dt: f64,
+    ) -> Command {
         let alpha = match self.alpha_rad {
-            Some(prev) if a.alpha_lag_s > 0.0 => {
-                prev + (cmd.alpha_rad - prev) * (1.0 - crate::math::exp(-dt / a.alpha_lag_s))
-            }
+            Some(prev) if a.alpha_lag_s > 0.0 => prev + (cmd.alpha_rad - prev) * alpha_gain,
             _ => cmd.alpha_rad,
         };
         self.alpha_rad = Some(alpha);
@@ -833,7 +863,7 @@ fn fly_traced(
     mut log: Option<&mut StepLog>,
 ) -> Trajectory {
     let mut traj = empty_trajectory();
-    let flown = disp.map(Flown::new);
+    let flown = disp.map(|d| Flown::new(d, setup.dt_s));
     let disp = flown.as_ref();
     let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet)
         .with_truth(disp.map(|f| &f.truth));
@@ -899,7 +929,7 @@ fn fly_traced(
         let air = plant.air(y.altitude_m);
         let nav = match disp {
             None => nav_from_air(&y, tick, &air),
-            Some(f) => f.disp.nav.apply(&nav_from_air(&y, tick, &air), tick),
+            Some(f) => f.nav(&nav_from_air(&y, tick, &air), tick),
         };
         let cmd = match guidance.step(&nav) {
             Ok(c) => c,
@@ -931,7 +961,7 @@ fn fly_traced(
         }
         let cmd = if cut { engines_off(&cmd) } else { cmd };
         let cmd = match disp {
-            Some(f) => actuators.respond(&f.disp.actuator, &cmd, tick, dt),
+            Some(f) => actuators.respond(&f.disp.actuator, f.alpha_gain, &cmd, tick, dt),
             None => cmd,
         };
         // A time-tagged command (an engine or phase event) takes effect `tag·dt` into the
@@ -1105,7 +1135,7 @@ mod tests {
             let y = PlantState::initial(v, 0.0226, 57_200.0, 143_000.0);
             let k = n + i as u64;
             let t = k as f64;
-            let f = Flown::new(&d);
+            let f = Flown::new(&d, setup.dt_s);
             let kernel = p.cutoff(&nav_at(Some(&f), &y, 0, k), t, &setup.guidance);
             let m = cutoff_margin(&setup, &p, Some(&f), &y, k, t);
             assert_eq!(m >= 0.0, kernel.reached(), "v {v}: margin {m}, {kernel:?}");

@@ -44,14 +44,32 @@ pub fn sample_key(seed: u64, index: u64) -> u64 {
     mix(mix(seed ^ K1).wrapping_add(index.wrapping_mul(K2)))
 }
 
+/// The key of stream `stream` under `key`: `mix(key ⊕ mix(stream ⊕ K₃))`, the part of
+/// [`bits`] that does not depend on the counter (hoisted out of per-tick loops).
+pub fn stream_key(key: u64, stream: u64) -> u64 {
+    mix(key ^ mix(stream ^ K3))
+}
+
 /// 64 random bits at `(key, stream, counter)`.
 pub fn bits(key: u64, stream: u64, counter: u64) -> u64 {
-    mix(mix(key ^ mix(stream ^ K3)).wrapping_add(counter.wrapping_mul(K2)))
+    bits_keyed(stream_key(key, stream), counter)
+}
+
+/// [`bits`] from a [`stream_key`]: the same bits.
+#[inline(always)]
+pub fn bits_keyed(stream_key: u64, counter: u64) -> u64 {
+    mix(stream_key.wrapping_add(counter.wrapping_mul(K2)))
 }
 
 /// A uniform deviate in the open interval (0, 1).
 pub fn uniform(key: u64, stream: u64, counter: u64) -> f64 {
-    ((bits(key, stream, counter) >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
+    uniform_keyed(stream_key(key, stream), counter)
+}
+
+/// [`uniform`] from a [`stream_key`]: the same bits.
+#[inline(always)]
+pub fn uniform_keyed(stream_key: u64, counter: u64) -> f64 {
+    ((bits_keyed(stream_key, counter) >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0)
 }
 
 /// A standard normal deviate, number `j` of the stream (Box–Muller on counters 2j and 2j + 1).
@@ -163,7 +181,13 @@ pub fn normal_quantile(p: f64) -> f64 {
 /// A standard normal deviate, number `j` of the stream, by the inverse CDF on counter `j`
 /// ([`normal_quantile`]; module docs): the per-tick navigation noise.
 pub fn normal_icdf(key: u64, stream: u64, j: u64) -> f64 {
-    normal_quantile(uniform(key, stream, j))
+    normal_icdf_keyed(stream_key(key, stream), j)
+}
+
+/// [`normal_icdf`] from a [`stream_key`]: the same bits.
+#[inline(always)]
+pub fn normal_icdf_keyed(stream_key: u64, j: u64) -> f64 {
+    normal_quantile(uniform_keyed(stream_key, j))
 }
 
 /// The stream id of a dotted name (FNV-1a 64 of its bytes); `const`, so fixed names are
