@@ -90,6 +90,20 @@
 //! vanishes; `density_scale_height_m` there reports the value at the clamp
 //! altitude (finite and positive) rather than infinity.
 //!
+//! # Evaluation of the hydrostatic pressure
+//!
+//! [`us76`] does not call `exp`/`ln` for the pressure. The closed form above is evaluated once,
+//! at nodes every [`P_TABLE_DH_M`] = 50 m′ of geopotential altitude from −5 100 m′ to
+//! 84 900 m′ (1 801 nodes; every layer base is a node, so each interval lies inside one layer),
+//! together with its exact slope `dp/dH = −p·g0·M0/(R*·T)`. Between nodes the pressure is the
+//! cubic Hermite interpolant of those values and slopes (C¹). Its relative error is below
+//! `(ΔH/Hp)⁴/384 ≈ 2·10⁻¹¹` (Hp = R*·T/(g0·M0) ≥ 5.47 km the pressure scale height); the unit
+//! tests bound it at 1·10⁻¹⁰ against the closed form on a 7 m′ grid (measured worst
+//! 1.26·10⁻¹¹). T, ρ, a and Hρ keep their
+//! closed forms. The table replaced one `exp` and one `ln` per call (issue 13: about an eighth
+//! of a dispersed flight's wall time); it is built once per process, from the same libm calls,
+//! so its bits are the same everywhere.
+//!
 //! All transcendental functions go through `crate::math` (libm), and no fused
 //! multiply-add is used, so results are bit-identical on every platform.
 
@@ -244,7 +258,8 @@ pub fn us76(altitude_m: f64) -> AirState {
     let (temperature_k, pressure_pa, density_scale_height_m) = {
         let h = geopotential_m(z);
         let layer = layer_for(h);
-        let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
+        let t = layer_temperature_k(layer, h);
+        let p = pressure_table().pressure_pa(h);
         let stretch = (R0_M + z) / R0_M;
         let scale = t * stretch * stretch / (G0_M0_OVER_R_K_M + layer.lapse_rate_k_m);
         (t, p, scale)
@@ -271,6 +286,60 @@ fn layer_for(h_m: f64) -> &'static Layer {
         .rev()
         .find(|layer| h_m >= layer.base_geopotential_m)
         .unwrap_or(&LAYERS[0])
+}
+
+/// Node spacing of the hydrostatic pressure table, m′ (module docs).
+pub const P_TABLE_DH_M: f64 = 50.0;
+/// First node of the pressure table, m′ (a multiple of the spacing below −5 km's −5 003.9 m′).
+const P_TABLE_H0_M: f64 = -5_100.0;
+/// Number of intervals of the pressure table (its last node, 84 900 m′, is above the top).
+const P_TABLE_INTERVALS: usize = 1_800;
+
+/// The hydrostatic pressure tabulated on geopotential altitude (module docs).
+struct PressureTable {
+    /// Per node: [p(H_i) Pa, dp/dH(H_i)·ΔH Pa].
+    nodes: Vec<[f64; 2]>,
+}
+
+impl PressureTable {
+    fn build() -> Self {
+        let nodes = (0..=P_TABLE_INTERVALS)
+            .map(|i| {
+                let h = P_TABLE_H0_M + P_TABLE_DH_M * i as f64;
+                let layer = layer_for(h);
+                let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
+                [p, -p * G0_M0_OVER_R_K_M / t * P_TABLE_DH_M]
+            })
+            .collect();
+        Self { nodes }
+    }
+
+    /// p(H), Pa, for H in the table's range (clamped to it).
+    #[inline(always)]
+    fn pressure_pa(&self, h_m: f64) -> f64 {
+        let u = ((h_m - P_TABLE_H0_M) * (1.0 / P_TABLE_DH_M)).clamp(0.0, P_TABLE_INTERVALS as f64);
+        let i = (u as usize).min(P_TABLE_INTERVALS - 1);
+        let t = u - i as f64;
+        let ([p0, s0], [p1, s1]) = (self.nodes[i], self.nodes[i + 1]);
+        let t2 = t * t;
+        let t3 = t2 * t;
+        p0 + (p1 - p0) * (3.0 * t2 - 2.0 * t3) + s0 * (t3 - 2.0 * t2 + t) + s1 * (t3 - t2)
+    }
+}
+
+/// The process's pressure table (built on first use).
+fn pressure_table() -> &'static PressureTable {
+    static TABLE: std::sync::OnceLock<PressureTable> = std::sync::OnceLock::new();
+    TABLE.get_or_init(PressureTable::build)
+}
+
+/// Temperature (K) at geopotential `h_m` (m′) inside `layer` (the closed form's T).
+fn layer_temperature_k(layer: &Layer, h_m: f64) -> f64 {
+    if layer.lapse_rate_k_m == 0.0 {
+        layer.base_temperature_k
+    } else {
+        layer.base_temperature_k + layer.lapse_rate_k_m * (h_m - layer.base_geopotential_m)
+    }
 }
 
 /// Temperature (K) and pressure (Pa) at geopotential `h_m` (m′) inside `layer`,
@@ -415,6 +484,24 @@ mod tests {
             );
             assert!(r < tol, "rho({z}) off by {r}");
         }
+    }
+
+    #[test]
+    fn tabulated_pressure_matches_the_closed_form_within_1e_10() {
+        let mut worst: f64 = 0.0;
+        let mut h = -5_003.0;
+        while h <= H_TOP_M {
+            let layer = layer_for(h);
+            let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
+            worst = worst.max(rel(pressure_table().pressure_pa(h), p));
+            assert_eq!(layer_temperature_k(layer, h).to_bits(), t.to_bits());
+            h += 7.0;
+        }
+        assert!(worst < 1e-10, "worst relative error {worst:e}");
+        // At the nodes the table is the closed form.
+        let layer = layer_for(30_000.0);
+        let (_, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, 30_000.0);
+        assert_eq!(pressure_table().pressure_pa(30_000.0), p);
     }
 
     #[test]
