@@ -149,16 +149,10 @@ impl AltitudeProfile {
     /// δ(h) [-] alone: the same bits as the first part of [`AltitudeProfile::value_slope`],
     /// without the slope's sines.
     pub fn value(&self, h_m: f64) -> f64 {
-        self.value_with(h_m, |h| self.modes.value(h))
-    }
-
-    /// δ(h) with the mode sum Σ_j(h) given by `modes` (exact, or tabulated: [`TruthModel`]).
-    #[inline(always)]
-    fn value_with(&self, h_m: f64, modes: impl FnOnce(f64) -> f64) -> f64 {
         if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
             return 0.0;
         }
-        let d = self.sigma(h_m).0 * (self.bias + modes(h_m));
+        let d = self.sigma(h_m).0 * (self.bias + self.modes.value(h_m));
         if d < -0.9 {
             -0.9
         } else {
@@ -168,12 +162,6 @@ impl AltitudeProfile {
 
     /// δ(h) [-] and dδ/dh [1/m], δ clamped to ≥ −0.9 (its slope then 0).
     pub fn value_slope(&self, h_m: f64) -> (f64, f64) {
-        self.value_slope_with(h_m, |h| self.modes.value_slope(h))
-    }
-
-    /// [`AltitudeProfile::value_slope`] with the mode sum and its slope given by `modes`.
-    #[inline(always)]
-    fn value_slope_with(&self, h_m: f64, modes: impl FnOnce(f64) -> (f64, f64)) -> (f64, f64) {
         if self.sigma_sea_level == 0.0 && self.sigma_top == 0.0 {
             return (0.0, 0.0);
         }
@@ -183,7 +171,7 @@ impl AltitudeProfile {
         } else {
             0.0
         };
-        let (m, dm) = modes(h_m);
+        let (m, dm) = self.modes.value_slope(h_m);
         let shape = self.bias + m;
         let d = sigma * shape;
         if d < -0.9 {
@@ -288,16 +276,19 @@ impl TruthDispersion {
         let air = us76(h_m);
         let kr = 1.0 + dr;
         let kt = 1.0 + dt;
-        let inv_h = 1.0 / air.density_scale_height_m - dr_dh / kr;
+        // 1/H = 1/H_US76 − δ_ρ'/(1 + δ_ρ), as H = H_US76·k_ρ/(k_ρ − H_US76·δ_ρ') (one division;
+        // k_ρ ≥ 0.1 and H_US76 > 0, so 1/H > 0 exactly where the denominator is).
+        let h_us = air.density_scale_height_m;
+        let den = kr - h_us * dr_dh;
         AirState {
             temperature_k: air.temperature_k * kt,
             pressure_pa: air.pressure_pa * kr * kt,
             density_kg_m3: air.density_kg_m3 * kr,
             speed_of_sound_m_s: air.speed_of_sound_m_s * math::sqrt(kt),
             density_scale_height_m: if dr_dh == 0.0 {
-                air.density_scale_height_m
-            } else if inv_h > 0.0 {
-                1.0 / inv_h
+                h_us
+            } else if den > 0.0 {
+                h_us * kr / den
             } else {
                 // A locally inverted density profile: keep the nominal scale height (the kernel
                 // needs H > 0; docs/montecarlo.md).
@@ -420,6 +411,63 @@ impl ModeTable {
     }
 }
 
+/// An [`AltitudeProfile`]'s scale σ(h) with its constants divided out once (no division per
+/// call): `σ(h) = σ_0 + k·min(max(h, 0), h_top)`, `k = (σ_top − σ_0)/h_top`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scale {
+    active: bool,
+    sigma_sea_level: f64,
+    slope_per_m: f64,
+    top_m: f64,
+    bias: f64,
+}
+
+impl Scale {
+    fn of(p: &AltitudeProfile) -> Self {
+        let top = if p.top_altitude_m > 0.0 {
+            p.top_altitude_m
+        } else {
+            1.0
+        };
+        Self {
+            active: !(p.sigma_sea_level == 0.0 && p.sigma_top == 0.0),
+            sigma_sea_level: p.sigma_sea_level,
+            slope_per_m: (p.sigma_top - p.sigma_sea_level) / top,
+            top_m: top,
+            bias: p.bias,
+        }
+    }
+
+    /// δ(h) from the mode sum `m` (clamped to ≥ −0.9).
+    #[inline(always)]
+    fn value(&self, h_m: f64, m: f64) -> f64 {
+        let sigma = self.sigma_sea_level + self.slope_per_m * h_m.clamp(0.0, self.top_m);
+        let d = sigma * (self.bias + m);
+        if d < -0.9 {
+            -0.9
+        } else {
+            d
+        }
+    }
+
+    /// δ(h) and dδ/dh from the mode sum and its slope (δ clamped to ≥ −0.9, its slope then 0).
+    #[inline(always)]
+    fn value_slope(&self, h_m: f64, (m, dm): (f64, f64)) -> (f64, f64) {
+        let sigma = self.sigma_sea_level + self.slope_per_m * h_m.clamp(0.0, self.top_m);
+        let dsigma = if h_m > 0.0 && h_m < self.top_m {
+            self.slope_per_m
+        } else {
+            0.0
+        };
+        let shape = self.bias + m;
+        let d = sigma * shape;
+        if d < -0.9 {
+            return (-0.9, 0.0);
+        }
+        (d, dsigma * shape + sigma * dm)
+    }
+}
+
 /// A [`TruthDispersion`] as the plant flies it: the description, with its mode sums tabulated
 /// once per flight ([`ModeTable`], module docs "Evaluation"). Built from
 /// [`TruthDispersion::IDENTITY`] it has no table and is the nominal plant bit for bit.
@@ -431,6 +479,8 @@ pub struct TruthModel {
     temperature: Option<ModeTable>,
     cl_mach: Option<ModeTable>,
     cd_mach: Option<ModeTable>,
+    density_scale: Scale,
+    temperature_scale: Scale,
 }
 
 impl TruthModel {
@@ -456,29 +506,35 @@ impl TruthModel {
             temperature: alt(&d.temperature),
             cl_mach: ModeTable::new(&d.cl_mach, m_lo, m_hi, Self::MAX_DX_MACH),
             cd_mach: ModeTable::new(&d.cd_mach, m_lo, m_hi, Self::MAX_DX_MACH),
+            density_scale: Scale::of(&d.density),
+            temperature_scale: Scale::of(&d.temperature),
         }
     }
 
     /// δ_ρ(h) and its slope (tabulated mode sum where the table covers h).
+    #[inline(always)]
     fn density(&self, h_m: f64) -> (f64, f64) {
-        let p = &self.dispersion.density;
-        p.value_slope_with(h_m, |h| {
-            match self.density.as_ref().and_then(|t| t.value_slope(h)) {
-                Some(r) => r,
-                None => p.modes.value_slope(h),
-            }
-        })
+        if !self.density_scale.active {
+            return (0.0, 0.0);
+        }
+        let m = match self.density.as_ref().and_then(|t| t.value_slope(h_m)) {
+            Some(r) => r,
+            None => self.dispersion.density.modes.value_slope(h_m),
+        };
+        self.density_scale.value_slope(h_m, m)
     }
 
     /// δ_T(h) (tabulated mode sum where the table covers h).
+    #[inline(always)]
     fn temperature(&self, h_m: f64) -> f64 {
-        let p = &self.dispersion.temperature;
-        p.value_with(h_m, |h| {
-            match self.temperature.as_ref().and_then(|t| t.value(h)) {
-                Some(r) => r,
-                None => p.modes.value(h),
-            }
-        })
+        if !self.temperature_scale.active {
+            return 0.0;
+        }
+        let m = match self.temperature.as_ref().and_then(|t| t.value(h_m)) {
+            Some(r) => r,
+            None => self.dispersion.temperature.modes.value(h_m),
+        };
+        self.temperature_scale.value(h_m, m)
     }
 
     /// A Mach mode sum: tabulated where the table covers M, exact otherwise.
