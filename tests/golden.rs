@@ -1,5 +1,6 @@
-//! Golden trajectories: `(guidance_steps, trajectory_digest)` pinned for three missions — FNV-1a 64
-//! over the raw bits of every guidance input and command, in order (`host_sim::mission::digest`).
+//! Golden trajectories: `(guidance_steps, trajectory_digest)` pinned for three missions — the
+//! word-wise trajectory digest over the raw bits of every guidance input and command, in order
+//! (`host_sim::mission::digest::TrajectoryDigest`).
 //!
 //! The same digests must come out twice in one process, in separate processes (the `ssto` binary),
 //! with 1 and N rayon worker threads, and in debug and release builds (`.ci/run` runs this file in
@@ -42,7 +43,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // (law.tau_v_dot_bias_s = 30 s): the cruise flies a_h, the flight 74 s shorter (payload 20,186 kg,
     // apogee 399.880 km, 393 steps fewer).
     // moved: both merged (wt-perf2 sizing loop + acceleration feedback; 5 sizing flights).
-    ("reference", &[], 24379, "b69536e3fe9da71b"),
+    // moved (issue 13, campaign wall time): the digest is the word-wise TrajectoryDigest instead
+    // of byte-wise FNV-1a, and US76's hydrostatic pressure comes from its Hermite table
+    // (relative error <= 1.3e-11); same steps.
+    ("reference", &[], 24379, "b02d111db18f3c9d"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -58,8 +62,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // (s 1.0242827360780289 -> 1.024282736079593); same steps.
         // moved: as `reference`, the acceleration feedback (apogee 399.608 km).
         // moved: both merged (wt-perf2 sizing loop + acceleration feedback).
+        // moved: as `reference`, the word-wise digest and the US76 pressure table; same steps.
         26632,
-        "a16324975346b096",
+        "30290d98b7771f17",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (
@@ -69,8 +74,9 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: issue 11 merged (US76 exp·ln, a few ulp); same steps.
         // moved: issue 13 item 7, the γ tracking in the sinking ascent: the crash comes one step earlier.
         // moved: the digest carries the commands' time tag (issue 9 item 5); same steps.
+        // moved: the word-wise digest and the US76 pressure table; same steps.
         246,
-        "373ae7d8eb27610f",
+        "25f694e4717e9cff",
     ),
 ];
 

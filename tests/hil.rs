@@ -37,7 +37,8 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: issue 11, the sizing loop converges to a different s within 5e-10.
         // Moved with it: issue 13 item 7, the cruise's acceleration feedback.
         // Moved with it: both merged.
-        assert_eq!(v["trajectory_digest"], "b69536e3fe9da71b", "{t}");
+        // Moved with it: the word-wise trajectory digest and the US76 pressure table.
+        assert_eq!(v["trajectory_digest"], "b02d111db18f3c9d", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24379);
@@ -51,7 +52,8 @@ const CRASH: &str = "turboramjet_inlet_area_m2=1.0";
 // Moved with it again: issue 11 merged (US76 exp·ln).
 // Moved with it again: issue 13 item 7 (γ tracking in the ascent).
 // Moved with it again: the digest carries the commands' time tag (issue 9 item 5).
-const CRASH_DIGEST: &str = "373ae7d8eb27610f";
+// Moved with it again: the word-wise trajectory digest and the US76 pressure table.
+const CRASH_DIGEST: &str = "25f694e4717e9cff";
 
 fn fault_run(kind: &str, transport: &str) -> serde_json::Value {
     let inject = format!("{kind}:0.05");

@@ -471,8 +471,10 @@ fn regress_short_campaign_statistics_digest() {
         // moved by issue 13 item 7 (γ tracking and γ̇-error estimate in the reference mission);
         // moved by issue 9 item 5 (the digest carries the commands' time tag);
         // moved by issue 13 item 7's [policy] in the embedded dispersions (the campaign's vehicle
-        // sized with 3.5 % LH2 and 10 % LOX reserves: another scale and tank load)
-        (Some("801ae30fe9b1eb68"), Some("27a689744b70d5fb"))
+        // sized with 3.5 % LH2 and 10 % LOX reserves: another scale and tank load);
+        // moved by issue 13's campaign speed-up (truth mode sums tabulated, navigation noise by
+        // the inverse CDF, the word-wise trajectory digest, US76's pressure table)
+        (Some("3215abaa50ae804f"), Some("3a88710bccc4756a"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

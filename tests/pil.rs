@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24379 steps, `b69536e3fe9da71b`) runs
+//! link fault kinds; the full reference mission (golden 24379 steps, `b02d111db18f3c9d`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -211,7 +211,8 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
     // Moved again: issue 11 merged (US76 exp·ln, a few ulp; scale 1, no burnout in 100 s).
     // Moved again: issue 13 item 7 (γ tracking and γ̇-error estimate in the initial ascent).
     // Moved again: issue 9 item 5 (the digest carries the commands' time tag).
-    check(&v, 501, "ce24df7640690268");
+    // Moved again: issue 13's speed-up (the word-wise trajectory digest, US76's pressure table).
+    check(&v, 501, "5ea50f96cf476600");
     // Measured (after the issue-9 merge): initial ascent mean 41,449, cruise 51,253, max 55,640;
     // stack 1,292 B; flash 65,440 B (opt-level 3).
     // Measured (issue 13 item 7, γ tracking + γ̇-error estimate: soft-float divisions each step):
@@ -267,6 +268,7 @@ fn pil_reference_mission_matches_the_golden() {
     // 5e-10 (the in-process digest; not yet re-run on qemu when it was moved).
     // Moved with tests/golden.rs: issue 13 item 7 (the cruise's acceleration feedback).
     // Moved with tests/golden.rs: both merged.
-    check(&v, 24379, "b69536e3fe9da71b");
+    // Moved with tests/golden.rs: the word-wise trajectory digest and the US76 pressure table.
+    check(&v, 24379, "b02d111db18f3c9d");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

@@ -407,7 +407,8 @@ proptest! {
     }
 }
 
-/// FNV-1a 64 over a command's raw bits (same layout as `host_sim::mission::digest`).
+/// FNV-1a 64 over a command's raw bits (a kernel-local digest; the layout host-sim's trajectory
+/// digest used before it became word-wise).
 fn command_bits_digest(c: &Command) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |b: &[u8]| {

@@ -865,8 +865,8 @@ fn fly_traced(
     let mut traj = empty_trajectory();
     let flown = disp.map(|d| Flown::new(d, setup.dt_s));
     let disp = flown.as_ref();
-    let mut plant = Plant::new(&setup.vehicle, &setup.tables, &setup.planet)
-        .with_truth(disp.map(|f| &f.truth));
+    let mut plant =
+        Plant::new(&setup.vehicle, &setup.tables, &setup.planet).with_truth(disp.map(|f| &f.truth));
     let mut actuators = Actuators::default();
     let dt = setup.dt_s;
     let exit_alt = setup.guidance.law.coast_exit_altitude_m;

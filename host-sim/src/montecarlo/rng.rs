@@ -93,6 +93,8 @@ fn poly7(c: &[f64; 8], x: f64) -> f64 {
 
 /// Φ⁻¹(p), the standard normal quantile of `p` in (0, 1) (Wichura's AS 241, PPND16; module
 /// docs). `p` outside (0, 1) or NaN gives 0 (never reached: [`uniform`] is open).
+// The coefficients as Wichura printed them (20 digits); each reads to the nearest f64.
+#[allow(clippy::excessive_precision)]
 pub fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 8] = [
         3.387_132_872_796_366_608,
@@ -238,7 +240,10 @@ mod tests {
             (0.9, 1.281_551_565_544_600_4),
         ] {
             let got = normal_quantile(p);
-            assert!((got - z).abs() <= 1e-13 * z.abs().max(1.0), "p {p}: {got} vs {z}");
+            assert!(
+                (got - z).abs() <= 1e-13 * z.abs().max(1.0),
+                "p {p}: {got} vs {z}"
+            );
         }
         assert_eq!(normal_quantile(f64::NAN), 0.0);
         assert_eq!(normal_quantile(0.0), 0.0);

@@ -22,6 +22,21 @@
 //!           V̇ −= W'(h)·ḣ·cosγ,  γ̇ += W'(h)·ḣ·sinγ/V,  ẋ += W·R_E/r
 //! ```
 //!
+//! # Evaluation
+//!
+//! The plant flies a [`TruthModel`], built once per flight from the [`TruthDispersion`]. Each
+//! active mode sum Σ_j(x) (density and temperature in altitude, lift and drag in Mach) is
+//! evaluated exactly at the nodes of a uniform grid, with its exact slope, and read back by
+//! cubic Hermite interpolation ([`ModeTable`]; C¹). The spacing is the smaller of 100 m (1/64
+//! Mach) and the shortest active wavelength over [`NODES_PER_WAVELENGTH`] = 64, so the value's
+//! error is below `(2π/64)⁴/384 ≈ 2.4·10⁻⁷` of the mode amplitudes and the slope's below about
+//! 10⁻⁵ of `a·2π/λ` (the unit tests bound both; the dispersed density scale height, which takes
+//! the slope, moves by about 10⁻⁶ of itself). Outside the grids (below −2 km, above 150 km,
+//! above Mach 40) and for a sum that would need more than [`MAX_NODES`] nodes the sums are
+//! evaluated exactly. σ(h) and the rest of the equations are the same closed forms. The
+//! tables replaced about twelve libm `cos`/`sin_cos` calls per plant evaluation at arguments up
+//! to ≈ 125 rad (issue 13: about a third of a dispersed flight's instructions).
+//!
 //! The altitude profile is in the style of Earth-GRAM's perturbation model (a height-constant
 //! bias plus a few random-phase cosine modes, so that perturbations at neighbouring altitudes are
 //! correlated over a fraction of each wavelength, and whose standard deviation grows with height):
@@ -346,7 +361,8 @@ impl ModeTable {
                 shortest = shortest.min(m.wavelength);
             }
         }
-        if !shortest.is_finite() || !(hi > lo) || !(max_dx > 0.0) {
+        let valid = shortest.is_finite() && hi > lo && max_dx > 0.0;
+        if !valid {
             return None;
         }
         let dx = max_dx.min(shortest / NODES_PER_WAVELENGTH);
@@ -629,6 +645,108 @@ mod tests {
         for x in [0.0, 0.7, 3.3, 12.0, 25.0] {
             assert_eq!(m.value(x).to_bits(), m.value_slope(x).0.to_bits());
         }
+    }
+
+    #[test]
+    fn mode_tables_match_the_exact_sums_and_fall_back_outside() {
+        let modes = Modes {
+            modes: [
+                Mode {
+                    amplitude: 1.1,
+                    wavelength: 6_000.0,
+                    phase_rad: 0.3,
+                },
+                Mode {
+                    amplitude: -0.6,
+                    wavelength: 15_000.0,
+                    phase_rad: 2.0,
+                },
+                Mode::default(),
+                Mode {
+                    amplitude: 0.4,
+                    wavelength: 40_000.0,
+                    phase_rad: -1.0,
+                },
+            ],
+        };
+        let (lo, hi) = TABLE_ALTITUDE_M;
+        let t = ModeTable::new(&modes, lo, hi, TruthModel::MAX_DX_ALTITUDE_M).unwrap();
+        let amplitude = 1.1 + 0.6 + 0.4;
+        let slope_scale = 1.1 * 2.0 * core::f64::consts::PI / 6_000.0;
+        let (mut worst_v, mut worst_s): (f64, f64) = (0.0, 0.0);
+        let mut h = lo;
+        while h < hi {
+            let (v, s) = t.value_slope(h).unwrap();
+            let (ev, es) = modes.value_slope(h);
+            assert_eq!(t.value(h).unwrap(), v, "h {h}");
+            worst_v = worst_v.max((v - ev).abs());
+            worst_s = worst_s.max((s - es).abs());
+            h += 13.7;
+        }
+        assert!(worst_v < 2.5e-7 * amplitude, "value error {worst_v:e}");
+        assert!(worst_s < 1e-5 * slope_scale, "slope error {worst_s:e}");
+        // Outside the grid, NaN included: no table value (the model evaluates exactly).
+        for x in [lo - 1.0, hi + 1_000.0, f64::NAN, f64::INFINITY] {
+            assert!(t.value(x).is_none() && t.value_slope(x).is_none(), "{x}");
+        }
+        // No active mode, or too many nodes: no table.
+        assert!(ModeTable::new(&Modes::ZERO, lo, hi, 100.0).is_none());
+        let mut tiny = modes;
+        tiny.modes[0].wavelength = 1.0;
+        assert!(ModeTable::new(&tiny, lo, hi, 100.0).is_none());
+        // A model of a dispersed profile: its air is the exact air within the table's error.
+        let mut d = TruthDispersion::IDENTITY;
+        d.density = AltitudeProfile {
+            sigma_sea_level: 0.05 / 3.0,
+            sigma_top: 0.2 / 3.0,
+            top_altitude_m: 50_000.0,
+            bias: 0.7,
+            modes,
+        };
+        d.temperature = AltitudeProfile {
+            bias: -0.4,
+            ..d.density
+        };
+        d.cd_mach = Modes {
+            modes: [
+                Mode {
+                    amplitude: 0.02,
+                    wavelength: 4.0,
+                    phase_rad: 1.0,
+                },
+                Mode::default(),
+                Mode::default(),
+                Mode::default(),
+            ],
+        };
+        let model = TruthModel::new(&d);
+        for h in [0.0, 7_345.0, 33_333.3, 61_000.0, 120_000.0, 170_000.0] {
+            let (a, b) = (model.air(h), d.air(h));
+            let rel = |x: f64, y: f64| ((x - y) / y).abs();
+            assert!(
+                rel(a.density_kg_m3, b.density_kg_m3) < 1e-7,
+                "h {h}: {a:?} {b:?}"
+            );
+            assert!(rel(a.temperature_k, b.temperature_k) < 1e-7, "h {h}");
+            assert!(
+                rel(a.density_scale_height_m, b.density_scale_height_m) < 1e-5,
+                "h {h}: {}",
+                rel(a.density_scale_height_m, b.density_scale_height_m)
+            );
+        }
+        for m in [0.3, 3.7, 12.1, 25.0, 45.0] {
+            let (a, b) = (model.aero_factors(m), d.aero_factors(m));
+            assert!((a.1 - b.1).abs() < 1e-8 && a.0 == b.0, "M {m}");
+        }
+    }
+
+    #[test]
+    fn identity_model_is_the_nominal_air_bit_for_bit() {
+        let m = TruthModel::new(&TruthDispersion::IDENTITY);
+        for h in [0.0, 11_000.0, 50_000.0, 120_000.0] {
+            assert_eq!(m.air(h), us76(h));
+        }
+        assert_eq!(m.aero_factors(7.3), (1.0, 1.0));
     }
 
     #[test]
