@@ -473,8 +473,9 @@ fn regress_short_campaign_statistics_digest() {
         // moved by issue 13 item 7's [policy] in the embedded dispersions (the campaign's vehicle
         // sized with 3.5 % LH2 and 10 % LOX reserves: another scale and tank load);
         // moved by issue 13's campaign speed-up (truth mode sums tabulated, navigation noise by
-        // the inverse CDF, the word-wise trajectory digest, US76's pressure table)
-        (Some("3215abaa50ae804f"), Some("3a88710bccc4756a"))
+        // the inverse CDF, the word-wise trajectory digest, US76's pressure table, the wind jet
+        // and the lift/drag sums on one altitude and one Mach grid)
+        (Some("18dd035867f06d5e"), Some("98560050167d8f0d"))
     );
     let _ = std::fs::remove_dir_all(scratch("pin"));
 }

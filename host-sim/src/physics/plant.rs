@@ -362,7 +362,7 @@ impl<'a> Plant<'a> {
             (eom.v_dot_m_s2, eom.gamma_dot_rad_s, v * cg * p.radius_m / r);
         if let Some(d) = self.truth {
             // Wind W(h) along track: the air-relative equations in a moving air mass.
-            let (w, dw_dh) = d.dispersion.wind.value_slope(h);
+            let (w, dw_dh) = d.wind(h);
             if w != 0.0 || dw_dh != 0.0 {
                 let h_dot = v * sg;
                 v_dot -= dw_dh * h_dot * cg;

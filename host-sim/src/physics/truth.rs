@@ -24,17 +24,20 @@
 //!
 //! # Evaluation
 //!
-//! The plant flies a [`TruthModel`], built once per flight from the [`TruthDispersion`]. Each
-//! active mode sum Σ_j(x) (density and temperature in altitude, lift and drag in Mach) is
-//! evaluated exactly at the nodes of a uniform grid, with its exact slope, and read back by
-//! cubic Hermite interpolation ([`ModeTable`]; C¹). The spacing is the smaller of 100 m (1/64
-//! Mach) and the shortest active wavelength over [`NODES_PER_WAVELENGTH`] = 64, so the value's
-//! error is below `(2π/64)⁴/384 ≈ 2.4·10⁻⁷` of the mode amplitudes and the slope's below about
-//! 10⁻⁵ of `a·2π/λ` (the unit tests bound both; the dispersed density scale height, which takes
-//! the slope, moves by about 10⁻⁶ of itself). Outside the grids (below −2 km, above 150 km,
-//! above Mach 40) and for a sum that would need more than [`MAX_NODES`] nodes the sums are
-//! evaluated exactly. σ(h) and the rest of the equations are the same closed forms. The
-//! tables replaced about twelve libm `cos`/`sin_cos` calls per plant evaluation at arguments up
+//! The plant flies a [`TruthModel`], built once per flight from the [`TruthDispersion`]. The
+//! active profile functions (in altitude: the density and temperature mode sums Σ_j(h) and the
+//! wind jet W(h); in Mach: the lift and drag mode sums) are evaluated exactly at the nodes of
+//! one uniform grid per variable, with their exact slopes, and read back by cubic Hermite
+//! interpolation ([`Grid`]; C¹; one bracket and one set of weights for all channels of a
+//! grid). The spacing is the smallest of 100 m (1/64 Mach), the shortest active wavelength over
+//! [`NODES_PER_WAVELENGTH`] = 64, and the wind jet's width over [`NODES_PER_WIND_WIDTH`] = 16. So
+//! a mode sum's value is within `(2π/64)⁴/384 ≈ 2.4·10⁻⁷` of its amplitudes and its slope within
+//! about 10⁻⁵ of `a·2π/λ`; the wind within about 10⁻⁶ of its peak (the unit tests bound all
+//! three; the dispersed density scale height, which takes the slope, moves by about 10⁻⁶ of
+//! itself). Outside the grids (below −2 km, above 150 km, above Mach 40) and for a grid that
+//! would need more than [`MAX_NODES`] nodes the functions are evaluated exactly. σ(h) and the
+//! rest of the equations are the same closed forms. The tables replaced about twelve libm
+//! `cos`/`sin_cos` calls and four `exp` calls per plant evaluation, the cosines at arguments up
 //! to ≈ 125 rad (issue 13: about a third of a dispersed flight's instructions).
 //!
 //! The altitude profile is in the style of Earth-GRAM's perturbation model (a height-constant
@@ -326,10 +329,10 @@ impl Default for TruthDispersion {
     }
 }
 
-/// Nodes per shortest wavelength of a [`ModeTable`] (its interpolation error: module docs).
+/// Nodes per shortest wavelength of a mode sum in a [`Grid`] (its interpolation error: module docs).
 pub const NODES_PER_WAVELENGTH: f64 = 64.0;
 
-/// The most nodes a [`ModeTable`] takes; a mode sum that would need more is evaluated exactly.
+/// The most nodes a [`Grid`] takes; a profile that would need more is evaluated exactly.
 pub const MAX_NODES: usize = 1 << 16;
 
 /// Altitude range of the tabulated altitude mode sums, m (outside: exact evaluation).
@@ -338,44 +341,61 @@ pub const TABLE_ALTITUDE_M: (f64, f64) = (-2_000.0, 150_000.0);
 /// Mach range of the tabulated Mach mode sums [-] (outside: exact evaluation).
 pub const TABLE_MACH: (f64, f64) = (0.0, 40.0);
 
-/// A mode sum Σ_j(x) tabulated on a uniform grid, read back by cubic Hermite interpolation of
-/// the exact values and slopes at the nodes (module docs, "Evaluation"). C¹ in x.
+/// Nodes per width of the wind jet in the altitude grid (its interpolation error: module docs).
+pub const NODES_PER_WIND_WIDTH: f64 = 16.0;
+
+/// The shortest active wavelength of `modes` (∞ when no mode is active).
+fn shortest_wavelength(modes: &Modes) -> f64 {
+    let mut shortest = f64::INFINITY;
+    for m in &modes.modes {
+        if m.amplitude != 0.0 && m.wavelength > 0.0 {
+            shortest = shortest.min(m.wavelength);
+        }
+    }
+    shortest
+}
+
+/// `K` smooth functions f_k(x) tabulated on one uniform grid, read back by cubic Hermite
+/// interpolation of their exact values and slopes at the nodes (module docs, "Evaluation"); C¹
+/// in x. One bracket and one set of basis weights serve every channel.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ModeTable {
+pub struct Grid<const K: usize> {
     x0: f64,
     inv_dx: f64,
     /// Node count − 1, as f64 (the last interval's end in grid units).
     last: f64,
-    /// Per node: [Σ(x_i), Σ'(x_i)·Δx].
-    nodes: Vec<[f64; 2]>,
+    /// Per node and channel: [f_k(x_i), f_k'(x_i)·Δx].
+    nodes: Vec<[[f64; 2]; K]>,
 }
 
-impl ModeTable {
-    /// The table of `modes` on `[lo, hi]` with at most `max_dx` between nodes, and at least
-    /// [`NODES_PER_WAVELENGTH`] per active wavelength; `None` when no mode is active (the sum is
-    /// then exactly 0) or the grid would exceed [`MAX_NODES`].
-    pub fn new(modes: &Modes, lo: f64, hi: f64, max_dx: f64) -> Option<Self> {
-        let mut shortest = f64::INFINITY;
-        for m in &modes.modes {
-            if m.amplitude != 0.0 && m.wavelength > 0.0 {
-                shortest = shortest.min(m.wavelength);
-            }
-        }
-        let valid = shortest.is_finite() && hi > lo && max_dx > 0.0;
+/// The cubic Hermite weights at fraction `t` of an interval: values (h₀₁, h₁₀, h₁₁) and
+/// derivatives per unit t (g₀₁, g₁₀, g₁₁); `f = v₀ + (v₁ − v₀)·h₀₁ + s₀·h₁₀ + s₁·h₁₁`.
+#[derive(Debug, Clone, Copy)]
+struct Weights {
+    i: usize,
+    h01: f64,
+    h10: f64,
+    h11: f64,
+    g01: f64,
+    g10: f64,
+    g11: f64,
+}
+
+impl<const K: usize> Grid<K> {
+    /// The table of `f` (per channel: value and slope at x) on `[lo, hi]` with spacing `dx`;
+    /// `None` for an empty or invalid range or more than [`MAX_NODES`] nodes.
+    pub fn new(lo: f64, hi: f64, dx: f64, f: impl Fn(f64) -> [(f64, f64); K]) -> Option<Self> {
+        let valid = hi > lo && dx > 0.0 && dx.is_finite();
         if !valid {
             return None;
         }
-        let dx = max_dx.min(shortest / NODES_PER_WAVELENGTH);
         let intervals = math::floor((hi - lo) / dx) + 1.0;
         if !(intervals >= 1.0 && intervals < MAX_NODES as f64) {
             return None;
         }
         let n = intervals as usize + 1;
         let nodes = (0..n)
-            .map(|i| {
-                let (v, s) = modes.value_slope(lo + i as f64 * dx);
-                [v, s * dx]
-            })
+            .map(|i| f(lo + i as f64 * dx).map(|(v, s)| [v, s * dx]))
             .collect();
         Some(Self {
             x0: lo,
@@ -385,45 +405,61 @@ impl ModeTable {
         })
     }
 
-    /// Σ(x) and dΣ/dx, or `None` outside the table (NaN included).
+    /// The bracket and weights at x, or `None` outside the table (NaN included).
     #[inline(always)]
-    pub fn value_slope(&self, x: f64) -> Option<(f64, f64)> {
+    fn weights(&self, x: f64) -> Option<Weights> {
         let u = (x - self.x0) * self.inv_dx;
         if !(u >= 0.0 && u < self.last) {
             return None;
         }
         let i = u as usize;
         let t = u - i as f64;
-        let ([v0, s0], [v1, s1]) = (self.nodes[i], self.nodes[i + 1]);
         let t2 = t * t;
         let t3 = t2 * t;
-        let h01 = 3.0 * t2 - 2.0 * t3;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h11 = t3 - t2;
-        let value = v0 + (v1 - v0) * h01 + s0 * h10 + s1 * h11;
-        let g01 = 6.0 * (t - t2);
-        let g10 = 3.0 * t2 - 4.0 * t + 1.0;
-        let g11 = 3.0 * t2 - 2.0 * t;
-        let slope = ((v1 - v0) * g01 + s0 * g10 + s1 * g11) * self.inv_dx;
+        Some(Weights {
+            i,
+            h01: 3.0 * t2 - 2.0 * t3,
+            h10: t3 - 2.0 * t2 + t,
+            h11: t3 - t2,
+            g01: 6.0 * (t - t2),
+            g10: 3.0 * t2 - 4.0 * t + 1.0,
+            g11: 3.0 * t2 - 2.0 * t,
+        })
+    }
+
+    /// f_k(x) and df_k/dx of channel `k`, or `None` outside the table.
+    #[inline(always)]
+    pub fn value_slope(&self, x: f64, k: usize) -> Option<(f64, f64)> {
+        let w = self.weights(x)?;
+        let ([v0, s0], [v1, s1]) = (self.nodes[w.i][k], self.nodes[w.i + 1][k]);
+        let value = v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11;
+        let slope = ((v1 - v0) * w.g01 + s0 * w.g10 + s1 * w.g11) * self.inv_dx;
         Some((value, slope))
     }
 
-    /// Σ(x) alone, or `None` outside the table.
+    /// Every channel's f_k(x) (no slopes), or `None` outside the table.
     #[inline(always)]
-    pub fn value(&self, x: f64) -> Option<f64> {
-        let u = (x - self.x0) * self.inv_dx;
-        if !(u >= 0.0 && u < self.last) {
-            return None;
-        }
-        let i = u as usize;
-        let t = u - i as f64;
-        let ([v0, s0], [v1, s1]) = (self.nodes[i], self.nodes[i + 1]);
-        let t2 = t * t;
-        let t3 = t2 * t;
-        let h01 = 3.0 * t2 - 2.0 * t3;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h11 = t3 - t2;
-        Some(v0 + (v1 - v0) * h01 + s0 * h10 + s1 * h11)
+    pub fn values(&self, x: f64) -> Option<[f64; K]> {
+        let w = self.weights(x)?;
+        let (a, b) = (&self.nodes[w.i], &self.nodes[w.i + 1]);
+        Some(core::array::from_fn(|k| {
+            let ([v0, s0], [v1, s1]) = (a[k], b[k]);
+            v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11
+        }))
+    }
+
+    /// Channel 0's value and slope and channel 1's value at x (the density and temperature
+    /// sums of the altitude grid), or `None` outside the table.
+    #[inline(always)]
+    pub fn value_slope_and_value(&self, x: f64) -> Option<((f64, f64), f64)> {
+        let w = self.weights(x)?;
+        let (a, b) = (&self.nodes[w.i], &self.nodes[w.i + 1]);
+        let ([v0, s0], [v1, s1]) = (a[0], b[0]);
+        let value = v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11;
+        let slope = ((v1 - v0) * w.g01 + s0 * w.g10 + s1 * w.g11) * self.inv_dx;
+        let ([u0, r0], [u1, r1]) = (a[1], b[1]);
+        let other = u0 + (u1 - u0) * w.h01 + r0 * w.h10 + r1 * w.h11;
+        Some(((value, slope), other))
     }
 }
 
@@ -484,99 +520,143 @@ impl Scale {
     }
 }
 
-/// A [`TruthDispersion`] as the plant flies it: the description, with its mode sums tabulated
-/// once per flight ([`ModeTable`], module docs "Evaluation"). Built from
+/// A [`TruthDispersion`] as the plant flies it: the description, with its profiles tabulated
+/// once per flight ([`Grid`], module docs "Evaluation"): in altitude the density and
+/// temperature mode sums and the wind jet, in Mach the lift and drag mode sums. Built from
 /// [`TruthDispersion::IDENTITY`] it has no table and is the nominal plant bit for bit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TruthModel {
     /// The dispersion flown.
     pub dispersion: TruthDispersion,
-    density: Option<ModeTable>,
-    temperature: Option<ModeTable>,
-    cl_mach: Option<ModeTable>,
-    cd_mach: Option<ModeTable>,
+    /// Channels: density Σ, temperature Σ, wind W (m/s).
+    altitude: Option<Grid<3>>,
+    /// Channels: lift Σ, drag Σ.
+    mach: Option<Grid<2>>,
     density_scale: Scale,
     temperature_scale: Scale,
+    wind_active: bool,
 }
 
 impl TruthModel {
-    /// Largest node spacing of the altitude tables, m.
+    /// Largest node spacing of the altitude table, m.
     pub const MAX_DX_ALTITUDE_M: f64 = 100.0;
-    /// Largest node spacing of the Mach tables [-].
+    /// Largest node spacing of the Mach table [-].
     pub const MAX_DX_MACH: f64 = 1.0 / 64.0;
 
-    /// The model of `d` (tables built here: a few thousand sin/cos pairs).
+    /// The model of `d` (tables built here: a few thousand sin/cos pairs and exps).
     pub fn new(d: &TruthDispersion) -> Self {
         let (h_lo, h_hi) = TABLE_ALTITUDE_M;
         let (m_lo, m_hi) = TABLE_MACH;
-        let alt = |p: &AltitudeProfile| {
-            if p.sigma_sea_level == 0.0 && p.sigma_top == 0.0 {
-                None
-            } else {
-                ModeTable::new(&p.modes, h_lo, h_hi, Self::MAX_DX_ALTITUDE_M)
-            }
+        let density_scale = Scale::of(&d.density);
+        let temperature_scale = Scale::of(&d.temperature);
+        let w = &d.wind;
+        let wind_active = w.peak_m_s != 0.0 && w.width_m > 0.0;
+        let rho_modes = density_scale.active && shortest_wavelength(&d.density.modes).is_finite();
+        let t_modes =
+            temperature_scale.active && shortest_wavelength(&d.temperature.modes).is_finite();
+        let mut dx = f64::INFINITY;
+        if rho_modes {
+            dx = dx.min(shortest_wavelength(&d.density.modes) / NODES_PER_WAVELENGTH);
+        }
+        if t_modes {
+            dx = dx.min(shortest_wavelength(&d.temperature.modes) / NODES_PER_WAVELENGTH);
+        }
+        if wind_active {
+            dx = dx.min(w.width_m / NODES_PER_WIND_WIDTH);
+        }
+        let altitude = if dx.is_finite() {
+            Grid::new(h_lo, h_hi, dx.min(Self::MAX_DX_ALTITUDE_M), |h| {
+                [
+                    if rho_modes {
+                        d.density.modes.value_slope(h)
+                    } else {
+                        (0.0, 0.0)
+                    },
+                    if t_modes {
+                        d.temperature.modes.value_slope(h)
+                    } else {
+                        (0.0, 0.0)
+                    },
+                    if wind_active {
+                        w.value_slope(h)
+                    } else {
+                        (0.0, 0.0)
+                    },
+                ]
+            })
+        } else {
+            None
+        };
+        let shortest_mach = shortest_wavelength(&d.cl_mach).min(shortest_wavelength(&d.cd_mach));
+        let mach = if shortest_mach.is_finite() {
+            Grid::new(
+                m_lo,
+                m_hi,
+                (shortest_mach / NODES_PER_WAVELENGTH).min(Self::MAX_DX_MACH),
+                |m| [d.cl_mach.value_slope(m), d.cd_mach.value_slope(m)],
+            )
+        } else {
+            None
         };
         Self {
             dispersion: *d,
-            density: alt(&d.density),
-            temperature: alt(&d.temperature),
-            cl_mach: ModeTable::new(&d.cl_mach, m_lo, m_hi, Self::MAX_DX_MACH),
-            cd_mach: ModeTable::new(&d.cd_mach, m_lo, m_hi, Self::MAX_DX_MACH),
-            density_scale: Scale::of(&d.density),
-            temperature_scale: Scale::of(&d.temperature),
-        }
-    }
-
-    /// δ_ρ(h) and its slope (tabulated mode sum where the table covers h).
-    #[inline(always)]
-    fn density(&self, h_m: f64) -> (f64, f64) {
-        if !self.density_scale.active {
-            return (0.0, 0.0);
-        }
-        let m = match self.density.as_ref().and_then(|t| t.value_slope(h_m)) {
-            Some(r) => r,
-            None => self.dispersion.density.modes.value_slope(h_m),
-        };
-        self.density_scale.value_slope(h_m, m)
-    }
-
-    /// δ_T(h) (tabulated mode sum where the table covers h).
-    #[inline(always)]
-    fn temperature(&self, h_m: f64) -> f64 {
-        if !self.temperature_scale.active {
-            return 0.0;
-        }
-        let m = match self.temperature.as_ref().and_then(|t| t.value(h_m)) {
-            Some(r) => r,
-            None => self.dispersion.temperature.modes.value(h_m),
-        };
-        self.temperature_scale.value(h_m, m)
-    }
-
-    /// A Mach mode sum: tabulated where the table covers M, exact otherwise.
-    fn mach_modes(table: &Option<ModeTable>, modes: &Modes, mach: f64) -> f64 {
-        match table {
-            None => modes.value(mach),
-            Some(t) => match t.value(mach) {
-                Some(v) => v,
-                None => modes.value(mach),
-            },
+            altitude,
+            mach,
+            density_scale,
+            temperature_scale,
+            wind_active,
         }
     }
 
     /// The truth air at altitude `h_m` ([`TruthDispersion::air`]'s equations, mode sums from
-    /// the tables).
+    /// the altitude table where it covers h, exact otherwise).
     pub fn air(&self, h_m: f64) -> AirState {
-        self.dispersion
-            .air_with(h_m, self.density(h_m), self.temperature(h_m))
+        let d = &self.dispersion;
+        let (rho_m, t_m) = match self
+            .altitude
+            .as_ref()
+            .and_then(|g| g.value_slope_and_value(h_m))
+        {
+            Some(r) => r,
+            None => (
+                d.density.modes.value_slope(h_m),
+                d.temperature.modes.value(h_m),
+            ),
+        };
+        let dr = if self.density_scale.active {
+            self.density_scale.value_slope(h_m, rho_m)
+        } else {
+            (0.0, 0.0)
+        };
+        let dt = if self.temperature_scale.active {
+            self.temperature_scale.value(h_m, t_m)
+        } else {
+            0.0
+        };
+        d.air_with(h_m, dr, dt)
+    }
+
+    /// W(h) in m/s and dW/dh in 1/s ([`WindProfile::value_slope`], from the altitude table
+    /// where it covers h). Not inlined: the nominal plant's hot path stays as it was.
+    #[inline(never)]
+    pub fn wind(&self, h_m: f64) -> (f64, f64) {
+        if !self.wind_active {
+            return (0.0, 0.0);
+        }
+        match self.altitude.as_ref().and_then(|g| g.value_slope(h_m, 2)) {
+            Some(r) => r,
+            None => self.dispersion.wind.value_slope(h_m),
+        }
     }
 
     /// The lift and drag multipliers at Mach `mach` ([`TruthDispersion::aero_factors`]'s
-    /// equations, mode sums from the tables).
+    /// equations, mode sums from the Mach table where it covers M).
     pub fn aero_factors(&self, mach: f64) -> (f64, f64) {
         let d = &self.dispersion;
-        let dl = Self::mach_modes(&self.cl_mach, &d.cl_mach, mach);
-        let dd = Self::mach_modes(&self.cd_mach, &d.cd_mach, mach);
+        let [dl, dd] = match self.mach.as_ref().and_then(|g| g.values(mach)) {
+            Some(v) => v,
+            None => [d.cl_mach.value(mach), d.cd_mach.value(mach)],
+        };
         (d.cl_factor * (1.0 + dl), d.cd_factor * (1.0 + dd))
     }
 }
@@ -670,30 +750,42 @@ mod tests {
             ],
         };
         let (lo, hi) = TABLE_ALTITUDE_M;
-        let t = ModeTable::new(&modes, lo, hi, TruthModel::MAX_DX_ALTITUDE_M).unwrap();
+        let dx = (6_000.0 / NODES_PER_WAVELENGTH).min(TruthModel::MAX_DX_ALTITUDE_M);
+        let wind = WindProfile {
+            peak_m_s: 30.0,
+            peak_altitude_m: 12_000.0,
+            width_m: 5_000.0,
+        };
+        let t = Grid::new(lo, hi, dx, |h| [modes.value_slope(h), wind.value_slope(h)]).unwrap();
         let amplitude = 1.1 + 0.6 + 0.4;
         let slope_scale = 1.1 * 2.0 * core::f64::consts::PI / 6_000.0;
-        let (mut worst_v, mut worst_s): (f64, f64) = (0.0, 0.0);
+        let (mut worst_v, mut worst_s, mut worst_w): (f64, f64, f64) = (0.0, 0.0, 0.0);
         let mut h = lo;
         while h < hi {
-            let (v, s) = t.value_slope(h).unwrap();
+            let (v, s) = t.value_slope(h, 0).unwrap();
             let (ev, es) = modes.value_slope(h);
-            assert_eq!(t.value(h).unwrap(), v, "h {h}");
+            assert_eq!(t.values(h).unwrap()[0], v, "h {h}");
             worst_v = worst_v.max((v - ev).abs());
             worst_s = worst_s.max((s - es).abs());
+            worst_w = worst_w.max((t.value_slope(h, 1).unwrap().0 - wind.value_slope(h).0).abs());
             h += 13.7;
         }
         assert!(worst_v < 2.5e-7 * amplitude, "value error {worst_v:e}");
         assert!(worst_s < 1e-5 * slope_scale, "slope error {worst_s:e}");
+        assert!(worst_w < 1e-6 * 30.0, "wind error {worst_w:e}");
         // Outside the grid, NaN included: no table value (the model evaluates exactly).
         for x in [lo - 1.0, hi + 1_000.0, f64::NAN, f64::INFINITY] {
-            assert!(t.value(x).is_none() && t.value_slope(x).is_none(), "{x}");
+            assert!(
+                t.values(x).is_none() && t.value_slope(x, 0).is_none(),
+                "{x}"
+            );
         }
-        // No active mode, or too many nodes: no table.
-        assert!(ModeTable::new(&Modes::ZERO, lo, hi, 100.0).is_none());
-        let mut tiny = modes;
-        tiny.modes[0].wavelength = 1.0;
-        assert!(ModeTable::new(&tiny, lo, hi, 100.0).is_none());
+        // An invalid range or spacing, or too many nodes: no table.
+        let f = |_: f64| [(0.0, 0.0)];
+        assert!(Grid::new(hi, lo, 100.0, f).is_none());
+        assert!(Grid::new(lo, hi, 0.0, f).is_none());
+        assert!(Grid::new(lo, hi, 1.0, f).is_none());
+        assert!(Grid::new(lo, hi, f64::NAN, f).is_none());
         // A model of a dispersed profile: its air is the exact air within the table's error.
         let mut d = TruthDispersion::IDENTITY;
         d.density = AltitudeProfile {
@@ -719,8 +811,16 @@ mod tests {
                 Mode::default(),
             ],
         };
+        d.wind = wind;
         let model = TruthModel::new(&d);
-        for h in [0.0, 7_345.0, 33_333.3, 61_000.0, 120_000.0, 170_000.0] {
+        for h in [
+            0.0, 7_345.0, 12_500.0, 33_333.3, 61_000.0, 120_000.0, 170_000.0,
+        ] {
+            let (w, dw) = (model.wind(h), d.wind.value_slope(h));
+            assert!(
+                (w.0 - dw.0).abs() < 3e-5 && (w.1 - dw.1).abs() < 1e-7,
+                "h {h}"
+            );
             let (a, b) = (model.air(h), d.air(h));
             let rel = |x: f64, y: f64| ((x - y) / y).abs();
             assert!(
