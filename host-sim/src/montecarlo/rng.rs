@@ -210,21 +210,29 @@ pub const fn stream_id(name: &str) -> u64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn normal_deviates_have_zero_mean_and_unit_variance() {
-        let key = sample_key(1, 7);
-        let s = stream_id("test");
+    /// Mean, variance and the fraction beyond ±2σ of 20,000 deviates `z(j)` of one stream: 0, 1
+    /// and 4.55 % for a standard normal (the bounds are about 4 standard errors).
+    fn assert_standard_normal(z: impl Fn(u64) -> f64) {
         let n = 20_000u64;
-        let (mut m, mut v) = (0.0, 0.0);
+        let (mut m, mut v, mut tail) = (0.0, 0.0, 0u32);
         for j in 0..n {
-            let z = normal(key, s, j);
-            m += z;
-            v += z * z;
+            let x = z(j);
+            m += x;
+            v += x * x;
+            tail += u32::from(x.abs() > 2.0);
         }
         m /= n as f64;
         v = v / n as f64 - m * m;
+        let tail = f64::from(tail) / n as f64;
         assert!(m.abs() < 0.03, "mean {m}");
         assert!((v - 1.0).abs() < 0.04, "variance {v}");
+        assert!((tail - 0.0455).abs() < 0.006, "beyond 2 sigma {tail}");
+    }
+
+    #[test]
+    fn normal_deviates_have_zero_mean_and_unit_variance() {
+        let (key, s) = (sample_key(1, 7), stream_id("test"));
+        assert_standard_normal(|j| normal(key, s, j));
     }
 
     #[test]
@@ -248,17 +256,17 @@ mod tests {
         assert_eq!(normal_quantile(f64::NAN), 0.0);
         assert_eq!(normal_quantile(0.0), 0.0);
         assert_eq!(normal_quantile(1.0), 0.0);
-        let (key, s, n) = (sample_key(1, 7), stream_id("test"), 20_000u64);
-        let (mut m, mut v) = (0.0, 0.0);
-        for j in 0..n {
-            let z = normal_icdf(key, s, j);
-            m += z;
-            v += z * z;
+        let (key, s) = (sample_key(1, 7), stream_id("test"));
+        assert_standard_normal(|j| normal_icdf(key, s, j));
+        // The hoisted stream key gives the same bits.
+        let sk = stream_key(key, s);
+        for j in [0, 1, 77, 1 << 40] {
+            assert_eq!(bits(key, s, j), bits_keyed(sk, j));
+            assert_eq!(
+                normal_icdf(key, s, j).to_bits(),
+                normal_icdf_keyed(sk, j).to_bits()
+            );
         }
-        m /= n as f64;
-        v = v / n as f64 - m * m;
-        assert!(m.abs() < 0.03, "mean {m}");
-        assert!((v - 1.0).abs() < 0.04, "variance {v}");
     }
 
     #[test]
