@@ -205,7 +205,7 @@ pub struct Summary {
     pub perigee_altitude_m: f64,
     /// Guidance steps of the final flight.
     pub guidance_steps: u64,
-    /// FNV-1a 64 digest of the final flight (16 hex digits).
+    /// Trajectory digest of the final flight (`mission::digest::TrajectoryDigest`, 16 hex digits).
     pub trajectory_digest: String,
 }
 

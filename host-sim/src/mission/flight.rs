@@ -265,7 +265,7 @@ pub struct Trajectory {
     pub steps: u64,
     /// Kernel fault flags seen (OR over the flight).
     pub faults_seen: guidance_core::Faults,
-    /// FNV-1a 64 over every guidance input and command.
+    /// The trajectory digest over every guidance input and command (`mission::digest`).
     pub digest: TrajectoryDigest,
     /// Samples (if recorded).
     pub samples: Vec<Sample>,
@@ -841,10 +841,9 @@ impl StepLog {
 }
 
 /// Fly with the kernel in this process (as [`fly`]), logging every guidance input and command
-/// instead of digesting it: the trajectory's `digest` is left at the FNV offset basis, and
+/// instead of digesting it: the trajectory's `digest` is left at its initial state, and
 /// `log.digest()` is its value (bit for bit the one [`fly`] reports). A copy of two small structs per
-/// step costs far less than the byte-serial FNV of them, so a sizing loop digests only the flight
-/// it reports.
+/// step costs less than digesting them, so a sizing loop digests only the flight it reports.
 pub fn fly_logged(setup: &FlightSetup) -> (Trajectory, StepLog) {
     let mut log = StepLog::default();
     let traj = match kernel_for(setup) {

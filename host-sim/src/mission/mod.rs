@@ -8,7 +8,8 @@
 //! - [`sizing`]: the sizing inner loop (vehicle scale s from the propellant the mission burns).
 //! - [`evaluate`]: one design evaluation (size, fly, insert, weigh) and its [`evaluate::Summary`],
 //!   with the typed [`evaluate::MissionStatus`].
-//! - [`digest`]: the FNV-1a 64 trajectory digest over every guidance input and command.
+//! - [`digest`]: the word-wise trajectory digest over every guidance input and command (and
+//!   FNV-1a 64 for byte strings).
 
 pub mod config;
 pub mod digest;

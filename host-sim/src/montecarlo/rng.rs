@@ -7,7 +7,7 @@
 //! ```text
 //! key(S, i)               = mix(mix(S ⊕ K₁) + i·K₂)
 //! bits(key, stream, c)    = mix(mix(key ⊕ mix(stream ⊕ K₃)) + c·K₂)
-//! uniform                 = (⌊bits/2¹¹⌋ + ½)·2⁻⁵³            ∈ (0, 1)
+//! uniform                 = (⌊bits/2¹¹⌋ + ½)·2⁻⁵³            ∈ (0, 1]  (1 exactly once in 2⁵³)
 //! normal (Box–Muller)     = sqrt(−2·ln u₁)·cos(2π·u₂),  u₁ = uniform(c = 2j), u₂ = uniform(c = 2j + 1)
 //! normal (inverse CDF)    = Φ⁻¹(uniform(c = j))          (Wichura's AS 241, |error| ≲ 1e-16)
 //! ```
@@ -61,7 +61,8 @@ pub fn bits_keyed(stream_key: u64, counter: u64) -> u64 {
     mix(stream_key.wrapping_add(counter.wrapping_mul(K2)))
 }
 
-/// A uniform deviate in the open interval (0, 1).
+/// A uniform deviate in (0, 1]: `(⌊bits/2¹¹⌋ + ½)·2⁻⁵³` rounds to exactly 1 for the largest
+/// `⌊bits/2¹¹⌋` (once in 2⁵³ draws), never to 0.
 pub fn uniform(key: u64, stream: u64, counter: u64) -> f64 {
     uniform_keyed(stream_key(key, stream), counter)
 }
@@ -92,7 +93,8 @@ fn poly7(c: &[f64; 8], x: f64) -> f64 {
 }
 
 /// Φ⁻¹(p), the standard normal quantile of `p` in (0, 1) (Wichura's AS 241, PPND16; module
-/// docs). `p` outside (0, 1) or NaN gives 0 (never reached: [`uniform`] is open).
+/// docs). `p` outside (0, 1) or NaN gives 0 ([`uniform`] returns exactly 1 once in 2⁵³ draws: a
+/// deviate of 0 then).
 // The coefficients as Wichura printed them (20 digits); each reads to the nearest f64.
 #[allow(clippy::excessive_precision)]
 pub fn normal_quantile(p: f64) -> f64 {
@@ -279,11 +281,15 @@ mod tests {
     }
 
     #[test]
-    fn uniform_is_open_and_keys_differ() {
+    fn uniform_is_in_the_half_open_interval_and_keys_differ() {
         for c in 0..1000 {
             let u = uniform(3, 4, c);
             assert!(u > 0.0 && u < 1.0);
         }
+        // The ends of the map: the smallest bits give 2⁻⁵⁴, the largest round to exactly 1.
+        let u = |b: u64| ((b >> 11) as f64 + 0.5) * (1.0 / 9_007_199_254_740_992.0);
+        assert_eq!(u(0), 0.5 / 9_007_199_254_740_992.0);
+        assert_eq!(u(u64::MAX), 1.0);
         assert_ne!(sample_key(1, 0), sample_key(1, 1));
         assert_ne!(sample_key(1, 0), sample_key(2, 0));
         assert_ne!(bits(1, 2, 3), bits(1, 3, 2));

@@ -293,8 +293,8 @@ impl<'a> Plant<'a> {
             let mut t = c.turboramjet_throttle * r[0] * k_v * q * veh.turboramjet_inlet_area_m2;
             let mut isp = r[1] * isp_throttle_ratio(c.turboramjet_throttle, x1);
             if let Some(d) = self.truth {
-                t *= d.dispersion.turboramjet_thrust_factor;
-                isp *= d.dispersion.turboramjet_isp_factor;
+                t *= d.dispersion().turboramjet_thrust_factor;
+                isp *= d.dispersion().turboramjet_isp_factor;
             }
             (t, t / (p.g0_m_s2 * isp))
         } else {
@@ -309,8 +309,8 @@ impl<'a> Plant<'a> {
             let mut t = c.ramscramjet_throttle * r[0] * k_v * q * veh.ramscramjet_inlet_area_m2;
             let mut isp = r[1] * isp_throttle_ratio(c.ramscramjet_throttle, x1);
             if let Some(d) = self.truth {
-                t *= d.dispersion.ramscramjet_thrust_factor;
-                isp *= d.dispersion.ramscramjet_isp_factor;
+                t *= d.dispersion().ramscramjet_thrust_factor;
+                isp *= d.dispersion().ramscramjet_isp_factor;
             }
             (t, t / (p.g0_m_s2 * isp))
         } else {
@@ -319,9 +319,9 @@ impl<'a> Plant<'a> {
         let (t_rk, mdot_rk) = if c.rocket_on {
             match self.truth {
                 Some(t) => (
-                    veh.rocket.thrust_n(air.pressure_pa) * t.dispersion.rocket_thrust_factor,
-                    veh.rocket.mass_flow_kg_s * t.dispersion.rocket_thrust_factor
-                        / t.dispersion.rocket_isp_factor,
+                    veh.rocket.thrust_n(air.pressure_pa) * t.dispersion().rocket_thrust_factor,
+                    veh.rocket.mass_flow_kg_s * t.dispersion().rocket_thrust_factor
+                        / t.dispersion().rocket_isp_factor,
                 ),
                 None => (
                     veh.rocket.thrust_n(air.pressure_pa),

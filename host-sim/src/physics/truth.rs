@@ -33,12 +33,16 @@
 //! [`NODES_PER_WAVELENGTH`] = 64, and the wind jet's width over [`NODES_PER_WIND_WIDTH`] = 16. So
 //! a mode sum's value is within `(2π/64)⁴/384 ≈ 2.4·10⁻⁷` of its amplitudes and its slope within
 //! about 10⁻⁵ of `a·2π/λ`; the wind within about 10⁻⁶ of its peak (the unit tests bound all
-//! three; the dispersed density scale height, which takes the slope, moves by about 10⁻⁶ of
-//! itself). Outside the grids (below −2 km, above 150 km, above Mach 40) and for a grid that
+//! three; the dispersed density scale height, which takes the slope, moved by up to 1.1·10⁻⁶ of
+//! itself in the unit test, bounded there at 10⁻⁵). Outside the grids (below −2 km, above about
+//! 150 km — the last node is the first at or above it —, above Mach 40) and for a grid that
 //! would need more than [`MAX_NODES`] nodes the functions are evaluated exactly. σ(h) and the
-//! rest of the equations are the same closed forms. The tables replaced about twelve libm
-//! `cos`/`sin_cos` calls and four `exp` calls per plant evaluation, the cosines at arguments up
-//! to ≈ 125 rad (issue 13: about a third of a dispersed flight's instructions).
+//! rest of the equations are algebraically the same closed forms (σ's constants are divided out
+//! once per flight, so its last bits may differ). The tables replaced about twelve libm
+//! `cos`/`sin_cos` calls and one `exp` per plant evaluation (four RK4 stages per step), the cosines
+//! at arguments up to ≈ 125 rad (issue 13: about a third of a dispersed flight's instructions).
+//! A profile with wavelengths far shorter than the defaults' (say 150 m) makes the altitude grid
+//! large (up to [`MAX_NODES`] = 65,536 nodes, 3 MB, built once per flight).
 //!
 //! The altitude profile is in the style of Earth-GRAM's perturbation model (a height-constant
 //! bias plus a few random-phase cosine modes, so that perturbations at neighbouring altitudes are
@@ -344,11 +348,22 @@ pub const TABLE_MACH: (f64, f64) = (0.0, 40.0);
 /// Nodes per width of the wind jet in the altitude grid (its interpolation error: module docs).
 pub const NODES_PER_WIND_WIDTH: f64 = 16.0;
 
-/// The shortest active wavelength of `modes` (∞ when no mode is active).
+/// Whether a mode contributes to its sum: the exact predicate of [`Mode`]'s evaluation.
+fn mode_active(m: &Mode) -> bool {
+    !(m.amplitude == 0.0 || m.wavelength.is_nan() || m.wavelength <= 0.0)
+}
+
+/// Whether any mode of `modes` contributes.
+fn any_active(modes: &Modes) -> bool {
+    modes.modes.iter().any(mode_active)
+}
+
+/// The shortest finite wavelength of the active modes (∞ when there is none: a mode of infinite
+/// wavelength is the constant a·cos ψ, which any grid interpolates exactly).
 fn shortest_wavelength(modes: &Modes) -> f64 {
     let mut shortest = f64::INFINITY;
     for m in &modes.modes {
-        if m.amplitude != 0.0 && m.wavelength > 0.0 {
+        if mode_active(m) && m.wavelength.is_finite() {
             shortest = shortest.min(m.wavelength);
         }
     }
@@ -526,8 +541,8 @@ impl Scale {
 /// [`TruthDispersion::IDENTITY`] it has no table and is the nominal plant bit for bit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TruthModel {
-    /// The dispersion flown.
-    pub dispersion: TruthDispersion,
+    /// The dispersion flown (private: the tables are built from it).
+    dispersion: TruthDispersion,
     /// Channels: density Σ, temperature Σ, wind W (m/s).
     altitude: Option<Grid<3>>,
     /// Channels: lift Σ, drag Σ.
@@ -551,9 +566,8 @@ impl TruthModel {
         let temperature_scale = Scale::of(&d.temperature);
         let w = &d.wind;
         let wind_active = w.peak_m_s != 0.0 && w.width_m > 0.0;
-        let rho_modes = density_scale.active && shortest_wavelength(&d.density.modes).is_finite();
-        let t_modes =
-            temperature_scale.active && shortest_wavelength(&d.temperature.modes).is_finite();
+        let rho_modes = density_scale.active && any_active(&d.density.modes);
+        let t_modes = temperature_scale.active && any_active(&d.temperature.modes);
         let mut dx = f64::INFINITY;
         if rho_modes {
             dx = dx.min(shortest_wavelength(&d.density.modes) / NODES_PER_WAVELENGTH);
@@ -564,8 +578,9 @@ impl TruthModel {
         if wind_active {
             dx = dx.min(w.width_m / NODES_PER_WIND_WIDTH);
         }
-        let altitude = if dx.is_finite() {
-            Grid::new(h_lo, h_hi, dx.min(Self::MAX_DX_ALTITUDE_M), |h| {
+        let dx = dx.min(Self::MAX_DX_ALTITUDE_M);
+        let altitude = if rho_modes || t_modes || wind_active {
+            Grid::new(h_lo, h_hi, dx, |h| {
                 [
                     if rho_modes {
                         d.density.modes.value_slope(h)
@@ -588,7 +603,7 @@ impl TruthModel {
             None
         };
         let shortest_mach = shortest_wavelength(&d.cl_mach).min(shortest_wavelength(&d.cd_mach));
-        let mach = if shortest_mach.is_finite() {
+        let mach = if any_active(&d.cl_mach) || any_active(&d.cd_mach) {
             Grid::new(
                 m_lo,
                 m_hi,
@@ -606,6 +621,11 @@ impl TruthModel {
             temperature_scale,
             wind_active,
         }
+    }
+
+    /// The dispersion this model flies.
+    pub fn dispersion(&self) -> &TruthDispersion {
+        &self.dispersion
     }
 
     /// The truth air at altitude `h_m` ([`TruthDispersion::air`]'s equations, mode sums from
@@ -845,8 +865,94 @@ mod tests {
         let m = TruthModel::new(&TruthDispersion::IDENTITY);
         for h in [0.0, 11_000.0, 50_000.0, 120_000.0] {
             assert_eq!(m.air(h), us76(h));
+            assert_eq!(m.wind(h), (0.0, 0.0));
         }
         assert_eq!(m.aero_factors(7.3), (1.0, 1.0));
+    }
+
+    /// One mode of amplitude `a` and wavelength `l`.
+    fn one_mode(a: f64, l: f64, phase_rad: f64) -> Modes {
+        let mut m = Modes::ZERO;
+        m.modes[0] = Mode {
+            amplitude: a,
+            wavelength: l,
+            phase_rad,
+        };
+        m
+    }
+
+    #[test]
+    fn model_at_its_grid_limits_clamp_and_inverted_profile() {
+        // The grid's spacing set by a narrow jet (1 km: 16 nodes per width) and a Mach
+        // wavelength below 1 (64 nodes per wavelength): the bounds of the module docs hold there.
+        let mut d = TruthDispersion::IDENTITY;
+        d.wind = WindProfile {
+            peak_m_s: 30.0,
+            peak_altitude_m: 12_000.0,
+            width_m: 1_000.0,
+        };
+        d.cd_mach = one_mode(0.02, 0.5, 0.4);
+        let model = TruthModel::new(&d);
+        let (mut worst_w, mut worst_cd): (f64, f64) = (0.0, 0.0);
+        for k in 0..20_000 {
+            let h = 5_000.0 + 0.7 * f64::from(k);
+            worst_w = worst_w.max((model.wind(h).0 - d.wind.value_slope(h).0).abs());
+            let m = 0.001 * f64::from(k);
+            worst_cd = worst_cd.max((model.aero_factors(m).1 - d.aero_factors(m).1).abs());
+        }
+        assert!(worst_w < 1e-6 * 30.0, "wind error {worst_w:e}");
+        assert!(worst_cd < 2.5e-7 * 0.02, "drag factor error {worst_cd:e}");
+        // The −0.9 clamp through the table: a −40σ bias.
+        let mut c = TruthDispersion::IDENTITY;
+        c.density = AltitudeProfile {
+            sigma_sea_level: 0.05,
+            sigma_top: 0.2,
+            top_altitude_m: 50_000.0,
+            bias: -40.0,
+            modes: one_mode(1.0, 6_000.0, 0.3),
+        };
+        let cm = TruthModel::new(&c);
+        for h in [1_000.0, 30_000.0] {
+            let a = cm.air(h);
+            assert_eq!(
+                a.density_kg_m3,
+                us76(h).density_kg_m3 * (1.0 + -0.9),
+                "h {h}"
+            );
+            assert_eq!(
+                a.density_scale_height_m,
+                us76(h).density_scale_height_m,
+                "h {h}"
+            );
+        }
+        // A locally inverted density profile (a steep mode): the nominal scale height is kept,
+        // as in the exact evaluation, and elsewhere the rewritten formula is the old one.
+        let mut v = TruthDispersion::IDENTITY;
+        v.density = AltitudeProfile {
+            sigma_sea_level: 0.3,
+            sigma_top: 0.3,
+            top_altitude_m: 50_000.0,
+            bias: 0.0,
+            modes: one_mode(1.0, 200.0, 0.0),
+        };
+        let vm = TruthModel::new(&v);
+        let (mut inverted, mut normal) = (0, 0);
+        for k in 0..400 {
+            let h = 20_000.0 + 1.3 * f64::from(k);
+            let (a, e) = (vm.air(h), v.air(h));
+            let (dr, dr_dh) = v.density.value_slope(h);
+            let old = 1.0 / us76(h).density_scale_height_m - dr_dh / (1.0 + dr);
+            if old > 0.0 {
+                normal += 1;
+                let rel = ((e.density_scale_height_m - 1.0 / old) * old).abs();
+                assert!(rel < 1e-12, "h {h}: {rel:e}");
+            } else {
+                inverted += 1;
+                assert_eq!(e.density_scale_height_m, us76(h).density_scale_height_m);
+            }
+            assert!(a.density_scale_height_m > 0.0 && a.density_scale_height_m.is_finite());
+        }
+        assert!(inverted > 0 && normal > 0, "{inverted} {normal}");
     }
 
     #[test]
