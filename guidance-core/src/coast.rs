@@ -726,8 +726,11 @@ struct Sight {
 
 impl Sight {
     fn of(nav: &NavInput, cfg: &GuidanceConfig) -> Self {
+        Self::with_trig(nav, GammaTrig::of(nav.gamma_rad), cfg)
+    }
+    /// [`Sight::of`] with `trig` = [`GammaTrig::of`]`(nav.gamma_rad)` given.
+    fn with_trig(nav: &NavInput, trig: GammaTrig, cfg: &GuidanceConfig) -> Self {
         let planet = cfg.planet;
-        let trig = GammaTrig::of(nav.gamma_rad);
         let vacuum_m = orbit::apogee_radius_trig_m(
             nav.speed_m_s,
             trig.sin,
@@ -937,7 +940,19 @@ impl CoastPredictor {
     /// One armed kernel step at `nav` (module docs): the cut-off predicate at `nav.tick` with
     /// the Δ model as it stood ([`CoastPredictor::cutoff`]), then [`CoastPredictor::advance`].
     pub fn step(&mut self, nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> Cutoff {
-        let sight = Sight::of(nav, cfg);
+        self.step_trig(nav, GammaTrig::of(nav.gamma_rad), cfg, aero)
+    }
+
+    /// [`CoastPredictor::step`] with `trig` = [`GammaTrig::of`]`(nav.gamma_rad)` given (the
+    /// kernel step's, taken once for its solve and this predictor: the same bits).
+    pub fn step_trig(
+        &mut self,
+        nav: &NavInput,
+        trig: GammaTrig,
+        cfg: &GuidanceConfig,
+        aero: &AeroTable,
+    ) -> Cutoff {
+        let sight = Sight::with_trig(nav, trig, cfg);
         let c = self.cutoff_with(nav, &sight, nav.tick as f64, cfg);
         self.advance_with(nav, &sight, cfg, aero);
         c

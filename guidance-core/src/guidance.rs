@@ -367,12 +367,13 @@ impl Guidance {
         // advances by its bounded slice (crate::coast, "Sliced predictor").
         let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
         let (apogee_alt, cutoff) = if armed {
-            let c = st.predictor.step(nav, cfg, &self.tables.aero);
+            let c = st.predictor.step_trig(nav, s.trig, cfg, &self.tables.aero);
             (c.vacuum_apogee_altitude_m, c.confirmed())
         } else {
-            let ra = orbit::apogee_radius_m(
+            let ra = orbit::apogee_radius_trig_m(
                 nav.speed_m_s,
-                nav.gamma_rad,
+                s.trig.sin,
+                s.trig.cos,
                 s.radius_m,
                 planet.omega_rad_s,
                 planet.mu_m3_s2,

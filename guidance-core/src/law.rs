@@ -166,6 +166,42 @@ impl QHold {
             (g, dg)
         }
     }
+    /// [`QHold::target_with`]'s γ_q without its derivative, and where it fell.
+    #[inline(always)]
+    fn target_value(&self, v_dot_m_s2: f64, smax: f64) -> (f64, Target) {
+        let v = self.speed_m_s;
+        let s = self.scale_height_m * (2.0 * v_dot_m_s2 / v - self.q_dot_cmd_pa_s / self.q_pa) / v;
+        if s > smax {
+            (self.gamma_max_rad, Target::Clamped)
+        } else if s < -smax {
+            (-self.gamma_max_rad, Target::Clamped)
+        } else {
+            let g = math::asin(s);
+            (g, Target::Asin(g))
+        }
+    }
+    /// [`QHold::command_with`]'s γ̇_c at the target γ_q `g`.
+    #[inline(always)]
+    fn rate_of(&self, g: f64) -> f64 {
+        let c = (g - self.gamma_rad) / self.tau_gamma_s;
+        if self.gamma_dot_bias_rad_s == 0.0 {
+            c
+        } else {
+            c - self.gamma_dot_bias_rad_s
+        }
+    }
+    /// [`QHold::command_with`]'s ∂γ̇_c/∂V̇ at a target of [`QHold::target_value`].
+    #[inline(always)]
+    fn slope_of(&self, t: Target) -> f64 {
+        let dg = match t {
+            Target::Clamped => 0.0,
+            Target::Asin(g) => {
+                let v = self.speed_m_s;
+                self.scale_height_m * 2.0 / (v * v) / math::cos(g)
+            }
+        };
+        dg / self.tau_gamma_s
+    }
     /// γ̇_c and ∂γ̇_c/∂V̇.
     pub fn command(&self, v_dot_m_s2: f64) -> (f64, f64) {
         self.command_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
@@ -200,12 +236,34 @@ impl RateCommand {
         };
         Self { cmd, sin_gamma_max }
     }
-    fn eval(&self, v_dot_m_s2: f64) -> (f64, f64) {
+    /// γ̇_c alone, with what [`RateCommand::slope`] needs for ∂γ̇_c/∂V̇ (together the same bits
+    /// as [`QHold::command_with`]: the slope's `cos γ_q` is taken only where a Newton step needs
+    /// it, not at the iterate that converges).
+    fn value(&self, v_dot_m_s2: f64) -> (f64, Target) {
         match self.cmd {
-            GammaRateCommand::Fixed(g) => (g, 0.0),
-            GammaRateCommand::QHold(q) => q.command_with(v_dot_m_s2, self.sin_gamma_max),
+            GammaRateCommand::Fixed(g) => (g, Target::Clamped),
+            GammaRateCommand::QHold(q) => {
+                let (g, t) = q.target_value(v_dot_m_s2, self.sin_gamma_max);
+                (q.rate_of(g), t)
+            }
         }
     }
+    /// ∂γ̇_c/∂V̇ at a [`RateCommand::value`]'s target.
+    fn slope(&self, t: Target) -> f64 {
+        match self.cmd {
+            GammaRateCommand::Fixed(_) => 0.0,
+            GammaRateCommand::QHold(q) => q.slope_of(t),
+        }
+    }
+}
+
+/// Where a q-hold target γ_q fell: clamped at ±γ_max (slope 0) or `asin` of the band value.
+#[derive(Clone, Copy)]
+enum Target {
+    /// γ_q = ±γ_max (dγ_q/dV̇ = 0), or a fixed command.
+    Clamped,
+    /// γ_q = asin(s) = the value carried, rad.
+    Asin(f64),
 }
 
 /// Actuator limits of the solve.
@@ -298,7 +356,28 @@ pub fn solve_alpha(
     alpha_guess_rad: f64,
     limits: &Limits,
 ) -> Solution {
-    let trig = GammaTrig::of(fc.gamma_rad);
+    solve_alpha_trig(
+        fc,
+        fm,
+        cmd,
+        phi,
+        alpha_guess_rad,
+        limits,
+        GammaTrig::of(fc.gamma_rad),
+    )
+}
+
+/// [`solve_alpha`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`, [`GammaTrig::of`]:
+/// the same bits; the kernel step takes them once for its solve and its apogee).
+pub fn solve_alpha_trig(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: GammaRateCommand,
+    phi: f64,
+    alpha_guess_rad: f64,
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
     solve_alpha_with(
         fc,
         fm,
@@ -335,7 +414,7 @@ fn solve_alpha_with(
     let mut at_root = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, phi);
-        let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
+        let (gc, target) = cmd.value(r.v_dot_m_s2);
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
             status = SolveStatus::Converged;
@@ -343,6 +422,7 @@ fn solve_alpha_with(
             break;
         }
         iterations += 1;
+        let dgc_dv = cmd.slope(target);
         let df = r.dg_dalpha - dgc_dv * r.dv_dalpha;
         if !(df.is_finite() && df.abs() > 1e-300) {
             break;
@@ -356,7 +436,7 @@ fn solve_alpha_with(
             // The root lies beyond a limit when the residual keeps its sign there.
             let edge = clamp(next, lo, hi);
             let re = rates(fc, fm, edge, phi);
-            let fe = re.gamma_dot_rad_s - cmd.eval(re.v_dot_m_s2).0;
+            let fe = re.gamma_dot_rad_s - cmd.value(re.v_dot_m_s2).0;
             a = edge;
             if fe.signum() == f.signum() {
                 status = SolveStatus::AlphaLimited;
@@ -368,7 +448,7 @@ fn solve_alpha_with(
     }
     let (r, gc) = at_root.unwrap_or_else(|| {
         let r = rates(fc, fm, a, phi);
-        (r, cmd.eval(r.v_dot_m_s2).0)
+        (r, cmd.value(r.v_dot_m_s2).0)
     });
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
@@ -392,6 +472,28 @@ pub fn solve_alpha_phi(
     guess: (f64, f64),
     limits: &Limits,
 ) -> Solution {
+    solve_alpha_phi_trig(
+        fc,
+        fm,
+        cmd,
+        v_dot_cmd_m_s2,
+        guess,
+        limits,
+        GammaTrig::of(fc.gamma_rad),
+    )
+}
+
+/// [`solve_alpha_phi`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`,
+/// [`GammaTrig::of`]: the same bits).
+pub fn solve_alpha_phi_trig(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: GammaRateCommand,
+    v_dot_cmd_m_s2: f64,
+    guess: (f64, f64),
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
     let mut a = clamp(guess.0, -ALPHA_SEARCH_RAD, ALPHA_SEARCH_RAD);
     let mut p = guess.1;
     if !a.is_finite() {
@@ -400,7 +502,6 @@ pub fn solve_alpha_phi(
     if !p.is_finite() {
         p = 0.5;
     }
-    let trig = GammaTrig::of(fc.gamma_rad);
     let rates =
         |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
     let cmd = RateCommand::new(cmd);
@@ -408,7 +509,7 @@ pub fn solve_alpha_phi(
     let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, p);
-        let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
+        let (gc, target) = cmd.value(r.v_dot_m_s2);
         let fg = r.gamma_dot_rad_s - gc;
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
         if fg.abs() <= TOL_GAMMA_DOT && fv.abs() <= TOL_V_DOT {
@@ -417,6 +518,7 @@ pub fn solve_alpha_phi(
             break;
         }
         iterations += 1;
+        let dgc_dv = cmd.slope(target);
         let j = Matrix2::new(
             r.dg_dalpha - dgc_dv * r.dv_dalpha,
             r.dg_dphi - dgc_dv * r.dv_dphi,

@@ -391,6 +391,37 @@ impl OnboardTables {
         s
     }
 
+    /// [`OnboardTables::sample_at`] with only the engine tables asked for (`turboramjet`,
+    /// `ramscramjet`) looked up: the C_T of an engine not asked for is 0 and its cursor stays
+    /// where it was (a cursor changes only a lookup's cost). The kernel step asks for the
+    /// scheduled air-breather's alone.
+    pub fn sample_engines_at(
+        &mut self,
+        mach: f64,
+        speed_m_s: f64,
+        turboramjet: bool,
+        ramscramjet: bool,
+    ) -> TableSample {
+        let k = local_speed_factor(mach, speed_m_s);
+        let a = self.aero.lookup(&mut self.aero_cursor, mach);
+        let trj_ct = if turboramjet {
+            self.turboramjet.lookup(&mut self.trj_cursor, mach).values[0] * k
+        } else {
+            0.0
+        };
+        let sj_ct = if ramscramjet {
+            self.ramscramjet.lookup(&mut self.sj_cursor, mach).values[0] * k
+        } else {
+            0.0
+        };
+        TableSample {
+            aero: AeroCoefficients::from_row(a.values),
+            trj_ct,
+            sj_ct,
+            aero_out_of_range: a.range != Range::Inside,
+        }
+    }
+
     /// Look every table up at `mach` (engine C_T as tabulated, i.e. at V = M·a_ref).
     pub fn sample(&mut self, mach: f64) -> TableSample {
         let a = self.aero.lookup(&mut self.aero_cursor, mach);

@@ -10,8 +10,7 @@ use super::clamp;
 use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
-use crate::math;
-use crate::model::{self, FlightCondition, ForceModel, OnboardTables};
+use crate::model::{self, FlightCondition, ForceModel, GammaTrig, OnboardTables};
 use crate::phase::{self, Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
 
@@ -32,6 +31,9 @@ pub(super) struct Scheduled {
     pub(super) table_out_of_range: bool,
     /// Radius r = R_E + h, m.
     pub(super) radius_m: f64,
+    /// sin γ and cos γ of the input's γ, taken once for the step's solve, its apogee and its
+    /// coast predictor.
+    pub(super) trig: GammaTrig,
     /// Flight condition of the equations of motion.
     pub(super) fc: FlightCondition,
     /// Forces of the equations of motion.
@@ -122,9 +124,15 @@ pub(super) fn schedule(
     let law = cfg.law;
     let design = cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
-    let sample = tables.sample_at(nav.mach, nav.speed_m_s);
     let engine_before = sched.air_breather;
     let engine = sched.select(phase, nav.mach, previous.map(|p| p.mach), law.mach_switch);
+    // The aerodynamics and the scheduled air-breather's C_T (the other engine's is not read).
+    let sample = tables.sample_engines_at(
+        nav.mach,
+        nav.speed_m_s,
+        engine == AirBreather::Turboramjet,
+        engine == AirBreather::RamScramjet,
+    );
     let mut event_tag = 0.0;
     if engine_before == AirBreather::Turboramjet && engine == AirBreather::RamScramjet {
         if let Some(p) = previous {
@@ -195,6 +203,7 @@ pub(super) fn schedule(
         rocket_thrust_n: rocket_thrust,
         table_out_of_range: sample.aero_out_of_range,
         radius_m: radius,
+        trig: GammaTrig::of(nav.gamma_rad),
         fc: FlightCondition {
             speed_m_s: nav.speed_m_s,
             gamma_rad: nav.gamma_rad,
@@ -511,15 +520,15 @@ pub(super) fn initial_ascent(
     let q_safe = s.q_safe_pa;
     let v_dot_cmd = 0.5
         * nav.speed_m_s
-        * (q_dot_cmd / q_safe
-            + nav.speed_m_s * math::sin(nav.gamma_rad) / nav.density_scale_height_m);
-    let sol = law::solve_alpha_phi(
+        * (q_dot_cmd / q_safe + nav.speed_m_s * s.trig.sin / nav.density_scale_height_m);
+    let sol = law::solve_alpha_phi_trig(
         &s.fc,
         &s.fm,
         GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         v_dot_cmd,
         guess,
         &s.limits,
+        s.trig,
     );
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
@@ -599,13 +608,14 @@ pub(super) fn cruise(
 ) -> LawOutput {
     let v_dot_bias_m_s2 = s.v_dot_bias_m_s2;
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
-        let sol = law::solve_alpha(
+        let sol = law::solve_alpha_trig(
             &s.fc,
             &s.fm,
             GammaRateCommand::QHold(s.qhold),
             1.0,
             guess.0,
             &s.limits,
+            s.trig,
         );
         if s.engine == AirBreather::Turboramjet && sol.status == SolveStatus::Converged {
             handover.record(mach, sol.rates.v_dot_m_s2);
@@ -638,13 +648,14 @@ pub(super) fn cruise(
     let mut held: Option<LawOutput> = None;
     let mut saturating = false;
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
-        let sol = law::solve_alpha_phi(
+        let sol = law::solve_alpha_phi_trig(
             &s.fc,
             &s.fm,
             GammaRateCommand::QHold(s.qhold),
             a_model,
             guess,
             &s.limits,
+            s.trig,
         );
         if sol.status == SolveStatus::PhiSaturated {
             if phi_opt >= 1.0 {
@@ -658,13 +669,14 @@ pub(super) fn cruise(
     let out = match held {
         Some(out) => out,
         None => {
-            let sol = law::solve_alpha(
+            let sol = law::solve_alpha_trig(
                 &s.fc,
                 &s.fm,
                 GammaRateCommand::QHold(s.qhold),
                 phi_opt,
                 guess.0,
                 &s.limits,
+                s.trig,
             );
             let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
             if phi_opt >= 1.0 {
@@ -697,13 +709,14 @@ pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f
     } else {
         1.0
     };
-    let sol = law::solve_alpha(
+    let sol = law::solve_alpha_trig(
         &s.fc,
         &s.fm,
         GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
         phi,
         alpha_prev_rad,
         &s.limits,
+        s.trig,
     );
     LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2)
 }
