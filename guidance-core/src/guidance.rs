@@ -52,6 +52,7 @@ use crate::coast;
 use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry};
 use crate::law::SolveStatus;
+use crate::math;
 use crate::model::OnboardTables;
 use crate::orbit;
 use crate::phase::{self, Phase, Previous, TransitionInput};
@@ -177,6 +178,9 @@ pub struct Guidance {
     config: GuidanceConfig,
     tables: OnboardTables,
     state: GuidanceState,
+    /// sin(γ_q,max) of the q-hold law, rad → [-]: a constant of the configuration, taken once
+    /// here instead of in every cruise solve (the same libm call on the same argument).
+    sin_gamma_q_max: f64,
 }
 
 /// Size of the kernel's whole state ([`Guidance`]: configuration, tables and run state) in bytes
@@ -204,6 +208,7 @@ impl Guidance {
             config,
             tables,
             state: GuidanceState::take_off(&config.law),
+            sin_gamma_q_max: math::sin(config.law.gamma_q_max_rad),
         })
     }
 
@@ -291,6 +296,7 @@ impl Guidance {
             phase,
             nav,
             previous,
+            self.sin_gamma_q_max,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
         s.v_dot_bias_m_s2 = st.v_dot_bias.update(phase, s.engine, nav, law_p);

@@ -73,7 +73,8 @@
 //!   |f| ≤ 1e3·[`TOL_GAMMA_DOT`] = 1e-7 rad/s; otherwise it is [`SolveStatus::Fallback`].
 //!
 //! **2×2** ([`solve_alpha_phi`]): Newton on `F(α, φ) = (γ̇(α, φ) − γ̇_c, V̇(α, φ) − V̇_c) = 0` with
-//! the analytic Jacobian of [`crate::model::rates`], solved by nalgebra's LU of the 2×2 matrix,
+//! the analytic Jacobian of [`crate::model::rates`], solved by LU with partial pivoting of the 2×2
+//! matrix (nalgebra's `LU`, written out for two rows with its operations in its order),
 //! started from the guess (α clamped to ±[`ALPHA_SEARCH_RAD`], 0 if NaN; φ = 0.5 if not
 //! finite). Converged when |γ̇ residual| ≤ [`TOL_GAMMA_DOT`] and |V̇ residual| ≤ [`TOL_V_DOT`];
 //! there is no post-loop acceptance. The α step is limited to ±[`MAX_ALPHA_STEP_RAD`] and the φ
@@ -101,7 +102,6 @@ use crate::math;
 #[cfg(any(doc, test))]
 use crate::model::rates;
 use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
-use nalgebra::{Matrix2, Vector2};
 
 /// Iteration bound of every Newton solve.
 pub const MAX_ITERATIONS: u32 = 12;
@@ -223,7 +223,7 @@ impl QHold {
 /// A [`GammaRateCommand`] ready for the many evaluations of one solve: `sin(γ_max)` of a q-hold
 /// computed once (the same bits as [`QHold::command`] computing it each time).
 #[derive(Clone, Copy)]
-struct RateCommand {
+pub(crate) struct RateCommand {
     cmd: GammaRateCommand,
     sin_gamma_max: f64,
 }
@@ -235,6 +235,21 @@ impl RateCommand {
             GammaRateCommand::QHold(q) => math::sin(q.gamma_max_rad),
         };
         Self { cmd, sin_gamma_max }
+    }
+    /// A constant γ̇_c, rad/s.
+    pub(crate) fn fixed(gamma_dot_rad_s: f64) -> Self {
+        Self {
+            cmd: GammaRateCommand::Fixed(gamma_dot_rad_s),
+            sin_gamma_max: 0.0,
+        }
+    }
+    /// The q-hold law `q` with `sin_gamma_max` = `math::sin(q.gamma_max_rad)` given (the kernel
+    /// takes it once, in [`crate::Guidance::new`]: the same bits as [`RateCommand::new`]).
+    pub(crate) fn qhold(q: QHold, sin_gamma_max: f64) -> Self {
+        Self {
+            cmd: GammaRateCommand::QHold(q),
+            sin_gamma_max,
+        }
     }
     /// γ̇_c alone, with what [`RateCommand::slope`] needs for ∂γ̇_c/∂V̇ (together the same bits
     /// as [`QHold::command_with`]: the slope's `cos γ_q` is taken only where a Newton step needs
@@ -356,10 +371,10 @@ pub fn solve_alpha(
     alpha_guess_rad: f64,
     limits: &Limits,
 ) -> Solution {
-    solve_alpha_trig(
+    solve_alpha_with(
         fc,
         fm,
-        cmd,
+        &RateCommand::new(cmd),
         phi,
         alpha_guess_rad,
         limits,
@@ -367,26 +382,19 @@ pub fn solve_alpha(
     )
 }
 
-/// [`solve_alpha`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`, [`GammaTrig::of`]:
-/// the same bits; the kernel step takes them once for its solve and its apogee).
-pub fn solve_alpha_trig(
+/// [`solve_alpha`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of `fc.gamma_rad`
+/// given (`trig`, [`GammaTrig::of`]): the same bits; the kernel step takes them once for its
+/// solve, its apogee and its coast predictor.
+pub(crate) fn solve_alpha_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
-    cmd: GammaRateCommand,
+    cmd: &RateCommand,
     phi: f64,
     alpha_guess_rad: f64,
     limits: &Limits,
     trig: GammaTrig,
 ) -> Solution {
-    solve_alpha_with(
-        fc,
-        fm,
-        RateCommand::new(cmd),
-        phi,
-        alpha_guess_rad,
-        limits,
-        trig,
-    )
+    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig)
 }
 
 /// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
@@ -395,7 +403,7 @@ pub fn solve_alpha_trig(
 fn solve_alpha_with(
     fc: &FlightCondition,
     fm: &ForceModel,
-    cmd: RateCommand,
+    cmd: &RateCommand,
     phi: f64,
     alpha_guess_rad: f64,
     limits: &Limits,
@@ -472,10 +480,10 @@ pub fn solve_alpha_phi(
     guess: (f64, f64),
     limits: &Limits,
 ) -> Solution {
-    solve_alpha_phi_trig(
+    solve_alpha_phi_cmd(
         fc,
         fm,
-        cmd,
+        &RateCommand::new(cmd),
         v_dot_cmd_m_s2,
         guess,
         limits,
@@ -483,12 +491,12 @@ pub fn solve_alpha_phi(
     )
 }
 
-/// [`solve_alpha_phi`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`,
-/// [`GammaTrig::of`]: the same bits).
-pub fn solve_alpha_phi_trig(
+/// [`solve_alpha_phi`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of
+/// `fc.gamma_rad` given (`trig`, [`GammaTrig::of`]): the same bits.
+pub(crate) fn solve_alpha_phi_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
-    cmd: GammaRateCommand,
+    cmd: &RateCommand,
     v_dot_cmd_m_s2: f64,
     guess: (f64, f64),
     limits: &Limits,
@@ -504,7 +512,6 @@ pub fn solve_alpha_phi_trig(
     }
     let rates =
         |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
-    let cmd = RateCommand::new(cmd);
     let mut iterations = 0;
     let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
@@ -519,19 +526,22 @@ pub fn solve_alpha_phi_trig(
         }
         iterations += 1;
         let dgc_dv = cmd.slope(target);
-        let j = Matrix2::new(
-            r.dg_dalpha - dgc_dv * r.dv_dalpha,
-            r.dg_dphi - dgc_dv * r.dv_dphi,
-            r.dv_dalpha,
-            r.dv_dphi,
-        );
-        let Some(d) = j.lu().solve(&Vector2::new(-fg, -fv)) else {
+        let Some((dx, dy)) = lu_solve_2x2(
+            [
+                [
+                    r.dg_dalpha - dgc_dv * r.dv_dalpha,
+                    r.dg_dphi - dgc_dv * r.dv_dphi,
+                ],
+                [r.dv_dalpha, r.dv_dphi],
+            ],
+            [-fg, -fv],
+        ) else {
             break;
         };
-        let da = clamp(d.x, -MAX_ALPHA_STEP_RAD, MAX_ALPHA_STEP_RAD);
-        let scale = if d.x != 0.0 { da / d.x } else { 1.0 };
+        let da = clamp(dx, -MAX_ALPHA_STEP_RAD, MAX_ALPHA_STEP_RAD);
+        let scale = if dx != 0.0 { da / dx } else { 1.0 };
         let na = clamp(a + da, -ALPHA_SEARCH_RAD, ALPHA_SEARCH_RAD);
-        let np = p + d.y * scale;
+        let np = p + dy * scale;
         if !(na.is_finite() && np.is_finite()) {
             break;
         }
@@ -559,7 +569,8 @@ pub fn solve_alpha_phi_trig(
     }
     if converged.is_none() && sat == SolveStatus::Converged {
         // Not converged with φ in range: fallback on the clamped last iterate.
-        let mut s = solve_alpha_with(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits, trig);
+        let phi = clamp(p, limits.phi_min, 1.0);
+        let mut s = solve_alpha_with(fc, fm, cmd, phi, a, limits, trig);
         s.iterations += iterations;
         s.status = SolveStatus::Fallback;
         return s;
@@ -574,6 +585,35 @@ pub fn solve_alpha_phi_trig(
         };
     }
     s
+}
+
+/// `m·x = b` for the 2×2 matrix `m` (rows) by LU with partial pivoting, `None` when a pivot is
+/// zero: nalgebra's `Matrix2::lu().solve` (0.35, `LU::new`, `solve_mut`) written out for two
+/// rows, the same operations in the same order, so the same bits, without its generic loops
+/// and copies. The pivot row is the one with the larger |m_i0| (row 0 on a tie or a NaN); the
+/// multiplier is `m_10·(1/u_00)` (nalgebra scales by the reciprocal), `u_11 = m_11 − u_01·l`,
+/// the forward substitution divides by the unit diagonal (exact), the back substitution by
+/// `u_11` and then `u_00`. (`x + (−c)·y` of nalgebra's `axpy` is `x − c·y` bit for bit.)
+#[inline(always)]
+fn lu_solve_2x2(m: [[f64; 2]; 2], b: [f64; 2]) -> Option<(f64, f64)> {
+    let ([u00, u01], [r10, r11], c0, c1) = if m[1][0].abs() > m[0][0].abs() {
+        (m[1], m[0], b[1], b[0])
+    } else {
+        (m[0], m[1], b[0], b[1])
+    };
+    if u00 == 0.0 {
+        // nalgebra skips a zero pivot column; its back substitution then fails on u_00.
+        return None;
+    }
+    let l = r10 * (1.0 / u00);
+    let u11 = r11 - u01 * l;
+    let y1 = c1 - c0 * l;
+    if u11 == 0.0 {
+        return None;
+    }
+    let x1 = y1 / u11;
+    let x0 = (c0 - x1 * u01) / u00;
+    Some((x0, x1))
 }
 
 /// Effective specific impulse ratio I_eff(φ)/Isp(M, 1) = r_I(φ, x₁)·(1 − d/φ) [-] at throttle

@@ -9,7 +9,7 @@
 use super::clamp;
 use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
-use crate::law::{self, GammaRateCommand, Limits, QHold, SolveStatus};
+use crate::law::{self, Limits, QHold, RateCommand, SolveStatus};
 use crate::model::{self, FlightCondition, ForceModel, GammaTrig, OnboardTables};
 use crate::phase::{self, Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
@@ -46,6 +46,8 @@ pub(super) struct Scheduled {
     pub(super) q_dot_cmd_pa_s: f64,
     /// The cruise's q-hold steering law.
     pub(super) qhold: QHold,
+    /// sin(γ_q,max) of the q-hold law ([`super::Guidance`] takes it once).
+    pub(super) sin_gamma_q_max: f64,
     /// Heat-release parameter x₁ = f_st·h_PR/(c_p·T_t0) of the onboard Isp model, from the air
     /// data ([`crate::model`], "Isp at part throttle") [-].
     pub(super) heat_release_x1: f64,
@@ -119,6 +121,7 @@ pub(super) fn schedule(
     phase: Phase,
     nav: &NavInput,
     previous: Option<Previous>,
+    sin_gamma_q_max: f64,
 ) -> Scheduled {
     let planet = cfg.planet;
     let law = cfg.law;
@@ -236,6 +239,7 @@ pub(super) fn schedule(
             gamma_max_rad: law.gamma_q_max_rad,
             gamma_dot_bias_rad_s: 0.0,
         },
+        sin_gamma_q_max,
         heat_release_x1: x1,
         event_tag_periods: event_tag,
         v_dot_bias_m_s2: 0.0,
@@ -521,10 +525,10 @@ pub(super) fn initial_ascent(
     let v_dot_cmd = 0.5
         * nav.speed_m_s
         * (q_dot_cmd / q_safe + nav.speed_m_s * s.trig.sin / nav.density_scale_height_m);
-    let sol = law::solve_alpha_phi_trig(
+    let sol = law::solve_alpha_phi_cmd(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
+        &RateCommand::fixed(gamma_dot_cmd_rad_s),
         v_dot_cmd,
         guess,
         &s.limits,
@@ -607,16 +611,9 @@ pub(super) fn cruise(
     handover: &mut Handover,
 ) -> LawOutput {
     let v_dot_bias_m_s2 = s.v_dot_bias_m_s2;
+    let qhold = RateCommand::qhold(s.qhold, s.sin_gamma_q_max);
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
-        let sol = law::solve_alpha_trig(
-            &s.fc,
-            &s.fm,
-            GammaRateCommand::QHold(s.qhold),
-            1.0,
-            guess.0,
-            &s.limits,
-            s.trig,
-        );
+        let sol = law::solve_alpha_cmd(&s.fc, &s.fm, &qhold, 1.0, guess.0, &s.limits, s.trig);
         if s.engine == AirBreather::Turboramjet && sol.status == SolveStatus::Converged {
             handover.record(mach, sol.rates.v_dot_m_s2);
         }
@@ -648,15 +645,7 @@ pub(super) fn cruise(
     let mut held: Option<LawOutput> = None;
     let mut saturating = false;
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
-        let sol = law::solve_alpha_phi_trig(
-            &s.fc,
-            &s.fm,
-            GammaRateCommand::QHold(s.qhold),
-            a_model,
-            guess,
-            &s.limits,
-            s.trig,
-        );
+        let sol = law::solve_alpha_phi_cmd(&s.fc, &s.fm, &qhold, a_model, guess, &s.limits, s.trig);
         if sol.status == SolveStatus::PhiSaturated {
             if phi_opt >= 1.0 {
                 held = Some(LawOutput::from_solution(&sol, 1.0, a_model));
@@ -669,15 +658,8 @@ pub(super) fn cruise(
     let out = match held {
         Some(out) => out,
         None => {
-            let sol = law::solve_alpha_trig(
-                &s.fc,
-                &s.fm,
-                GammaRateCommand::QHold(s.qhold),
-                phi_opt,
-                guess.0,
-                &s.limits,
-                s.trig,
-            );
+            let sol =
+                law::solve_alpha_cmd(&s.fc, &s.fm, &qhold, phi_opt, guess.0, &s.limits, s.trig);
             let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
             if phi_opt >= 1.0 {
                 saturating = true;
@@ -709,10 +691,10 @@ pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f
     } else {
         1.0
     };
-    let sol = law::solve_alpha_trig(
+    let sol = law::solve_alpha_cmd(
         &s.fc,
         &s.fm,
-        GammaRateCommand::Fixed(gamma_dot_cmd_rad_s),
+        &RateCommand::fixed(gamma_dot_cmd_rad_s),
         phi,
         alpha_prev_rad,
         &s.limits,

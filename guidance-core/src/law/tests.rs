@@ -195,3 +195,74 @@ fn unreachable_rate_is_alpha_limited() {
     assert_eq!(s.status, SolveStatus::AlphaLimited);
     assert_eq!(s.alpha_rad, 0.3);
 }
+
+/// nalgebra's `Matrix2::lu().solve`, which [`lu_solve_2x2`] writes out.
+fn nalgebra_lu_solve(m: [[f64; 2]; 2], b: [f64; 2]) -> Option<(f64, f64)> {
+    let j = nalgebra::Matrix2::new(m[0][0], m[0][1], m[1][0], m[1][1]);
+    j.lu()
+        .solve(&nalgebra::Vector2::new(b[0], b[1]))
+        .map(|d| (d.x, d.y))
+}
+
+/// Same bits (or both `None`), NaN compared as NaN.
+fn same_solution(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> bool {
+    let eq = |x: f64, y: f64| x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan());
+    match (a, b) {
+        (None, None) => true,
+        (Some((a0, a1)), Some((b0, b1))) => eq(a0, b0) && eq(a1, b1),
+        _ => false,
+    }
+}
+
+#[test]
+fn lu_solve_2x2_has_nalgebras_bits_on_edge_cases() {
+    let values = [
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        3.0,
+        -3.0,
+        1e-300,
+        -2.5e-310,
+        1e300,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+        0.1,
+        7.0,
+    ];
+    let mut n = 0;
+    for &a in &values {
+        for &b in &values {
+            for &c in &values {
+                for &d in &values {
+                    for rhs in [[1.0, -2.0], [0.0, 0.0], [f64::NAN, 1.0], [-1e-8, 3e5]] {
+                        let m = [[a, b], [c, d]];
+                        let ours = lu_solve_2x2(m, rhs);
+                        let theirs = nalgebra_lu_solve(m, rhs);
+                        assert!(
+                            same_solution(ours, theirs),
+                            "{m:?} {rhs:?}: {ours:?} vs {theirs:?}"
+                        );
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(n, 14 * 14 * 14 * 14 * 4);
+}
+
+proptest::proptest! {
+    #[test]
+    fn lu_solve_2x2_has_nalgebras_bits(
+        a in -1e6f64..1e6, b in -1e6f64..1e6, c in -1e6f64..1e6, d in -1e6f64..1e6,
+        e in -1e3f64..1e3, f in -1e3f64..1e3, tiny in proptest::bool::ANY,
+    ) {
+        // Jacobian-like scales too: a γ̇ row of ~1e-3 against a V̇ row of ~1e1.
+        let s = if tiny { 1e-7 } else { 1.0 };
+        let m = [[a * s, b * s], [c, d]];
+        proptest::prop_assert!(same_solution(lu_solve_2x2(m, [e * s, f]), nalgebra_lu_solve(m, [e * s, f])));
+    }
+}
