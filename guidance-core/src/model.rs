@@ -270,6 +270,10 @@ impl GammaTrig {
 }
 
 /// [`rates`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`, from [`GammaTrig::of`]).
+// Inlined into the solves' Newton loops on the host: the rates stay in registers and the
+// fields a loop does not read are not computed (cost, not bits). Not on the bare-metal target,
+// whose flash bound (tests/pil.rs) it would exceed by ~2 kB.
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn rates_with(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -284,6 +288,7 @@ pub fn rates_with(
 /// [`rates_with`] with `sin α` = `sin_alpha`, `cos α` = `cos_alpha` of `alpha_rad` given too
 /// (computed once by a caller that holds α over several evaluations, e.g. the host plant's RK4
 /// stages; from [`crate::math`], the same bits as [`rates_with`]).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn rates_with_trig(
     fc: &FlightCondition,
     fm: &ForceModel,
