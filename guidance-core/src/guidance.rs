@@ -287,7 +287,8 @@ impl Guidance {
         let design = &cfg.design;
         let st = &mut self.state;
         let phase = st.phase;
-        let previous = st.previous;
+        // By reference: the previous step's record is replaced only at the end of the step.
+        let previous = st.previous.as_ref();
         let bias = st.gamma_dot_bias.update(phase, nav, law_p);
         let mut s = schedule(
             cfg,
@@ -392,7 +393,7 @@ impl Guidance {
         let design_c = DesignParameters {
             mach_pull: st
                 .pu
-                .pull_mach(phase, nav, previous.as_ref(), design, law_p),
+                .pull_mach(phase, nav, previous, design, law_p),
             ..*design
         };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
@@ -412,7 +413,7 @@ impl Guidance {
                 cutoff,
                 pitch_rad: pitch,
                 tick: nav.tick,
-                previous,
+                previous: previous.copied(),
             },
             &design_c,
             law_p,

@@ -120,7 +120,7 @@ pub(super) fn schedule(
     sched: &mut Schedule,
     phase: Phase,
     nav: &NavInput,
-    previous: Option<Previous>,
+    previous: Option<&Previous>,
     sin_gamma_q_max: f64,
 ) -> Scheduled {
     let planet = cfg.planet;
