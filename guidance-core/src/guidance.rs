@@ -390,11 +390,17 @@ impl Guidance {
         let pitch = alpha + nav.gamma_rad;
         // Propellant utilization: point C at the tank-aware pull-up Mach (crate::pu; exactly
         // design.mach_pull when PU is off).
-        let design_c = DesignParameters {
-            mach_pull: st
-                .pu
-                .pull_mach(phase, nav, previous, design, law_p),
-            ..*design
+        // The design itself when the Mach is its own (same bits): no copy of the parameters.
+        let mach_pull = st.pu.pull_mach(phase, nav, previous, design, law_p);
+        let moved_c;
+        let design_c = if mach_pull.to_bits() == design.mach_pull.to_bits() {
+            design
+        } else {
+            moved_c = DesignParameters {
+                mach_pull,
+                ..*design
+            };
+            &moved_c
         };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
         // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
@@ -415,7 +421,7 @@ impl Guidance {
                 tick: nav.tick,
                 previous: previous.copied(),
             },
-            &design_c,
+            design_c,
             law_p,
         );
         let cut_now = phase != Phase::Coast && t.next == Phase::Coast;
