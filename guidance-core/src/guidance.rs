@@ -52,6 +52,7 @@ use crate::coast;
 use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry};
 use crate::law::SolveStatus;
+use crate::math;
 use crate::model::OnboardTables;
 use crate::orbit;
 use crate::phase::{self, Phase, Previous, TransitionInput};
@@ -177,6 +178,9 @@ pub struct Guidance {
     config: GuidanceConfig,
     tables: OnboardTables,
     state: GuidanceState,
+    /// sin(γ_q,max) of the q-hold law, rad → [-]: a constant of the configuration, taken once
+    /// here instead of in every cruise solve (the same libm call on the same argument).
+    sin_gamma_q_max: f64,
 }
 
 /// Size of the kernel's whole state ([`Guidance`]: configuration, tables and run state) in bytes
@@ -204,6 +208,7 @@ impl Guidance {
             config,
             tables,
             state: GuidanceState::take_off(&config.law),
+            sin_gamma_q_max: math::sin(config.law.gamma_q_max_rad),
         })
     }
 
@@ -282,7 +287,8 @@ impl Guidance {
         let design = &cfg.design;
         let st = &mut self.state;
         let phase = st.phase;
-        let previous = st.previous;
+        // By reference: the previous step's record is replaced only at the end of the step.
+        let previous = st.previous.as_ref();
         let bias = st.gamma_dot_bias.update(phase, nav, law_p);
         let mut s = schedule(
             cfg,
@@ -291,6 +297,7 @@ impl Guidance {
             phase,
             nav,
             previous,
+            self.sin_gamma_q_max,
         );
         s.qhold.gamma_dot_bias_rad_s = bias;
         s.v_dot_bias_m_s2 = st.v_dot_bias.update(phase, s.engine, nav, law_p);
@@ -367,12 +374,13 @@ impl Guidance {
         // advances by its bounded slice (crate::coast, "Sliced predictor").
         let armed = s.rocket_on && (phase == Phase::PullUp || phase == Phase::OrbitInsertion);
         let (apogee_alt, cutoff) = if armed {
-            let c = st.predictor.step(nav, cfg, &self.tables.aero);
+            let c = st.predictor.step_trig(nav, s.trig, cfg, &self.tables.aero);
             (c.vacuum_apogee_altitude_m, c.confirmed())
         } else {
-            let ra = orbit::apogee_radius_m(
+            let ra = orbit::apogee_radius_trig_m(
                 nav.speed_m_s,
-                nav.gamma_rad,
+                s.trig.sin,
+                s.trig.cos,
                 s.radius_m,
                 planet.omega_rad_s,
                 planet.mu_m3_s2,
@@ -382,11 +390,17 @@ impl Guidance {
         let pitch = alpha + nav.gamma_rad;
         // Propellant utilization: point C at the tank-aware pull-up Mach (crate::pu; exactly
         // design.mach_pull when PU is off).
-        let design_c = DesignParameters {
-            mach_pull: st
-                .pu
-                .pull_mach(phase, nav, previous.as_ref(), design, law_p),
-            ..*design
+        // The design itself when the Mach is its own (same bits): no copy of the parameters.
+        let mach_pull = st.pu.pull_mach(phase, nav, previous, design, law_p);
+        let moved_c;
+        let design_c = if mach_pull.to_bits() == design.mach_pull.to_bits() {
+            design
+        } else {
+            moved_c = DesignParameters {
+                mach_pull,
+                ..*design
+            };
+            &moved_c
         };
         // Stage 4: the transition (phase module docs). It reads nothing of the command but the
         // pitch above, so it is decided here, once: the burnout it takes (confirmed cut-off
@@ -405,9 +419,9 @@ impl Guidance {
                 cutoff,
                 pitch_rad: pitch,
                 tick: nav.tick,
-                previous,
+                previous: previous.copied(),
             },
-            &design_c,
+            design_c,
             law_p,
         );
         let cut_now = phase != Phase::Coast && t.next == Phase::Coast;

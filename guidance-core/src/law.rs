@@ -73,7 +73,8 @@
 //!   |f| ≤ 1e3·[`TOL_GAMMA_DOT`] = 1e-7 rad/s; otherwise it is [`SolveStatus::Fallback`].
 //!
 //! **2×2** ([`solve_alpha_phi`]): Newton on `F(α, φ) = (γ̇(α, φ) − γ̇_c, V̇(α, φ) − V̇_c) = 0` with
-//! the analytic Jacobian of [`crate::model::rates`], solved by nalgebra's LU of the 2×2 matrix,
+//! the analytic Jacobian of [`crate::model::rates`], solved by LU with partial pivoting of the 2×2
+//! matrix (nalgebra's `LU`, written out for two rows with its operations in its order),
 //! started from the guess (α clamped to ±[`ALPHA_SEARCH_RAD`], 0 if NaN; φ = 0.5 if not
 //! finite). Converged when |γ̇ residual| ≤ [`TOL_GAMMA_DOT`] and |V̇ residual| ≤ [`TOL_V_DOT`];
 //! there is no post-loop acceptance. The α step is limited to ±[`MAX_ALPHA_STEP_RAD`] and the φ
@@ -101,7 +102,6 @@ use crate::math;
 #[cfg(any(doc, test))]
 use crate::model::rates;
 use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
-use nalgebra::{Matrix2, Vector2};
 
 /// Iteration bound of every Newton solve.
 pub const MAX_ITERATIONS: u32 = 12;
@@ -166,6 +166,42 @@ impl QHold {
             (g, dg)
         }
     }
+    /// [`QHold::target_with`]'s γ_q without its derivative, and where it fell.
+    #[inline(always)]
+    fn target_value(&self, v_dot_m_s2: f64, smax: f64) -> (f64, Target) {
+        let v = self.speed_m_s;
+        let s = self.scale_height_m * (2.0 * v_dot_m_s2 / v - self.q_dot_cmd_pa_s / self.q_pa) / v;
+        if s > smax {
+            (self.gamma_max_rad, Target::Clamped)
+        } else if s < -smax {
+            (-self.gamma_max_rad, Target::Clamped)
+        } else {
+            let g = math::asin(s);
+            (g, Target::Asin(g))
+        }
+    }
+    /// [`QHold::command_with`]'s γ̇_c at the target γ_q `g`.
+    #[inline(always)]
+    fn rate_of(&self, g: f64) -> f64 {
+        let c = (g - self.gamma_rad) / self.tau_gamma_s;
+        if self.gamma_dot_bias_rad_s == 0.0 {
+            c
+        } else {
+            c - self.gamma_dot_bias_rad_s
+        }
+    }
+    /// [`QHold::command_with`]'s ∂γ̇_c/∂V̇ at a target of [`QHold::target_value`].
+    #[inline(always)]
+    fn slope_of(&self, t: Target) -> f64 {
+        let dg = match t {
+            Target::Clamped => 0.0,
+            Target::Asin(g) => {
+                let v = self.speed_m_s;
+                self.scale_height_m * 2.0 / (v * v) / math::cos(g)
+            }
+        };
+        dg / self.tau_gamma_s
+    }
     /// γ̇_c and ∂γ̇_c/∂V̇.
     pub fn command(&self, v_dot_m_s2: f64) -> (f64, f64) {
         self.command_with(v_dot_m_s2, math::sin(self.gamma_max_rad))
@@ -187,7 +223,7 @@ impl QHold {
 /// A [`GammaRateCommand`] ready for the many evaluations of one solve: `sin(γ_max)` of a q-hold
 /// computed once (the same bits as [`QHold::command`] computing it each time).
 #[derive(Clone, Copy)]
-struct RateCommand {
+pub(crate) struct RateCommand {
     cmd: GammaRateCommand,
     sin_gamma_max: f64,
 }
@@ -200,12 +236,49 @@ impl RateCommand {
         };
         Self { cmd, sin_gamma_max }
     }
-    fn eval(&self, v_dot_m_s2: f64) -> (f64, f64) {
-        match self.cmd {
-            GammaRateCommand::Fixed(g) => (g, 0.0),
-            GammaRateCommand::QHold(q) => q.command_with(v_dot_m_s2, self.sin_gamma_max),
+    /// A constant γ̇_c, rad/s.
+    pub(crate) fn fixed(gamma_dot_rad_s: f64) -> Self {
+        Self {
+            cmd: GammaRateCommand::Fixed(gamma_dot_rad_s),
+            sin_gamma_max: 0.0,
         }
     }
+    /// The q-hold law `q` with `sin_gamma_max` = `math::sin(q.gamma_max_rad)` given (the kernel
+    /// takes it once, in [`crate::Guidance::new`]: the same bits as [`RateCommand::new`]).
+    pub(crate) fn qhold(q: QHold, sin_gamma_max: f64) -> Self {
+        Self {
+            cmd: GammaRateCommand::QHold(q),
+            sin_gamma_max,
+        }
+    }
+    /// γ̇_c alone, with what [`RateCommand::slope`] needs for ∂γ̇_c/∂V̇ (together the same bits
+    /// as [`QHold::command_with`]: the slope's `cos γ_q` is taken only where a Newton step needs
+    /// it, not at the iterate that converges).
+    fn value(&self, v_dot_m_s2: f64) -> (f64, Target) {
+        match self.cmd {
+            GammaRateCommand::Fixed(g) => (g, Target::Clamped),
+            GammaRateCommand::QHold(q) => {
+                let (g, t) = q.target_value(v_dot_m_s2, self.sin_gamma_max);
+                (q.rate_of(g), t)
+            }
+        }
+    }
+    /// ∂γ̇_c/∂V̇ at a [`RateCommand::value`]'s target.
+    fn slope(&self, t: Target) -> f64 {
+        match self.cmd {
+            GammaRateCommand::Fixed(_) => 0.0,
+            GammaRateCommand::QHold(q) => q.slope_of(t),
+        }
+    }
+}
+
+/// Where a q-hold target γ_q fell: clamped at ±γ_max (slope 0) or `asin` of the band value.
+#[derive(Clone, Copy)]
+enum Target {
+    /// γ_q = ±γ_max (dγ_q/dV̇ = 0), or a fixed command.
+    Clamped,
+    /// γ_q = asin(s) = the value carried, rad.
+    Asin(f64),
 }
 
 /// Actuator limits of the solve.
@@ -298,16 +371,30 @@ pub fn solve_alpha(
     alpha_guess_rad: f64,
     limits: &Limits,
 ) -> Solution {
-    let trig = GammaTrig::of(fc.gamma_rad);
     solve_alpha_with(
         fc,
         fm,
-        RateCommand::new(cmd),
+        &RateCommand::new(cmd),
         phi,
         alpha_guess_rad,
         limits,
-        trig,
+        GammaTrig::of(fc.gamma_rad),
     )
+}
+
+/// [`solve_alpha`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of `fc.gamma_rad`
+/// given (`trig`, [`GammaTrig::of`]): the same bits; the kernel step takes them once for its
+/// solve, its apogee and its coast predictor.
+pub(crate) fn solve_alpha_cmd(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: &RateCommand,
+    phi: f64,
+    alpha_guess_rad: f64,
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
+    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig)
 }
 
 /// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
@@ -316,7 +403,7 @@ pub fn solve_alpha(
 fn solve_alpha_with(
     fc: &FlightCondition,
     fm: &ForceModel,
-    cmd: RateCommand,
+    cmd: &RateCommand,
     phi: f64,
     alpha_guess_rad: f64,
     limits: &Limits,
@@ -335,7 +422,7 @@ fn solve_alpha_with(
     let mut at_root = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, phi);
-        let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
+        let (gc, target) = cmd.value(r.v_dot_m_s2);
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
             status = SolveStatus::Converged;
@@ -343,6 +430,7 @@ fn solve_alpha_with(
             break;
         }
         iterations += 1;
+        let dgc_dv = cmd.slope(target);
         let df = r.dg_dalpha - dgc_dv * r.dv_dalpha;
         if !(df.is_finite() && df.abs() > 1e-300) {
             break;
@@ -356,7 +444,7 @@ fn solve_alpha_with(
             // The root lies beyond a limit when the residual keeps its sign there.
             let edge = clamp(next, lo, hi);
             let re = rates(fc, fm, edge, phi);
-            let fe = re.gamma_dot_rad_s - cmd.eval(re.v_dot_m_s2).0;
+            let fe = re.gamma_dot_rad_s - cmd.value(re.v_dot_m_s2).0;
             a = edge;
             if fe.signum() == f.signum() {
                 status = SolveStatus::AlphaLimited;
@@ -368,7 +456,7 @@ fn solve_alpha_with(
     }
     let (r, gc) = at_root.unwrap_or_else(|| {
         let r = rates(fc, fm, a, phi);
-        (r, cmd.eval(r.v_dot_m_s2).0)
+        (r, cmd.value(r.v_dot_m_s2).0)
     });
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
@@ -392,6 +480,28 @@ pub fn solve_alpha_phi(
     guess: (f64, f64),
     limits: &Limits,
 ) -> Solution {
+    solve_alpha_phi_cmd(
+        fc,
+        fm,
+        &RateCommand::new(cmd),
+        v_dot_cmd_m_s2,
+        guess,
+        limits,
+        GammaTrig::of(fc.gamma_rad),
+    )
+}
+
+/// [`solve_alpha_phi`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of
+/// `fc.gamma_rad` given (`trig`, [`GammaTrig::of`]): the same bits.
+pub(crate) fn solve_alpha_phi_cmd(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    cmd: &RateCommand,
+    v_dot_cmd_m_s2: f64,
+    guess: (f64, f64),
+    limits: &Limits,
+    trig: GammaTrig,
+) -> Solution {
     let mut a = clamp(guess.0, -ALPHA_SEARCH_RAD, ALPHA_SEARCH_RAD);
     let mut p = guess.1;
     if !a.is_finite() {
@@ -400,15 +510,13 @@ pub fn solve_alpha_phi(
     if !p.is_finite() {
         p = 0.5;
     }
-    let trig = GammaTrig::of(fc.gamma_rad);
     let rates =
         |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
-    let cmd = RateCommand::new(cmd);
     let mut iterations = 0;
     let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
         let r = rates(fc, fm, a, p);
-        let (gc, dgc_dv) = cmd.eval(r.v_dot_m_s2);
+        let (gc, target) = cmd.value(r.v_dot_m_s2);
         let fg = r.gamma_dot_rad_s - gc;
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
         if fg.abs() <= TOL_GAMMA_DOT && fv.abs() <= TOL_V_DOT {
@@ -417,19 +525,23 @@ pub fn solve_alpha_phi(
             break;
         }
         iterations += 1;
-        let j = Matrix2::new(
-            r.dg_dalpha - dgc_dv * r.dv_dalpha,
-            r.dg_dphi - dgc_dv * r.dv_dphi,
-            r.dv_dalpha,
-            r.dv_dphi,
-        );
-        let Some(d) = j.lu().solve(&Vector2::new(-fg, -fv)) else {
+        let dgc_dv = cmd.slope(target);
+        let Some((dx, dy)) = lu_solve_2x2(
+            [
+                [
+                    r.dg_dalpha - dgc_dv * r.dv_dalpha,
+                    r.dg_dphi - dgc_dv * r.dv_dphi,
+                ],
+                [r.dv_dalpha, r.dv_dphi],
+            ],
+            [-fg, -fv],
+        ) else {
             break;
         };
-        let da = clamp(d.x, -MAX_ALPHA_STEP_RAD, MAX_ALPHA_STEP_RAD);
-        let scale = if d.x != 0.0 { da / d.x } else { 1.0 };
+        let da = clamp(dx, -MAX_ALPHA_STEP_RAD, MAX_ALPHA_STEP_RAD);
+        let scale = if dx != 0.0 { da / dx } else { 1.0 };
         let na = clamp(a + da, -ALPHA_SEARCH_RAD, ALPHA_SEARCH_RAD);
-        let np = p + d.y * scale;
+        let np = p + dy * scale;
         if !(na.is_finite() && np.is_finite()) {
             break;
         }
@@ -457,7 +569,8 @@ pub fn solve_alpha_phi(
     }
     if converged.is_none() && sat == SolveStatus::Converged {
         // Not converged with φ in range: fallback on the clamped last iterate.
-        let mut s = solve_alpha_with(fc, fm, cmd, clamp(p, limits.phi_min, 1.0), a, limits, trig);
+        let phi = clamp(p, limits.phi_min, 1.0);
+        let mut s = solve_alpha_with(fc, fm, cmd, phi, a, limits, trig);
         s.iterations += iterations;
         s.status = SolveStatus::Fallback;
         return s;
@@ -472,6 +585,35 @@ pub fn solve_alpha_phi(
         };
     }
     s
+}
+
+/// `m·x = b` for the 2×2 matrix `m` (rows) by LU with partial pivoting, `None` when a pivot is
+/// zero: nalgebra's `Matrix2::lu().solve` (0.35, `LU::new`, `solve_mut`) written out for two
+/// rows, the same operations in the same order, so the same bits, without its generic loops
+/// and copies. The pivot row is the one with the larger |m_i0| (row 0 on a tie or a NaN); the
+/// multiplier is `m_10·(1/u_00)` (nalgebra scales by the reciprocal), `u_11 = m_11 − u_01·l`,
+/// the forward substitution divides by the unit diagonal (exact), the back substitution by
+/// `u_11` and then `u_00`. (`x + (−c)·y` of nalgebra's `axpy` is `x − c·y` bit for bit.)
+#[inline(always)]
+fn lu_solve_2x2(m: [[f64; 2]; 2], b: [f64; 2]) -> Option<(f64, f64)> {
+    let ([u00, u01], [r10, r11], c0, c1) = if m[1][0].abs() > m[0][0].abs() {
+        (m[1], m[0], b[1], b[0])
+    } else {
+        (m[0], m[1], b[0], b[1])
+    };
+    if u00 == 0.0 {
+        // nalgebra skips a zero pivot column; its back substitution then fails on u_00.
+        return None;
+    }
+    let l = r10 * (1.0 / u00);
+    let u11 = r11 - u01 * l;
+    let y1 = c1 - c0 * l;
+    if u11 == 0.0 {
+        return None;
+    }
+    let x1 = y1 / u11;
+    let x0 = (c0 - x1 * u01) / u00;
+    Some((x0, x1))
 }
 
 /// Effective specific impulse ratio I_eff(φ)/Isp(M, 1) = r_I(φ, x₁)·(1 − d/φ) [-] at throttle

@@ -270,6 +270,10 @@ impl GammaTrig {
 }
 
 /// [`rates`] with `sin γ`, `cos γ` of `fc.gamma_rad` given (`trig`, from [`GammaTrig::of`]).
+// Inlined into the solves' Newton loops on the host: the rates stay in registers and the
+// fields a loop does not read are not computed (cost, not bits). Not on the bare-metal target,
+// whose flash bound (tests/pil.rs) it would exceed by ~2 kB.
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn rates_with(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -284,6 +288,7 @@ pub fn rates_with(
 /// [`rates_with`] with `sin α` = `sin_alpha`, `cos α` = `cos_alpha` of `alpha_rad` given too
 /// (computed once by a caller that holds α over several evaluations, e.g. the host plant's RK4
 /// stages; from [`crate::math`], the same bits as [`rates_with`]).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn rates_with_trig(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -389,6 +394,37 @@ impl OnboardTables {
         s.trj_ct *= k;
         s.sj_ct *= k;
         s
+    }
+
+    /// [`OnboardTables::sample_at`] with only the engine tables asked for (`turboramjet`,
+    /// `ramscramjet`) looked up: the C_T of an engine not asked for is 0 and its cursor stays
+    /// where it was (a cursor changes only a lookup's cost). The kernel step asks for the
+    /// scheduled air-breather's alone.
+    pub fn sample_engines_at(
+        &mut self,
+        mach: f64,
+        speed_m_s: f64,
+        turboramjet: bool,
+        ramscramjet: bool,
+    ) -> TableSample {
+        let k = local_speed_factor(mach, speed_m_s);
+        let a = self.aero.lookup(&mut self.aero_cursor, mach);
+        let trj_ct = if turboramjet {
+            self.turboramjet.lookup(&mut self.trj_cursor, mach).values[0] * k
+        } else {
+            0.0
+        };
+        let sj_ct = if ramscramjet {
+            self.ramscramjet.lookup(&mut self.sj_cursor, mach).values[0] * k
+        } else {
+            0.0
+        };
+        TableSample {
+            aero: AeroCoefficients::from_row(a.values),
+            trj_ct,
+            sj_ct,
+            aero_out_of_range: a.range != Range::Inside,
+        }
     }
 
     /// Look every table up at `mach` (engine C_T as tabulated, i.e. at V = M·a_ref).
