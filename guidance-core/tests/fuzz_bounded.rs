@@ -411,9 +411,13 @@ proptest! {
         field in prop::sample::select(vec![0usize, 5, 6]),
         value in prop::sample::select(vec![0.0, 1.0, 8000.0, 50.0, 90_000.0, 1e5, 1e308]),
     ) {
-        let (mut g, _) = flown_to(t0);
+        let (mut g, events) = flown_to(t0);
         let mut twin = g.clone();
         let before = (g.phase(), *g.state().schedule());
+        // The state changed phase in the step before t0: the command a rejected input holds is
+        // that step's, which still names the old phase (t0 = 4210, the step after the pull-up's
+        // point C, is such a case); only the state is compared then.
+        let just_changed = events.last().is_some_and(|e| e.0 + 1 == t0);
         let mut n = profile(t0);
         set_field(&mut n, field, value);
         let c = g.step(&n);
@@ -421,11 +425,18 @@ proptest! {
         assert_command_matches_kernel(&c, &g);
         let tc = twin.step(&profile(t0));
         let after = (g.phase(), *g.state().schedule());
-        // Only if the clean sample itself fires the transition may the state move.
-        if twin.phase() == before.0 && *twin.state().schedule() == before.1 {
+        // Only if the clean sample itself fires the transition may the state move. A time-tagged
+        // event (issue 9 item 5: points C and E, THR, the Mach-3 switch) fires in the clean
+        // step's command while the state follows a period later: the clean command announcing a
+        // new phase or a lit rocket counts as firing (t0 = 4210, the pull-up's point C, is such
+        // a step; the rejected outlier only delays the event by one period).
+        let clean_fires = tc.phase != before.0 || tc.rocket_on != before.1.rocket_lit;
+        if !clean_fires && twin.phase() == before.0 && *twin.state().schedule() == before.1 {
             prop_assert_eq!(after, before, "{:?}", n);
             // ... and the command (its phase and rocket) stay those of the clean sample.
-            prop_assert_eq!((c.phase, c.rocket_on), (tc.phase, tc.rocket_on), "{:?}", n);
+            if !just_changed {
+                prop_assert_eq!((c.phase, c.rocket_on), (tc.phase, tc.rocket_on), "{:?}", n);
+            }
         }
     }
 }
