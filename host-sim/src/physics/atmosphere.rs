@@ -94,7 +94,8 @@
 //!
 //! [`us76`] does not call `exp`/`ln` for the pressure. The closed form above is evaluated once,
 //! at nodes every [`P_TABLE_DH_M`] = 50 m′ of geopotential altitude from −5 100 m′ to
-//! 84 900 m′ (1 801 nodes; every layer base is a node, so each interval lies inside one layer),
+//! 84 900 m′ (every layer base is a node, so each interval lies inside one layer; the grid of
+//! [`crate::physics::hermite`]),
 //! together with its exact slope `dp/dH = −p·g0·M0/(R*·T)`. Between nodes the pressure is the
 //! cubic Hermite interpolant of those values and slopes (C¹). Its relative error is below
 //! `(ΔH/Hp)⁴/384 ≈ 2·10⁻¹¹` (Hp = R*·T/(g0·M0) ≥ 5.47 km the pressure scale height); the unit
@@ -108,6 +109,7 @@
 //! multiply-add is used, so results are bit-identical on every platform.
 
 use crate::math;
+use crate::physics::hermite::Grid;
 
 /// Standard gravity g0, m/s².
 const G0_M_S2: f64 = 9.806_65;
@@ -292,38 +294,40 @@ fn layer_for(h_m: f64) -> &'static Layer {
 pub const P_TABLE_DH_M: f64 = 50.0;
 /// First node of the pressure table, m′ (a multiple of the spacing below −5 km's −5 003.9 m′).
 const P_TABLE_H0_M: f64 = -5_100.0;
-/// Number of intervals of the pressure table (its last node, 84 900 m′, is above the top).
+/// Number of intervals from the first node to 84 900 m′, above the top (the grid adds the node
+/// after, [`Grid::new`]).
 const P_TABLE_INTERVALS: usize = 1_800;
 
-/// The hydrostatic pressure tabulated on geopotential altitude (module docs).
-struct PressureTable {
-    /// Per node: [p(H_i) Pa, dp/dH(H_i)·ΔH Pa].
-    nodes: Vec<[f64; 2]>,
-}
+/// The hydrostatic pressure tabulated on geopotential altitude (module docs): one channel,
+/// p(H) Pa and dp/dH = −p·g0·M0/(R*·T).
+/// (`None` only if the constant grid were invalid: the closed form is used then.)
+struct PressureTable(Option<Grid<1>>);
 
 impl PressureTable {
     fn build() -> Self {
-        let nodes = (0..=P_TABLE_INTERVALS)
-            .map(|i| {
-                let h = P_TABLE_H0_M + P_TABLE_DH_M * i as f64;
-                let layer = layer_for(h);
-                let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
-                [p, -p * G0_M0_OVER_R_K_M / t * P_TABLE_DH_M]
-            })
-            .collect();
-        Self { nodes }
+        let hi = P_TABLE_H0_M + P_TABLE_DH_M * P_TABLE_INTERVALS as f64;
+        Self(Grid::new(P_TABLE_H0_M, hi, P_TABLE_DH_M, |h| {
+            let layer = layer_for(h);
+            let (t, p) = layer_temperature_pressure(layer, layer.base_pressure_pa, h);
+            [(p, -p * G0_M0_OVER_R_K_M / t)]
+        }))
     }
 
-    /// p(H), Pa, for H in the table's range (clamped to it).
+    /// p(H), Pa: the table inside its range (every H of −5 km to 86 km geometric), the closed
+    /// form outside it (never reached).
     #[inline(always)]
     fn pressure_pa(&self, h_m: f64) -> f64 {
-        let u = ((h_m - P_TABLE_H0_M) * (1.0 / P_TABLE_DH_M)).clamp(0.0, P_TABLE_INTERVALS as f64);
-        let i = (u as usize).min(P_TABLE_INTERVALS - 1);
-        let t = u - i as f64;
-        let ([p0, s0], [p1, s1]) = (self.nodes[i], self.nodes[i + 1]);
-        let t2 = t * t;
-        let t3 = t2 * t;
-        p0 + (p1 - p0) * (3.0 * t2 - 2.0 * t3) + s0 * (t3 - 2.0 * t2 + t) + s1 * (t3 - t2)
+        match self
+            .0
+            .as_ref()
+            .and_then(|g| g.weights(h_m).map(|w| g.value_at(&w, 0)))
+        {
+            Some(p) => p,
+            None => {
+                let layer = layer_for(h_m);
+                layer_temperature_pressure(layer, layer.base_pressure_pa, h_m).1
+            }
+        }
     }
 }
 

@@ -8,6 +8,8 @@
 //! - [`inlet`]: additive/spillage drag of the air-breathing inlets.
 //! - [`credible`]: the physical figures a calibration implies, each with its credible band.
 //! - [`truth`]: the truth-model dispersions the plant flies (Monte Carlo, issue 13).
+//! - [`hermite`]: functions tabulated on a uniform grid, cubic Hermite read-back (truth
+//!   profiles, US76's pressure).
 //! - [`plant`]: the truth vehicle, the typed plant state and the point-mass equations of motion
 //!   (those of [`guidance_core::model::rates`], with truth forces) integrated by classical RK4.
 //!
@@ -16,6 +18,7 @@
 
 pub mod atmosphere;
 pub mod credible;
+pub mod hermite;
 pub mod inlet;
 pub mod insertion;
 pub mod plant;

@@ -54,6 +54,7 @@
 
 use crate::math;
 use crate::physics::atmosphere::{us76, AirState};
+pub use crate::physics::hermite::{Grid, MAX_NODES};
 
 /// Number of cosine modes of one profile.
 pub const MODES: usize = 4;
@@ -336,9 +337,6 @@ impl Default for TruthDispersion {
 /// Nodes per shortest wavelength of a mode sum in a [`Grid`] (its interpolation error: module docs).
 pub const NODES_PER_WAVELENGTH: f64 = 64.0;
 
-/// The most nodes a [`Grid`] takes; a profile that would need more is evaluated exactly.
-pub const MAX_NODES: usize = 1 << 16;
-
 /// Altitude range of the tabulated altitude mode sums, m (outside: exact evaluation).
 pub const TABLE_ALTITUDE_M: (f64, f64) = (-2_000.0, 150_000.0);
 
@@ -368,114 +366,6 @@ fn shortest_wavelength(modes: &Modes) -> f64 {
         }
     }
     shortest
-}
-
-/// `K` smooth functions f_k(x) tabulated on one uniform grid, read back by cubic Hermite
-/// interpolation of their exact values and slopes at the nodes (module docs, "Evaluation"); C¹
-/// in x. One bracket and one set of basis weights serve every channel.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Grid<const K: usize> {
-    x0: f64,
-    inv_dx: f64,
-    /// Node count − 1, as f64 (the last interval's end in grid units).
-    last: f64,
-    /// Per node and channel: [f_k(x_i), f_k'(x_i)·Δx].
-    nodes: Vec<[[f64; 2]; K]>,
-}
-
-/// The cubic Hermite weights at fraction `t` of an interval: values (h₀₁, h₁₀, h₁₁) and
-/// derivatives per unit t (g₀₁, g₁₀, g₁₁); `f = v₀ + (v₁ − v₀)·h₀₁ + s₀·h₁₀ + s₁·h₁₁`.
-#[derive(Debug, Clone, Copy)]
-struct Weights {
-    i: usize,
-    h01: f64,
-    h10: f64,
-    h11: f64,
-    g01: f64,
-    g10: f64,
-    g11: f64,
-}
-
-impl<const K: usize> Grid<K> {
-    /// The table of `f` (per channel: value and slope at x) on `[lo, hi]` with spacing `dx`;
-    /// `None` for an empty or invalid range or more than [`MAX_NODES`] nodes.
-    pub fn new(lo: f64, hi: f64, dx: f64, f: impl Fn(f64) -> [(f64, f64); K]) -> Option<Self> {
-        let valid = hi > lo && dx > 0.0 && dx.is_finite();
-        if !valid {
-            return None;
-        }
-        let intervals = math::floor((hi - lo) / dx) + 1.0;
-        if !(intervals >= 1.0 && intervals < MAX_NODES as f64) {
-            return None;
-        }
-        let n = intervals as usize + 1;
-        let nodes = (0..n)
-            .map(|i| f(lo + i as f64 * dx).map(|(v, s)| [v, s * dx]))
-            .collect();
-        Some(Self {
-            x0: lo,
-            inv_dx: 1.0 / dx,
-            last: intervals,
-            nodes,
-        })
-    }
-
-    /// The bracket and weights at x, or `None` outside the table (NaN included).
-    #[inline(always)]
-    fn weights(&self, x: f64) -> Option<Weights> {
-        let u = (x - self.x0) * self.inv_dx;
-        if !(u >= 0.0 && u < self.last) {
-            return None;
-        }
-        let i = u as usize;
-        let t = u - i as f64;
-        let t2 = t * t;
-        let t3 = t2 * t;
-        Some(Weights {
-            i,
-            h01: 3.0 * t2 - 2.0 * t3,
-            h10: t3 - 2.0 * t2 + t,
-            h11: t3 - t2,
-            g01: 6.0 * (t - t2),
-            g10: 3.0 * t2 - 4.0 * t + 1.0,
-            g11: 3.0 * t2 - 2.0 * t,
-        })
-    }
-
-    /// f_k(x) and df_k/dx of channel `k`, or `None` outside the table.
-    #[inline(always)]
-    pub fn value_slope(&self, x: f64, k: usize) -> Option<(f64, f64)> {
-        let w = self.weights(x)?;
-        let ([v0, s0], [v1, s1]) = (self.nodes[w.i][k], self.nodes[w.i + 1][k]);
-        let value = v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11;
-        let slope = ((v1 - v0) * w.g01 + s0 * w.g10 + s1 * w.g11) * self.inv_dx;
-        Some((value, slope))
-    }
-
-    /// Every channel's f_k(x) (no slopes), or `None` outside the table.
-    #[inline(always)]
-    pub fn values(&self, x: f64) -> Option<[f64; K]> {
-        let w = self.weights(x)?;
-        let (a, b) = (&self.nodes[w.i], &self.nodes[w.i + 1]);
-        Some(core::array::from_fn(|k| {
-            let ([v0, s0], [v1, s1]) = (a[k], b[k]);
-            v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11
-        }))
-    }
-
-    /// Channel 0's value and slope and channel 1's value at x (the density and temperature
-    /// sums of the altitude grid), or `None` outside the table.
-    #[inline(always)]
-    pub fn value_slope_and_value(&self, x: f64) -> Option<((f64, f64), f64)> {
-        let w = self.weights(x)?;
-        let (a, b) = (&self.nodes[w.i], &self.nodes[w.i + 1]);
-        let ([v0, s0], [v1, s1]) = (a[0], b[0]);
-        let value = v0 + (v1 - v0) * w.h01 + s0 * w.h10 + s1 * w.h11;
-        let slope = ((v1 - v0) * w.g01 + s0 * w.g10 + s1 * w.g11) * self.inv_dx;
-        let ([u0, r0], [u1, r1]) = (a[1], b[1]);
-        let other = u0 + (u1 - u0) * w.h01 + r0 * w.h10 + r1 * w.h11;
-        Some(((value, slope), other))
-    }
 }
 
 /// An [`AltitudeProfile`]'s scale σ(h) with its constants divided out once (no division per
@@ -632,11 +522,11 @@ impl TruthModel {
     /// the altitude table where it covers h, exact otherwise).
     pub fn air(&self, h_m: f64) -> AirState {
         let d = &self.dispersion;
-        let (rho_m, t_m) = match self
-            .altitude
-            .as_ref()
-            .and_then(|g| g.value_slope_and_value(h_m))
-        {
+        let table = self.altitude.as_ref().and_then(|g| {
+            g.weights(h_m)
+                .map(|w| (g.value_slope_at(&w, 0), g.value_at(&w, 1)))
+        });
+        let (rho_m, t_m) = match table {
             Some(r) => r,
             None => (
                 d.density.modes.value_slope(h_m),
