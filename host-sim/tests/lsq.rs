@@ -70,6 +70,25 @@ fn failed_points_are_not_used_and_a_failed_start_is_a_status() {
 }
 
 #[test]
+fn a_column_that_fails_both_ways_holds_its_factor_and_the_others_move() {
+    // Every point with x1 away from its start value fails: x1's column fails forward and
+    // backward at every iterate, so x1 is held and x0 still goes to its least-squares value.
+    let r = |x: &[f64]| (x[1] == 0.5).then(|| vec![x[0] - 2.0, x[1] - 1.0]);
+    let o = Options::new(vec![0.0, 0.0], vec![3.0, 3.0], vec![1e-6, 1e-6], 20);
+    let fit = solve(&FnResiduals(r), &[0.2, 0.5], &o);
+    assert_eq!(fit.x[1], 0.5, "{fit:?}");
+    assert!((fit.x[0] - 2.0).abs() < 1e-6, "{fit:?}");
+    assert!(fit.log.iter().all(|i| i.held_columns == 1), "{fit:?}");
+    // Stationary over x0 alone is not an optimum: the status says the Jacobian failed.
+    assert_ne!(fit.status, Status::Converged);
+    // Every column failing stops the run.
+    let all = |x: &[f64]| (x[0] == 0.2 && x[1] == 0.5).then(|| vec![x[0] - 2.0, x[1] - 1.0]);
+    let fit = solve(&FnResiduals(all), &[0.2, 0.5], &o);
+    assert_eq!(fit.status, Status::JacobianFailed);
+    assert_eq!((fit.x[0], fit.x[1]), (0.2, 0.5));
+}
+
+#[test]
 fn iteration_bound_is_a_status_and_results_are_thread_count_independent() {
     let o = Options::new(vec![-2.0, -1.0], vec![0.8, 2.0], vec![1e-7, 1e-7], 3);
     let run = |threads| {

@@ -24,7 +24,9 @@
 //!
 //! A failed evaluation (the residual function returns `None`: e.g. a mission that does not reach
 //! orbit) is never used: a failed trial point is a rejected step, a failed Jacobian point is
-//! retried backward, and if that fails too the run stops with [`Status::JacobianFailed`].
+//! retried backward, and a column that fails both ways holds its factor for that iteration (it
+//! joins the active set, `Iteration::held_columns` counts it); only when every column fails does
+//! the run stop with [`Status::JacobianFailed`].
 //!
 //! Two damping values are tried per batch (λ and λ·ν, evaluated in parallel); the first accepted
 //! is taken, exactly as the sequential method would, so the iterates do not depend on it.
@@ -119,7 +121,7 @@ pub enum Status {
     IterationLimit,
     /// `max_trials` damping values in a row gave no reduction.
     Stalled,
-    /// A Jacobian column failed forward and backward.
+    /// Every Jacobian column failed forward and backward.
     JacobianFailed,
     /// The start point failed.
     StartFailed,
@@ -153,6 +155,8 @@ pub struct Iteration {
     pub trials: u32,
     /// Trial points that failed (not used).
     pub failed_trials: u32,
+    /// Jacobian columns that failed forward and backward: their factors held this iteration.
+    pub held_columns: usize,
     /// Number of variables held at a bound.
     pub active_bounds: usize,
 }
@@ -233,8 +237,9 @@ impl<R: Residuals> Solver<'_, R> {
         self.problem.residuals(points)
     }
 
-    /// Forward-difference Jacobian `J[k][j]` at `x` with residuals `r`; `None` if a column fails.
-    fn jacobian(&mut self, x: &[f64], r: &[f64]) -> Option<Vec<Vec<f64>>> {
+    /// Forward-difference Jacobian `J[k][j]` at `x` with residuals `r`, and which columns failed
+    /// both ways (those columns are zero); `None` if every column fails.
+    fn jacobian(&mut self, x: &[f64], r: &[f64]) -> Option<(Vec<Vec<f64>>, Vec<bool>)> {
         let n = x.len();
         let o = self.o;
         let step = |j: usize, forward: bool| {
@@ -261,8 +266,14 @@ impl<R: Residuals> Solver<'_, R> {
             }
         }
         let mut jac = vec![vec![0.0; n]; r.len()];
+        let failed: Vec<bool> = cols.iter().map(Option::is_none).collect();
+        if failed.iter().all(|&f| f) {
+            return None;
+        }
         for j in 0..n {
-            let rj = cols[j].as_ref()?;
+            let Some(rj) = cols[j].as_ref() else {
+                continue;
+            };
             let h = if cols[j].is_some() && retry.contains(&j) {
                 -o.fd_step[j]
             } else {
@@ -272,7 +283,7 @@ impl<R: Residuals> Solver<'_, R> {
                 row[j] = (rj[k] - r[k]) / h;
             }
         }
-        Some(jac)
+        Some((jac, failed))
     }
 }
 
@@ -314,7 +325,7 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
             break Status::IterationLimit;
         }
         iterations += 1;
-        let Some(jac) = s.jacobian(&x, &r) else {
+        let Some((jac, held)) = s.jacobian(&x, &r) else {
             break Status::JacobianFailed;
         };
         let m = r.len();
@@ -329,7 +340,11 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
             }
         }
         let active: Vec<bool> = (0..n)
-            .map(|j| (x[j] <= o.lower[j] && g[j] > 0.0) || (x[j] >= o.upper[j] && g[j] < 0.0))
+            .map(|j| {
+                held[j]
+                    || (x[j] <= o.lower[j] && g[j] > 0.0)
+                    || (x[j] >= o.upper[j] && g[j] < 0.0)
+            })
             .collect();
         let pg = (0..n).fold(0.0_f64, |acc, j| {
             if active[j] {
@@ -345,11 +360,18 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
             lambda,
             trials: 0,
             failed_trials: 0,
-            active_bounds: n - free.len(),
+            active_bounds: n - free.len() - held.iter().filter(|&&h| h).count(),
+            held_columns: held.iter().filter(|&&h| h).count(),
         };
         if pg <= o.gtol || free.is_empty() {
+            let held_any = it.held_columns > 0;
             log.push(it);
-            break Status::Converged;
+            // Stationary over the free factors only: with a held column that is no optimum.
+            break if held_any {
+                Status::JacobianFailed
+            } else {
+                Status::Converged
+            };
         }
         let dmax = free.iter().fold(0.0_f64, |a, &j| a.max(jtj[j][j]));
         let floor = if dmax > 0.0 { 1e-12 * dmax } else { 1.0 };
