@@ -206,6 +206,12 @@ pub struct LawParameters {
     /// (docs/model.md, "Insertion pitch floor").
     #[cfg_attr(feature = "serde", serde(default))]
     pub pitch_hold_min_rad: f64,
+    /// Exponent n of the handover cruise's acceleration after the switch, V̇_c = a_h·(M/M_sw)^n
+    /// [-]: 0 = the turboramjet's acceleration at the switch held (the default), 2 = the
+    /// acceleration that holds q at the switch's flight-path angle in an isothermal layer
+    /// (docs/model.md, "The cruise throttle").
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub cruise_accel_mach_exponent: f64,
 }
 
 impl LawParameters {
@@ -241,6 +247,7 @@ impl LawParameters {
         pu_mach_shift_max: 0.0,
         tau_v_dot_bias_s: 0.0,
         pitch_hold_min_rad: 0.0,
+        cruise_accel_mach_exponent: 0.0,
     };
 }
 
@@ -343,7 +350,7 @@ impl GuidanceConfig {
                 });
             }
         }
-        let nonneg: [(&'static str, f64); 15] = [
+        let nonneg: [(&'static str, f64); 16] = [
             ("pullup_gamma_rate_rad_s", d.pullup_gamma_rate_rad_s + 1.0),
             ("rocket_exit_area_m2", v.rocket_exit_area_m2),
             ("coast_cd0_increment", v.coast_cd0_increment),
@@ -358,6 +365,7 @@ impl GuidanceConfig {
             ("pu_mach_shift_max", l.pu_mach_shift_max),
             ("tau_v_dot_bias_s", l.tau_v_dot_bias_s),
             ("pitch_hold_min_rad", l.pitch_hold_min_rad),
+            ("cruise_accel_mach_exponent", l.cruise_accel_mach_exponent),
             ("omega_rad_s", p.omega_rad_s),
         ];
         for (field, value) in nonneg {

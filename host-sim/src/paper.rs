@@ -114,6 +114,12 @@ pub const CRUISE_END_MACH: Target = Target {
 /// s ("about t = 1600 s"; shown with the events, not an acceptance row: docs/model.md, "The
 /// cruise throttle", says why the model does not reach it).
 pub const SCRAMJET_SATURATION_TIME_S: f64 = 1_600.0;
+/// Fig. 8 as a fit row ([`fit_rows`]): the time the ram/scramjet first flies full throttle, s,
+/// ±15 % (the maximum is read off a figure).
+pub const SCRAMJET_FULL_THROTTLE_S: Target = Target {
+    value: SCRAMJET_SATURATION_TIME_S,
+    tolerance: 0.15,
+};
 /// Fig. 9: LH2 share of the propellant consumed, % (±8 points).
 pub const LH2_SHARE_PCT: Target = Target {
     value: 60.0,
@@ -285,6 +291,26 @@ pub fn rows(s: &Summary) -> Vec<Row> {
             CIRCULARIZATION_SHARE_PCT,
         ),
     ]
+}
+
+/// The rows `ssto calibrate` can fit: [`rows`] and Fig. 8's "ram/scramjet full throttle time",
+/// the saturation in the cruise or, when the cruise never saturates, the pull-up (full throttle
+/// from there), so that the row is continuous as the saturation moves to the end of the cruise.
+pub fn fit_rows(s: &Summary) -> Vec<Row> {
+    let mut v = rows(s);
+    let t = s
+        .scramjet_saturation_time_s
+        .or(s.pull_up_start_time_s)
+        .unwrap_or(f64::NAN);
+    v.push(Row {
+        name: "ram/scramjet full throttle time",
+        unit: "s",
+        model: t,
+        paper: SCRAMJET_FULL_THROTTLE_S.value,
+        tolerance: SCRAMJET_FULL_THROTTLE_S.tolerance,
+        points: false,
+    });
+    v
 }
 
 /// The side-by-side text table.

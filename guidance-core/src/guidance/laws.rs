@@ -10,6 +10,7 @@ use super::clamp;
 use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::law::{self, Limits, QHold, RateCommand, SolveStatus};
+use crate::math;
 use crate::model::{self, FlightCondition, ForceModel, GammaTrig, OnboardTables};
 use crate::phase::{self, Phase, Previous};
 use crate::schedule::{AirBreather, Schedule};
@@ -635,7 +636,17 @@ pub(super) fn cruise(
         s.heat_release_x1,
         s.limits.phi_min,
     );
-    let a_h = handover.accel_at_switch_m_s2(law_p.mach_switch);
+    // The acceleration asked of the ram/scramjet: the handover's a_h at the switch, growing
+    // as (M/M_sw)^n after it (n = `cruise_accel_mach_exponent`; n = 0 is a_h itself, the same
+    // bits; n = 2 is the acceleration that holds q at the switch's flight-path angle in an
+    // isothermal layer, V̇ = V²·sinγ/(2H)).
+    let a_sw = handover.accel_at_switch_m_s2(law_p.mach_switch);
+    let n = law_p.cruise_accel_mach_exponent;
+    let a_h = if n == 0.0 {
+        a_sw
+    } else {
+        a_sw * math::pow((mach / law_p.mach_switch).max(1.0), n)
+    };
     // The model is asked for a_h minus its estimated V̇ error (VDotBias; a_h itself without one).
     let a_model = if v_dot_bias_m_s2 == 0.0 {
         a_h

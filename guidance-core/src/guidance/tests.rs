@@ -547,6 +547,33 @@ fn cruise_handover_keeps_the_turboramjet_acceleration_after_the_switch() {
     assert_eq!(c2.ramscramjet_throttle, want);
 }
 
+/// The handover acceleration grows as (M/M_sw)^n after the switch: n = 0 is a_h itself, n > 0
+/// asks for a_h·(M/3)^n (and more throttle at the same state).
+#[test]
+fn cruise_handover_acceleration_grows_with_the_mach_exponent() {
+    let mut cfg = config();
+    cfg.vehicle.reference_area_m2 = 150.0;
+    let run = |n: f64| {
+        let mut c = cfg;
+        c.law.cruise_accel_mach_exponent = n;
+        let mut g = Guidance::with_reference_tables(c).unwrap();
+        g.state.phase = Phase::Cruise;
+        g.state.handover.record(2.8, 1.0);
+        g.state.handover.record(2.9, 1.2);
+        let n1 = nav(1, 3.6 * 295.07, 0.0, 20_000.0, 300_000.0, 90_000.0);
+        seed_previous(&mut g, &n1);
+        (g.step(&n1), n1.mach)
+    };
+    let (c0, mach) = run(0.0);
+    // a_h = 1.2 + 0.2·(3 − 2.9)/0.1 = 1.4, extrapolated to the switch.
+    assert!((c0.telemetry.v_dot_cmd_m_s2 - 1.4).abs() < 1e-12);
+    let (c2, _) = run(2.0);
+    let want = 1.4 * crate::math::pow(mach / 3.0, 2.0);
+    assert_eq!(c2.telemetry.v_dot_cmd_m_s2, want);
+    assert!(c2.ramscramjet_throttle > c0.ramscramjet_throttle);
+    assert!(c2.ramscramjet_throttle < 1.0, "{}", c2.ramscramjet_throttle);
+}
+
 /// With a handover acceleration the scramjet cannot give, φ saturates and latches.
 #[test]
 fn cruise_handover_saturates_and_latches_when_the_scramjet_cannot_keep_up() {

@@ -28,12 +28,12 @@ use crate::table::Table1;
 /// First four bytes of a configuration blob.
 pub const CONFIG_MAGIC: [u8; 4] = *b"SGCF";
 /// Number of `f64` fields of [`GuidanceConfig`], count.
-const CONFIG_F64S: usize = 42;
+const CONFIG_F64S: usize = 43;
 /// Length of a configuration blob, bytes.
 pub const CONFIG_BLOB_LEN: usize =
     4 + CONFIG_F64S * 8 + (1 + TABLE_CAPACITY * 6 * 8) + 2 * (1 + TABLE_CAPACITY * 3 * 8) + 4;
 
-const _: () = assert!(CONFIG_BLOB_LEN == 1883);
+const _: () = assert!(CONFIG_BLOB_LEN == 1891);
 
 fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
     let (d, v, l, p) = (&c.design, &c.vehicle, &c.law, &c.planet);
@@ -76,6 +76,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
         l.pu_mach_shift_max,
         l.tau_v_dot_bias_s,
         l.pitch_hold_min_rad,
+        l.cruise_accel_mach_exponent,
         p.radius_m,
         p.mu_m3_s2,
         p.omega_rad_s,
@@ -84,7 +85,7 @@ fn config_fields(c: &GuidanceConfig) -> [f64; CONFIG_F64S] {
 }
 
 fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
-    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, tau_gamma_dot_bias_s, pu_gain_late, pu_gain_early, pu_lh2_fraction_at_pull, pu_lh2_fraction_per_mach, pu_mach_shift_max, tau_v_dot_bias_s, pitch_hold_min_rad, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
+    let [q_cruise_pa, ascent_gamma_rate_rad_s, pullup_gamma_rate_rad_s, mach_pull, thr, rocket_expansion_ratio, rocket_throat_area_m2, turboramjet_inlet_area_m2, ramscramjet_inlet_area_m2, reference_area_m2, rocket_vacuum_thrust_n, rocket_exit_area_m2, turboramjet_ct_factor, ramscramjet_ct_factor, coast_cd0_increment, tau_q_s, q_dot_max_pa_s, tau_gamma_s, gamma_q_max_rad, mach_switch, q_ab_min_pa, mach_ab_max, alpha_min_rad, alpha_max_rad, phi_min, cruise_throttle, target_orbit_altitude_m, coast_exit_altitude_m, guidance_period_s, tau_gamma_track_s, tau_gamma_dot_bias_s, pu_gain_late, pu_gain_early, pu_lh2_fraction_at_pull, pu_lh2_fraction_per_mach, pu_mach_shift_max, tau_v_dot_bias_s, pitch_hold_min_rad, cruise_accel_mach_exponent, radius_m, mu_m3_s2, omega_rad_s, g0_m_s2] =
         *f;
     Some(GuidanceConfig {
         design: DesignParameters {
@@ -131,6 +132,7 @@ fn config_from(f: &[f64; CONFIG_F64S]) -> Option<GuidanceConfig> {
             pu_mach_shift_max,
             tau_v_dot_bias_s,
             pitch_hold_min_rad,
+            cruise_accel_mach_exponent,
         },
         planet: Planet {
             radius_m,

@@ -9,11 +9,16 @@
 //! ```text
 //! r_row  = w_row · d_row(c) / tol_row        d = (model − paper)/paper (or points for shares),
 //!                                            tol the row's tolerance — both from host_sim::paper
-//! r_stat = w_stat · e_i(c; h) / 0.10         e_i the central-difference payload elasticity of
-//!                                            each non-round parameter at step h (default 1e-3)
+//! r_stat = w_stat · e_i(c; h)·P(c)/P₁ / 0.10 e_i the central-difference payload elasticity of
+//!                                            each non-round parameter at step h (default 1e-3),
+//!                                            P the model's payload, P₁ Table 1's 19,214 kg
 //! ```
 //!
-//! so a residual of magnitude 1 is a row exactly at its tolerance (or |e| = 0.10). Rows are
+//! so a residual of magnitude 1 is a row exactly at its tolerance (or |e| = 0.10 at Table 1's
+//! payload). The factor P/P₁ makes r_stat the payload's derivative (dP/d ln x)/P₁: with the
+//! elasticity itself, a fit lowers every |e| by raising P (e ∝ 1/P at a fixed slope), the
+//! direction the first stationarity fits took (payload 19.2 → 39.8 t while |e| fell). At a fit
+//! with the payload row in tolerance the two differ by at most that tolerance (±15 %). Rows are
 //! evaluated at the mission's `[design]` (the embedded reference mission's is Table 1). A mission
 //! that fails (no orbit, or a factor value its validation rejects) is a failed evaluation: the
 //! least-squares method never uses it (see [`super::lsq`]).
@@ -443,7 +448,7 @@ impl<'a> Problem<'a> {
     ) -> Option<Vec<ResidualRow>> {
         chunk.first()?.0?;
         let s = chunk.first()?.1.as_ref()?;
-        let table = paper::rows(s);
+        let table = paper::fit_rows(s);
         let mut out = Vec::new();
         for spec in &self.spec.rows {
             let row = table.iter().find(|r| r.name == spec.name)?;
@@ -459,6 +464,7 @@ impl<'a> Problem<'a> {
             });
         }
         if let Some((w, h)) = self.spec.stationarity {
+            let scale = s.payload_kg / paper::PAYLOAD_KG.value;
             let values: Vec<Option<f64>> = chunk.iter().map(|c| c.0).collect();
             let e = reduce(x, idx, &[h], &values)?;
             for (k, &i) in idx.iter().enumerate() {
@@ -467,16 +473,16 @@ impl<'a> Problem<'a> {
                     label: format!("elasticity {}", super::param::DESIGN_PARAMS[i].name),
                     paper: 0.0,
                     model: v,
-                    residual: w * v / STATIONARY_MAX,
+                    residual: w * v * scale / STATIONARY_MAX,
                 });
             }
         }
         Some(out)
     }
 
-    /// Row names of the fit that [`paper::rows`] does not have (checked on summary `s`).
+    /// Row names of the fit that [`paper::fit_rows`] does not have (checked on summary `s`).
     pub fn unknown_rows(&self, s: &Summary) -> Option<&RowSpec> {
-        let table = paper::rows(s);
+        let table = paper::fit_rows(s);
         self.spec
             .rows
             .iter()
@@ -531,7 +537,7 @@ pub fn calibrate(mission: &Mission, spec: &FitSpec) -> Result<Calibration, FitEr
         })?;
     let s0 = evaluate(&m0, false).summary;
     if let Some(r) = problem.unknown_rows(&s0) {
-        let names: Vec<&str> = paper::rows(&s0).iter().map(|t| t.name).collect();
+        let names: Vec<&str> = paper::fit_rows(&s0).iter().map(|t| t.name).collect();
         return Err(FitError::Invalid {
             file: spec.file.clone(),
             line: r.line,

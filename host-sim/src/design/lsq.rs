@@ -341,9 +341,7 @@ pub fn solve<R: Residuals>(problem: &R, x0: &[f64], o: &Options) -> Fit {
         }
         let active: Vec<bool> = (0..n)
             .map(|j| {
-                held[j]
-                    || (x[j] <= o.lower[j] && g[j] > 0.0)
-                    || (x[j] >= o.upper[j] && g[j] < 0.0)
+                held[j] || (x[j] <= o.lower[j] && g[j] > 0.0) || (x[j] >= o.upper[j] && g[j] < 0.0)
             })
             .collect();
         let pg = (0..n).fold(0.0_f64, |acc, j| {

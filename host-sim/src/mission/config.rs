@@ -184,6 +184,11 @@ pub struct LawSection {
     /// (docs/model.md, "Insertion pitch floor").
     #[serde(default)]
     pub pitch_hold_min_deg: f64,
+    /// Exponent n of the handover cruise's acceleration after the Mach-3 switch,
+    /// V̇_c = a_h·(M/M_sw)^n [-]; 0 (the default when the key is absent) = a_h held
+    /// (docs/model.md, "The cruise throttle").
+    #[serde(default)]
+    pub cruise_accel_mach_exponent: f64,
 }
 
 /// `[vehicle]`: reference geometry at scale s = 1 and engine counts.
@@ -591,7 +596,7 @@ impl Mission {
                 "a finite number >= 0",
             ));
         }
-        let ranges: [(&str, f64, f64, f64); 24] = [
+        let ranges: [(&str, f64, f64, f64); 25] = [
             ("design.q_cruise_pa", d.q_cruise_pa, 10_000.0, 200_000.0),
             (
                 "design.ascent_gamma_rate_rad_s",
@@ -640,6 +645,12 @@ impl Mission {
             ("law.pu_mach_shift_max", l.pu_mach_shift_max, 0.0, 10.0),
             ("law.tau_v_dot_bias_s", l.tau_v_dot_bias_s, 0.0, 1e5),
             ("law.pitch_hold_min_deg", l.pitch_hold_min_deg, 0.0, 45.0),
+            (
+                "law.cruise_accel_mach_exponent",
+                l.cruise_accel_mach_exponent,
+                0.0,
+                4.0,
+            ),
             ("vehicle.tps_area_fraction", v.tps_area_fraction, 0.0, 1.0),
             ("rocket.gamma", r.gamma, 1.01, 1.67),
             ("propellant.ullage_fraction", p.ullage_fraction, 0.0, 0.5),
@@ -705,6 +716,7 @@ impl Mission {
             pu_mach_shift_max: l.pu_mach_shift_max,
             tau_v_dot_bias_s: l.tau_v_dot_bias_s,
             pitch_hold_min_rad: l.pitch_hold_min_deg * rad,
+            cruise_accel_mach_exponent: l.cruise_accel_mach_exponent,
         }
     }
 

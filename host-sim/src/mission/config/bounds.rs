@@ -61,6 +61,7 @@ fn kernel_field_key(field: &str) -> &'static str {
         "pu_mach_shift_max" => "law.pu_mach_shift_max",
         "tau_v_dot_bias_s" => "law.tau_v_dot_bias_s",
         "pitch_hold_min_rad" => "law.pitch_hold_min_deg",
+        "cruise_accel_mach_exponent" => "law.cruise_accel_mach_exponent",
         "guidance_period_s" => "mission.guidance_period_s",
         "target_orbit_altitude_m" => "mission.target_orbit_altitude_m",
         _ => "mission",
