@@ -27,11 +27,18 @@ pub use super::problem::{CONSTRAINT_MARGIN, FAILED_OBJECTIVE, PAYLOAD_REF_KG};
 pub use super::progress::{Progress, STALL_STEP};
 pub use super::sweep::sweep;
 
-/// The embedded initial design of `ssto optimize`: the paper's Table 1 design with an oversized
-/// ram/scramjet inlet (34 m², the top of its range) — a physically sensible first guess (it reaches
-/// orbit with 26.8 t of payload, about half of the optimum found from it); `docs/model.md`.
+/// The embedded initial design of `ssto optimize`: the four round-valued Table 1 parameters
+/// (q_cruise 90 kPa, ε 60, A_t 0.1 m², ram/scramjet inlet 24 m²) at their values, which are the
+/// tops of their ranges ([`DESIGN_PARAMS`]: the paper's round values read as the limits of its
+/// preliminary sensitivity analysis), and the five others at the centres of their ranges
+/// (ascent γ̇ 1.65e-3 rad/s, pull-up γ̇ 5.1e-5 rad/s, M_pull 14.5, THR 27.5 %, turboramjet inlet
+/// 6.5 m²): a start taken from the ranges, not from the answer (`docs/model.md`).
 pub const INITIAL_DESIGN: DesignParameters = DesignParameters {
-    ramscramjet_inlet_area_m2: 34.0,
+    ascent_gamma_rate_rad_s: 1.65e-3,
+    pullup_gamma_rate_rad_s: 5.1e-5,
+    mach_pull: 14.5,
+    thr: 27.5,
+    turboramjet_inlet_area_m2: 6.5,
     ..DesignParameters::TABLE_1
 };
 
