@@ -46,7 +46,11 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // moved (issue 13, campaign wall time): the digest is the word-wise TrajectoryDigest instead
     // of byte-wise FNV-1a, and US76's hydrostatic pressure comes from its Hermite table
     // (relative error <= 1.3e-11); same steps.
-    ("reference", &[], 24379, "b02d111db18f3c9d"),
+    // moved (issue 9): the insertion ends in the target orbit (a trim burn at 400 km books the
+    // apogee error, physics::insertion::burn_coast_burn_to): the circularization propellant
+    // changes by the 121-m apogee error's cost, so the sized vehicle and one step more (payload
+    // 20,185.6 -> 20,183 kg, apogee 399.879 km).
+    ("reference", &[], 24380, "299423c2aa8bccbb"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -63,8 +67,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference`, the acceleration feedback (apogee 399.608 km).
         // moved: both merged (wt-perf2 sizing loop + acceleration feedback).
         // moved: as `reference`, the word-wise digest and the US76 pressure table; same steps.
+        // moved: as `reference`, the insertion into the target orbit (apogee 399.605 km); same
+        // steps.
         26632,
-        "30290d98b7771f17",
+        "877aca2b46d47ece",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -38,10 +38,11 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: issue 13 item 7, the cruise's acceleration feedback.
         // Moved with it: both merged.
         // Moved with it: the word-wise trajectory digest and the US76 pressure table.
-        assert_eq!(v["trajectory_digest"], "b02d111db18f3c9d", "{t}");
+        // Moved with it: issue 9, the insertion into the target orbit (one step more).
+        assert_eq!(v["trajectory_digest"], "299423c2aa8bccbb", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
-        assert_eq!(k["count"], 24379);
+        assert_eq!(k["count"], 24380);
         assert!(k["min_ns"].as_u64().unwrap() <= k["median_ns"].as_u64().unwrap());
         assert!(k["p99_ns"].as_u64().unwrap() <= k["max_ns"].as_u64().unwrap());
     }

@@ -41,7 +41,7 @@ use crate::mission::flight::{
 use crate::mission::sizing::evaluate_with;
 use crate::mission::tables::scale_column;
 use crate::physics::inlet::closed_inlet_coast_coefficient;
-use crate::physics::insertion::{burn_coast_burn, Insertion};
+use crate::physics::insertion::{burn_coast_burn_to, Insertion};
 use crate::physics::plant::TruthVehicle;
 use crate::physics::rocket::{RocketEngine, RocketPerformance};
 use crate::physics::weights::{estimate, DryMassBreakdown, WeightFactors, WeightInputs};
@@ -49,9 +49,14 @@ use guidance_core::model::OnboardTables;
 use guidance_core::{GuidanceConfig, Planet, VehicleModel};
 use serde::Serialize;
 
-/// Band around the target orbit altitude within which the apogee reached counts as the target
-/// orbit, m (±1 km: the circularization then differs from the target's by < 0.3 m/s).
-pub const APOGEE_BAND_M: f64 = 1_000.0;
+/// Band around the target orbit altitude within which the apogee reached counts as a guided
+/// insertion, m (±10 km). The insertion always ends in the target orbit
+/// ([`crate::physics::insertion::burn_coast_burn_to`]: a trim burn at the target altitude books
+/// the apogee error's cost, ≈ 0.58 m/s per km short, ≈ 0 high); beyond the band the cut-off has failed and the
+/// mission is [`MissionStatus::ApogeeMissed`]. (It was ±1 km with the circularization at the
+/// apogee reached, so an apogee 1.1 km off cost the whole mission: a cliff in the payload for
+/// the optimizer and the calibration fit, issue 9.)
+pub const APOGEE_BAND_M: f64 = 10_000.0;
 
 /// How a mission ended; serializes (JSON, CSV) as `"orbit"` / `"apogee_missed"` / `"failed"`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -379,16 +384,20 @@ pub fn insert(mission: &Mission, setup: &FlightSetup, traj: Trajectory) -> Flown
     let r = Planet::EARTH.radius_m + y.altitude_m;
     let vr = y.speed_m_s * math::sin(y.gamma_rad);
     let vt = y.speed_m_s * math::cos(y.gamma_rad) + Planet::EARTH.omega_rad_s * r;
-    let ins = burn_coast_burn(
+    // Into the target orbit itself: the apogee burn and, when the apogee reached is off the
+    // target, the trim burn at the target (physics::insertion, burn_coast_burn_to).
+    let ins = burn_coast_burn_to(
         r,
         vr,
         vt,
         y.mass_kg,
         setup.vehicle.rocket.vacuum_isp_s,
         Planet::EARTH.radius_m,
+        Planet::EARTH.radius_m + mission.mission.target_orbit_altitude_m,
         Planet::EARTH.mu_m3_s2,
     )
-    .ok();
+    .ok()
+    .map(|(i, _)| i);
     let circ = ins.map(|i| i.circularization_propellant_kg).unwrap_or(0.0);
     let lh2 = traj.state.lh2_used_kg + circ / (1.0 + of);
     let lox = traj.state.lox_used_kg + circ * of / (1.0 + of);

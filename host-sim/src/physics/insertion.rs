@@ -18,6 +18,17 @@
 //!   [`circularization_dv_m_s`]);
 //! * propellant from the rocket equation with vacuum specific impulse `Isp` (s) and standard
 //!   gravity `g0`: `m_p = m0·(1 − exp(−Δv/(g0·Isp)))` (kg), final mass `m_f = m0 − m_p`.
+//! * into the **target** circular orbit of radius `r_t` when the apogee `r_a` reached is not
+//!   exactly it ([`burn_coast_burn_to`]): at apogee the burn puts the vehicle on the ellipse of
+//!   apsides `r_a` and `r_t`, half an orbit later a trim burn circularizes it at `r_t`,
+//!   ```text
+//!   Δv₁ = sqrt(2μ·r_t/(r_a·(r_a + r_t))) − h/r_a,    Δv₂ = sqrt(μ/r_t) − sqrt(2μ·r_a/(r_t·(r_a + r_t)))
+//!   ```
+//!   (Curtis §6.2, the Hohmann ellipse between the two apsides), `|Δv₁| + |Δv₂|` booked by the
+//!   rocket equation. At `r_a = r_t` it is the circularization above (Δv₂ = 0), and it is
+//!   continuous in `r_a`: an apogee a kilometre short of the target costs ≈ 0.58 m/s, one a
+//!   kilometre high ≈ 0 (the cheaper circularization higher up pays for the trim), not the
+//!   mission (unit test).
 //!
 //! # Numerical notes
 //!
@@ -118,6 +129,60 @@ pub fn burn_coast_burn(
     })
 }
 
+/// [`burn_coast_burn`] into the circular orbit of radius `target_radius_m` (m): the burn at apogee
+/// and the trim burn at the target of the module docs, their magnitudes summed into
+/// `circularization_dv_m_s` (positive) and `circularization_propellant_kg`; `trim_dv_m_s` of the
+/// result is `|Δv₂|`. The coast time is to the apogee burn (the trim half an orbit later is not
+/// counted). `apogee_altitude_m` stays the apogee reached. A non-finite or non-positive
+/// `target_radius_m` is [`OrbitError::NonFinite`].
+#[allow(clippy::too_many_arguments)]
+pub fn burn_coast_burn_to(
+    r_m: f64,
+    v_radial_m_s: f64,
+    v_horizontal_m_s: f64,
+    mass_kg: f64,
+    isp_vac_s: f64,
+    earth_radius_m: f64,
+    target_radius_m: f64,
+    mu: f64,
+) -> Result<(Insertion, f64), OrbitError> {
+    if !(target_radius_m.is_finite() && target_radius_m > 0.0) {
+        return Err(OrbitError::NonFinite);
+    }
+    let ins = burn_coast_burn(
+        r_m,
+        v_radial_m_s,
+        v_horizontal_m_s,
+        mass_kg,
+        isp_vac_s,
+        earth_radius_m,
+        mu,
+    )?;
+    let r_a = ins.orbit.apogee_radius_m;
+    if r_a == target_radius_m {
+        return Ok((ins, 0.0));
+    }
+    let rt = target_radius_m;
+    let sum = r_a + rt;
+    let v_a = ins.orbit.angular_momentum_m2_s / r_a;
+    let dv1 = math::sqrt(2.0 * mu * rt / (r_a * sum)) - v_a;
+    let dv2 = math::sqrt(mu / rt) - math::sqrt(2.0 * mu * r_a / (rt * sum));
+    let total = dv1.abs() + dv2.abs();
+    if !total.is_finite() {
+        return Err(OrbitError::NonFinite);
+    }
+    let propellant = rocket_propellant_kg(mass_kg, total, isp_vac_s);
+    Ok((
+        Insertion {
+            circularization_dv_m_s: total,
+            circularization_propellant_kg: propellant,
+            final_mass_kg: mass_kg - propellant,
+            ..ins
+        },
+        dv2.abs(),
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,6 +194,90 @@ mod tests {
 
     fn rel(x: f64, reference: f64) -> f64 {
         ((x - reference) / reference).abs()
+    }
+
+    #[test]
+    fn burn_coast_burn_to_target_is_the_hohmann_pair_from_a_circular_orbit_and_continuous() {
+        // From a circular orbit at r1 into r2: exactly Hohmann's two burns.
+        let r1 = R_LEO_M;
+        let r2 = R_LEO_M + 20_000.0;
+        let v1 = math::sqrt(MU / r1);
+        let (ins, trim) = burn_coast_burn_to(
+            r1,
+            0.0,
+            v1,
+            10_000.0,
+            450.0,
+            EARTH_EQUATORIAL_RADIUS_M,
+            r2,
+            MU,
+        )
+        .unwrap();
+        let (h1, h2) = hohmann_dv_m_s(r1, r2, MU);
+        assert!(
+            (ins.circularization_dv_m_s - (h1 + h2)).abs() < 1e-9,
+            "{ins:?}"
+        );
+        assert!((trim - h2).abs() < 1e-9);
+        let want = rocket_propellant_kg(10_000.0, h1 + h2, 450.0);
+        assert!((ins.circularization_propellant_kg - want).abs() < 1e-9 * want);
+        // A transfer orbit whose apogee is the target: the plain circularization, bit for bit.
+        let (r, vr, vt) = (6_430_000.0, 60.0, 7_950.0);
+        let plain =
+            burn_coast_burn(r, vr, vt, 20_000.0, 450.0, EARTH_EQUATORIAL_RADIUS_M, MU).unwrap();
+        let ra = plain.orbit.apogee_radius_m;
+        let (same, t0) = burn_coast_burn_to(
+            r,
+            vr,
+            vt,
+            20_000.0,
+            450.0,
+            EARTH_EQUATORIAL_RADIUS_M,
+            ra,
+            MU,
+        )
+        .unwrap();
+        assert_eq!(same, plain);
+        assert_eq!(t0, 0.0);
+        // Continuous in the target: 1 m off costs a millimetre per second or so; a kilometre
+        // off, under a metre per second, either side.
+        let dv = |target: f64| {
+            burn_coast_burn_to(
+                r,
+                vr,
+                vt,
+                20_000.0,
+                450.0,
+                EARTH_EQUATORIAL_RADIUS_M,
+                target,
+                MU,
+            )
+            .unwrap()
+            .0
+            .circularization_dv_m_s
+        };
+        let base = plain.circularization_dv_m_s;
+        assert!(
+            (dv(ra + 1.0) - base).abs() < 2e-3,
+            "{}",
+            dv(ra + 1.0) - base
+        );
+        for d in [-1_000.0, 1_000.0] {
+            let extra = dv(ra + d) - base.abs();
+            println!("target {d:+} m: {extra:+.4} m/s");
+            assert!(extra.abs() < 1.0, "{d}: {extra}");
+        }
+        assert!(burn_coast_burn_to(
+            r,
+            vr,
+            vt,
+            1.0,
+            450.0,
+            EARTH_EQUATORIAL_RADIUS_M,
+            f64::NAN,
+            MU
+        )
+        .is_err());
     }
 
     #[test]
