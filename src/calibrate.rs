@@ -242,6 +242,12 @@ pub fn calibrate_text(spec: &FitSpec, c: &Calibration) -> String {
         c.fit.evaluations,
         if spec.stationarity.is_some() { 11 } else { 1 },
     );
+    let held = c.fit.log.last().map_or(0, |i| i.held_columns);
+    if held > 0 {
+        out.push_str(&format!(
+            "{held} factor(s) held in the last iteration: their Jacobian columns failed both ways\n\n"
+        ));
+    }
     out.push_str(&format!(
         "{:<34} {:>9} {:>9} {:>12} {:>12}  {}\n",
         "factor", "lower", "upper", "start", "fitted", "at bound"

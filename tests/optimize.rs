@@ -1,5 +1,5 @@
 //! `ssto optimize`: from the embedded initial design to the optimum (release builds only: a full
-//! optimization is ~150 sized missions; `.ci/run` runs this file with `--release`).
+//! optimization is ~450 sized missions; `.ci/run` runs this file with `--release`).
 //! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/tests/sqp_hs.rs`.
 
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! The two calibrations of issue 9 (docs/model.md, "Two calibrations"):
+//! The two calibrations of issue 9 (docs/model.md, "Three calibrations"):
 //! - the credible mission (`tables/credible_mission.toml`): every physical figure its calibration
 //!   implies is inside its credible band (`host_sim::physics::credible`), except the figures of
 //!   the written exception list;
@@ -11,7 +11,7 @@ use host_sim::mission::evaluate::evaluate;
 use host_sim::physics::credible::{figures, kuchemann_ld, polar_ld_max, Status, EXCEPTIONS};
 
 /// The enforced figures of the paper-fit reference mission outside their credible bands (each
-/// argued in docs/model.md, "Two calibrations"). Regenerate only with a refit, and update the
+/// argued in docs/model.md, "Three calibrations"). Regenerate only with a refit, and update the
 /// docs' table with it.
 const REFERENCE_OUT_OF_BAND: &[&str] = &[
     "L/D_max at M 24",

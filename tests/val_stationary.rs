@@ -10,8 +10,8 @@
 //! - `ssto optimize` from its `[design]` (the ranges' initial design) converges near Table 1.
 //!
 //! Regenerate the pinned sets and bounds only with a refit, and update the docs' tables with it.
-//! Release only (`.ci/run` runs this file with `--release`): the optimization is ~100 sized
-//! missions.
+//! Release only (`.ci/run` runs this file with `--release`): the optimization is ~270 sized
+//! missions, the elasticities 31.
 
 use host_sim::mission::config::Mission;
 use host_sim::mission::evaluate::{evaluate, MissionStatus};
@@ -58,7 +58,7 @@ fn val_stationary_fit_rows_at_table_1_only_the_flight_times_out() {
     print!("{}", paper::table(s));
     let out: Vec<&str> = rows.iter().filter(|r| !r.ok()).map(|r| r.name).collect();
     assert_eq!(out, ["total flight time", "atmospheric flight time"]);
-    // Out of band: one figure fewer than the paper-fit's set, and no L/D or M 6 Isp among them.
+    // Out of band: two figures fewer than the paper-fit's set (no L/D and no M 6 Isp among them).
     let raw = guidance_core::reference::tables().unwrap();
     let figs = figures(&m, &raw, &ev);
     let out: Vec<&str> = figs

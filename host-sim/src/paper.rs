@@ -9,7 +9,7 @@
 //! | [`TOGW_KG`]: take-off gross weight of the design | Table 1 (design condition) |
 //! | [`PAYLOAD_KG`] … [`COAST_TIME_S`]: the performances | Table 1 (performances) |
 //! | [`ENGINE_SWITCH_MACH`], [`CRUISE_END_MACH`]: engine switch and end of cruise | Fig. 8, Table 1 (`M_pull`) |
-//! | [`SCRAMJET_SATURATION_TIME_S`]: ram/scramjet at full throttle in cruise (third thrust maximum; shown) | Fig. 8 |
+//! | [`SCRAMJET_SATURATION_TIME_S`]: ram/scramjet at full throttle in cruise (third thrust maximum; shown, and a row of [`fit_rows`], not of [`rows`]) | Fig. 8 |
 //! | [`LH2_SHARE_PCT`], [`LOX_SHARE_PCT`]: propellant by kind | Fig. 9 |
 //! | [`INITIAL_ASCENT_SHARE_PCT`] … [`CIRCULARIZATION_SHARE_PCT`]: propellant by phase | Fig. 10 |
 //! | TOGW distribution: [`PAYLOAD_KG`], [`DRY_WEIGHT_KG`], [`PROPELLANT_KG`], reserves = rest | Fig. 11 (from Table 1) |
@@ -111,8 +111,9 @@ pub const CRUISE_END_MACH: Target = Target {
     tolerance: 0.02,
 };
 /// Fig. 8: the third thrust maximum, where the ram/scramjet reaches full throttle in the cruise,
-/// s ("about t = 1600 s"; shown with the events, not an acceptance row: docs/model.md, "The
-/// cruise throttle", says why the model does not reach it).
+/// s ("about t = 1600 s"; shown with the events and fitted by `ssto calibrate`
+/// ([`SCRAMJET_FULL_THROTTLE_S`]), not an acceptance row of [`rows`]: docs/model.md, "The cruise
+/// throttle", says why the model does not reach it).
 pub const SCRAMJET_SATURATION_TIME_S: f64 = 1_600.0;
 /// Fig. 8 as a fit row ([`fit_rows`]): the time the ram/scramjet first flies full throttle, s,
 /// ±15 % (the maximum is read off a figure).

@@ -46,7 +46,7 @@ fn a_missed_apogee_is_never_reported_as_orbit() {
         s.status, s.apogee_reached_km, s.burnout_altitude_m
     );
     // THR 31 lights the rocket early: the burnout comes at ~52 km and high q, nearly level;
-    // the apogee is missed and reported as such, outside the ±1 km band. (Issue 11's merge: THR
+    // the apogee is missed and reported as such, outside the ±10 km band. (Issue 11's merge: THR
     // 32, the value before it, now ends in a failed flight.) Issue 12's sliced predictor cuts
     // off only on a self-consistent prediction (crate::coast); at this near-level, high-drag
     // burnout its V* guesses converge late, so the cut-off comes late and the miss is larger
@@ -72,7 +72,8 @@ fn the_sliced_predictors_delta_model_tracks_the_full_predictor_to_the_cut_off() 
     let (n, worst) = delta_model_errors(&[]);
     // The steps from 50 km of vacuum apogee below the target to the cut-off (about 20).
     assert!(n >= 5, "{n}");
-    // The apogee accuracy the cut-off needs: ±1 km.
+    // The apogee accuracy the cut-off is held to here: ±1 km (the mission's `orbit` band is
+    // ±10 km since the insertion ends in the target orbit; this test keeps the tighter bound).
     assert!(worst < 1_000.0, "{worst}");
 }
 

@@ -78,9 +78,10 @@ fn a_column_that_fails_both_ways_holds_its_factor_and_the_others_move() {
     let fit = solve(&FnResiduals(r), &[0.2, 0.5], &o);
     assert_eq!(fit.x[1], 0.5, "{fit:?}");
     assert!((fit.x[0] - 2.0).abs() < 1e-6, "{fit:?}");
+    assert!(!fit.log.is_empty());
     assert!(fit.log.iter().all(|i| i.held_columns == 1), "{fit:?}");
-    // Stationary over x0 alone is not an optimum: the status says the Jacobian failed.
-    assert_ne!(fit.status, Status::Converged);
+    // Stationary over x0 alone is not an optimum: never `Converged`.
+    assert_ne!(fit.status, Status::Converged, "{fit:?}");
     // Every column failing stops the run.
     let all = |x: &[f64]| (x[0] == 0.2 && x[1] == 0.5).then(|| vec![x[0] - 2.0, x[1] - 1.0]);
     let fit = solve(&FnResiduals(all), &[0.2, 0.5], &o);

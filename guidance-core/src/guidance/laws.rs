@@ -586,7 +586,8 @@ impl Handover {
 ///   has when the Mach-3 switch comes, extrapolated to the switch Mach).
 /// * Ram/scramjet, not saturated, [`CruiseThrottle::Handover`] (the default): a **bumpless
 ///   handover**. The new engine keeps the acceleration the turboramjet had at the switch,
-///   `V̇_c = a_h`, with a 2×2 solve for (α, φ) at q-hold. φ follows the thrust the vehicle needs
+///   `V̇_c = a_h` (times `(M/M_sw)^n` with `n = cruise_accel_mach_exponent`, M/M_sw floored at 1;
+///   n = 0 is a_h itself, bit for bit), with a 2×2 solve for (α, φ) at q-hold. φ follows the thrust the vehicle needs
 ///   for a_h (it rises as C_T(M) falls, dips where the drag falls faster); when it reaches 1 the
 ///   law is saturated (the paper's third thrust maximum; α alone holds q from then on). The
 ///   throttle never exceeds the effective-specific-impulse optimum φ* ([`law::cruise_throttle`],

@@ -3,17 +3,17 @@
 //! node that has no mission file of its own (the processor-in-the-loop firmware,
 //! `targets/mps2-an386`), before the session's HELLO.
 //!
-//! Layout ([`CONFIG_BLOB_LEN`] = 1,883 bytes, little-endian, every `f64` as its bit pattern so the
+//! Layout ([`CONFIG_BLOB_LEN`] = 1,891 bytes, little-endian, every `f64` as its bit pattern so the
 //! node's kernel is configured bit for bit like the host's):
 //!
 //! | offset | size | field |
 //! |---:|---:|---|
 //! | 0 | 4 | magic [`CONFIG_MAGIC`] = `b"SGCF"` |
-//! | 4 | 320 | the 40 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
-//! | 324 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
-//! | 1093 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
-//! | 1478 | 1 + 384 | ram/scramjet table: same |
-//! | 1863 | 4 | CRC-32 of bytes 0..1863 ([`crc32`]) |
+//! | 4 | 344 | the 43 `f64` of [`GuidanceConfig`] in declaration order (design, vehicle, law, planet) |
+//! | 348 | 1 + 768 | aero table: row count `u8`, then 16 rows of (Mach, 5 columns), unused rows 0 |
+//! | 1117 | 1 + 384 | turboramjet table: row count, 16 rows of (Mach, 2 columns) |
+//! | 1502 | 1 + 384 | ram/scramjet table: same |
+//! | 1887 | 4 | CRC-32 of bytes 0..1887 ([`crc32`]) |
 //!
 //! Decoding is bounded and panic-free; a bad magic, CRC, table or cruise-law code (the one
 //! `f64` that is an enum: [`CruiseThrottle::code`], 0 or 1) is a typed [`LinkError`].

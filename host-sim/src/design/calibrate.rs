@@ -17,7 +17,7 @@
 //! so a residual of magnitude 1 is a row exactly at its tolerance (or |e| = 0.10 at Table 1's
 //! payload). The factor P/P₁ makes r_stat the payload's derivative (dP/d ln x)/P₁: with the
 //! elasticity itself, a fit lowers every |e| by raising P (e ∝ 1/P at a fixed slope), the
-//! direction the first stationarity fits took (payload 19.2 → 39.8 t while |e| fell). At a fit
+//! direction the first stationarity fits took (payload 20.2 → 39.8 t while |e| fell). At a fit
 //! with the payload row in tolerance the two differ by at most that tolerance (±15 %). Rows are
 //! evaluated at the mission's `[design]` (the embedded reference mission's is Table 1). A mission
 //! that fails (no orbit, or a factor value its validation rejects) is a failed evaluation: the
@@ -31,7 +31,7 @@
 //! stationarity = false         # add the r_stat residuals
 //! stationarity_weight = 1.0
 //! stationarity_step = 1e-3
-//! [[row]]                      # one per fitted row of host_sim::paper::rows
+//! [[row]]                      # one per fitted row of host_sim::paper::fit_rows
 //! name = "payload"
 //! weight = 1.0
 //! [[factor]]                   # one per calibration factor
@@ -161,7 +161,7 @@ pub struct Factor {
 /// One fitted row.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RowSpec {
-    /// Row name in [`paper::rows`].
+    /// Row name in [`paper::fit_rows`].
     pub name: String,
     /// Weight [-].
     pub weight: f64,
@@ -469,11 +469,15 @@ impl<'a> Problem<'a> {
             let e = reduce(x, idx, &[h], &values)?;
             for (k, &i) in idx.iter().enumerate() {
                 let v = e[k].first()?.value()?;
+                let r = w * v * scale / STATIONARY_MAX;
+                if !r.is_finite() {
+                    return None;
+                }
                 out.push(ResidualRow {
                     label: format!("elasticity {}", super::param::DESIGN_PARAMS[i].name),
                     paper: 0.0,
                     model: v,
-                    residual: w * v * scale / STATIONARY_MAX,
+                    residual: r,
                 });
             }
         }

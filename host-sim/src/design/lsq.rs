@@ -25,8 +25,9 @@
 //! A failed evaluation (the residual function returns `None`: e.g. a mission that does not reach
 //! orbit) is never used: a failed trial point is a rejected step, a failed Jacobian point is
 //! retried backward, and a column that fails both ways holds its factor for that iteration (it
-//! joins the active set, `Iteration::held_columns` counts it); only when every column fails does
-//! the run stop with [`Status::JacobianFailed`].
+//! joins the active set, `Iteration::held_columns` counts it). The run stops with
+//! [`Status::JacobianFailed`] when every column fails, or when the free factors are stationary
+//! while a column is held (no optimum over all factors can be claimed then).
 //!
 //! Two damping values are tried per batch (λ and λ·ν, evaluated in parallel); the first accepted
 //! is taken, exactly as the sequential method would, so the iterates do not depend on it.
@@ -121,7 +122,8 @@ pub enum Status {
     IterationLimit,
     /// `max_trials` damping values in a row gave no reduction.
     Stalled,
-    /// Every Jacobian column failed forward and backward.
+    /// Every Jacobian column failed forward and backward, or the free factors were stationary
+    /// while a column was held.
     JacobianFailed,
     /// The start point failed.
     StartFailed,

@@ -18,8 +18,8 @@
 //! # Problem
 //!
 //! Design vector: the nine parameters of Table 1, each scaled to order one on its sensitivity
-//! range, `x_i = (p_i − lo_i)/(hi_i − lo_i)` ([`param::scale`]; ranges from `ssto sweep`, see
-//! `docs/model.md`). Objective: minimize `f(x) = −payload(x)/P_ref` with `P_ref = 20 000 kg`.
+//! range, `x_i = (p_i − lo_i)/(hi_i − lo_i)` ([`param::scale`]; ranges in [`param`] and
+//! `docs/model.md`, "Design optimization"). Objective: minimize `f(x) = −payload(x)/P_ref` with `P_ref = 20 000 kg`.
 //! Inequality constraints `c_j(x) ≥ 0` (limits from the mission's `[limits]`):
 //!
 //! ```text

@@ -13,9 +13,12 @@
 //! # Scaling
 //!
 //! The optimizer works on `x_i = (p_i − lower_i)/(upper_i − lower_i)` ([`scale`]), and back
-//! `p_i = lower_i + x_i·(upper_i − lower_i)` ([`unscale`]). The ranges come from the
-//! sensitivity sweeps (`ssto sweep`, `docs/model.md`): each spans the region where the
-//! reference mission reaches orbit with a positive payload, around the Table 1 value.
+//! `p_i = lower_i + x_i·(upper_i − lower_i)` ([`unscale`]). The ranges (`docs/model.md`,
+//! "Design optimization"): the five non-round ones and the lower ends come from sensitivity
+//! sweeps of an earlier model (`ssto sweep`: where the mission reached orbit with a positive
+//! payload, around the Table 1 value); the four parameters Table 1 gives as round numbers
+//! (q_cruise, ε, A_t, ram/scramjet inlet) end at those values, read as the limits of the paper's
+//! preliminary sensitivity analysis (issue 9).
 
 use guidance_core::DesignParameters;
 

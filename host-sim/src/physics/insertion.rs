@@ -26,9 +26,9 @@
 //!   ```
 //!   (Curtis §6.2, the Hohmann ellipse between the two apsides), `|Δv₁| + |Δv₂|` booked by the
 //!   rocket equation. At `r_a = r_t` it is the circularization above (Δv₂ = 0), and it is
-//!   continuous in `r_a`: an apogee a kilometre short of the target costs ≈ 0.58 m/s, one a
-//!   kilometre high ≈ 0 (the cheaper circularization higher up pays for the trim), not the
-//!   mission (unit test).
+//!   continuous in `r_a`: an apogee a kilometre short of the target costs ≈ 0.57 m/s at 400 km
+//!   (0.58 at the unit test's 318 km), one a kilometre high ≈ 0 (the cheaper circularization
+//!   higher up pays for the trim), not the mission (unit test).
 //!
 //! # Numerical notes
 //!
@@ -77,7 +77,8 @@ pub struct Insertion {
     pub circularization_propellant_kg: f64,
     /// Vehicle mass after circularization (kg): burnout mass minus that propellant.
     pub final_mass_kg: f64,
-    /// Apogee altitude above `earth_radius_m` (m): the final circular orbit's altitude.
+    /// Apogee altitude above `earth_radius_m` (m): the apogee reached (the final circular orbit's
+    /// altitude for [`burn_coast_burn`]; [`burn_coast_burn_to`] ends in its target instead).
     pub apogee_altitude_m: f64,
     /// Perigee altitude of the transfer orbit above `earth_radius_m` (m); negative if the transfer
     /// orbit dips below the surface (harmless when burnout is before apogee).
@@ -131,8 +132,9 @@ pub fn burn_coast_burn(
 
 /// [`burn_coast_burn`] into the circular orbit of radius `target_radius_m` (m): the burn at apogee
 /// and the trim burn at the target of the module docs, their magnitudes summed into
-/// `circularization_dv_m_s` (positive) and `circularization_propellant_kg`; `trim_dv_m_s` of the
-/// result is `|Δv₂|`. The coast time is to the apogee burn (the trim half an orbit later is not
+/// `circularization_dv_m_s` (positive; when the apogee is exactly the target it is the signed
+/// circularization of [`burn_coast_burn`], bit for bit) and `circularization_propellant_kg`; the
+/// second element of the result is `|Δv₂|`. The coast time is to the apogee burn (the trim half an orbit later is not
 /// counted). `apogee_altitude_m` stays the apogee reached. A non-finite or non-positive
 /// `target_radius_m` is [`OrbitError::NonFinite`].
 #[allow(clippy::too_many_arguments)]
@@ -262,11 +264,11 @@ mod tests {
             "{}",
             dv(ra + 1.0) - base
         );
-        for d in [-1_000.0, 1_000.0] {
-            let extra = dv(ra + d) - base.abs();
-            println!("target {d:+} m: {extra:+.4} m/s");
-            assert!(extra.abs() < 1.0, "{d}: {extra}");
-        }
+        let short = dv(ra + 1_000.0) - base.abs();
+        let high = dv(ra - 1_000.0) - base.abs();
+        println!("apogee 1 km short: {short:+.4} m/s, 1 km high: {high:+.4} m/s");
+        assert!(short > 0.5 && short < 0.65, "{short}");
+        assert!(high.abs() < 0.01, "{high}");
         assert!(burn_coast_burn_to(
             r,
             vr,
