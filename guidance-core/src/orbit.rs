@@ -289,6 +289,30 @@ pub fn circularization_dv_m_s(orbit: &OsculatingOrbit, mu: f64) -> f64 {
     v_circular - v_apogee
 }
 
+/// Signed impulses `(Δv1, Δv2)` (m/s, positive = prograde) from the apogee of `orbit` into the
+/// circular orbit of radius `target_radius_m` (m), `mu` in m³/s²: at the apogee r_a onto the
+/// ellipse of apsides r_a and r_t, half an orbit later the circularization at r_t,
+///
+/// ```text
+/// Δv1 = sqrt(2μ·r_t/(r_a·(r_a + r_t))) − h/r_a,   Δv2 = sqrt(μ/r_t) − sqrt(2μ·r_a/(r_t·(r_a + r_t)))
+/// ```
+///
+/// (Curtis §6.2; from a circular orbit it is [`hohmann_dv_m_s`]). No validation: non-finite or
+/// non-positive inputs give non-finite or meaningless values, which the callers check.
+pub fn apogee_to_circular_dv_m_s(
+    orbit: &OsculatingOrbit,
+    target_radius_m: f64,
+    mu: f64,
+) -> (f64, f64) {
+    let r_a = orbit.apogee_radius_m;
+    let rt = target_radius_m;
+    let sum = r_a + rt;
+    let v_a = orbit.angular_momentum_m2_s / r_a;
+    let dv1 = math::sqrt(2.0 * mu * rt / (r_a * sum)) - v_a;
+    let dv2 = math::sqrt(mu / rt) - math::sqrt(2.0 * mu * r_a / (rt * sum));
+    (dv1, dv2)
+}
+
 /// Signed impulses `(Δv1, Δv2)` (m/s, positive = prograde) of a Hohmann transfer from a circular
 /// orbit of radius `r1_m` (m) to one of radius `r2_m` (m) under `mu` (m³/s²).
 ///

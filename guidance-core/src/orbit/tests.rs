@@ -363,3 +363,20 @@ fn error_messages_are_distinct_and_nonempty() {
         }
     }
 }
+
+#[test]
+fn apogee_to_circular_from_a_circular_orbit_is_hohmann_and_zero_at_the_target() {
+    let v = math::sqrt(MU / R_LEO_M);
+    let o = osculating(R_LEO_M, 0.0, v, MU).unwrap();
+    let (dv1, dv2) = apogee_to_circular_dv_m_s(&o, R_GEO_M, MU);
+    let (h1, h2) = hohmann_dv_m_s(o.apogee_radius_m, R_GEO_M, MU);
+    assert!(
+        (dv1 - h1).abs() < 1e-6 && (dv2 - h2).abs() < 1e-6,
+        "{dv1} {dv2} vs {h1} {h2}"
+    );
+    // Into its own apogee radius: the circularization, and no second burn.
+    let e = osculating(6_430_000.0, 60.0, 7_950.0, MU).unwrap();
+    let (c1, c2) = apogee_to_circular_dv_m_s(&e, e.apogee_radius_m, MU);
+    assert!((c1 - circularization_dv_m_s(&e, MU)).abs() < 1e-9, "{c1}");
+    assert!(c2.abs() < 1e-9, "{c2}");
+}

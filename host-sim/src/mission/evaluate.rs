@@ -52,7 +52,7 @@ use serde::Serialize;
 /// Band around the target orbit altitude within which the apogee reached counts as a guided
 /// insertion, m (±10 km). The insertion always ends in the target orbit
 /// ([`crate::physics::insertion::burn_coast_burn_to`]: a trim burn at the target altitude books
-/// the apogee error's cost, ≈ 0.57 m/s per km short, ≈ 0 high); beyond the band the cut-off has failed and the
+/// the apogee error's cost, ≈ 0.3 m/s per km either side); beyond the band the cut-off has failed and the
 /// mission is [`MissionStatus::ApogeeMissed`]. (It was ±1 km with the circularization at the
 /// apogee reached, so an apogee 1.1 km off cost the whole mission: a cliff in the payload for
 /// the optimizer and the calibration fit, issue 9.)

@@ -46,7 +46,7 @@ use crate::mission::flight::{
 };
 use crate::montecarlo::dispersions::{Dispersions, Distribution, Profile, Scalar};
 use crate::montecarlo::rng;
-use crate::physics::insertion::{osculating, rocket_propellant_kg};
+use crate::physics::insertion::{apogee_to_circular_dv_m_s, osculating, rocket_propellant_kg};
 use crate::physics::truth::{AltitudeProfile, Mode, Modes, TruthDispersion, WindProfile, MODES};
 use guidance_core::Planet;
 use serde::Serialize;
@@ -384,12 +384,8 @@ pub fn outcome(
     };
     let isp = setup.vehicle.rocket.vacuum_isp_s * draw.flight.truth.rocket_isp_factor;
     let correction = orbit.map(|o| {
-        let mu = planet.mu_m3_s2;
-        let ra = o.apogee_radius_m;
-        let va = o.angular_momentum_m2_s / ra;
-        let sum = ra + target_r;
-        let dv1 = (math::sqrt(2.0 * mu * target_r / (ra * sum)) - va).abs();
-        let dv2 = (math::sqrt(mu / target_r) - math::sqrt(2.0 * mu * ra / (target_r * sum))).abs();
+        let (dv1, dv2) = apogee_to_circular_dv_m_s(&o, target_r, planet.mu_m3_s2);
+        let (dv1, dv2) = (dv1.abs(), dv2.abs());
         let m1 = rocket_propellant_kg(y.mass_kg, dv1, isp);
         let m2 = rocket_propellant_kg(y.mass_kg - m1, dv2, isp);
         (dv1 + dv2, m1 + m2, o)

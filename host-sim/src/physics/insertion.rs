@@ -24,11 +24,13 @@
 //!   ```text
 //!   Δv₁ = sqrt(2μ·r_t/(r_a·(r_a + r_t))) − h/r_a,    Δv₂ = sqrt(μ/r_t) − sqrt(2μ·r_a/(r_t·(r_a + r_t)))
 //!   ```
-//!   (Curtis §6.2, the Hohmann ellipse between the two apsides), `|Δv₁| + |Δv₂|` booked by the
+//!   (Curtis §6.2, the Hohmann ellipse between the two apsides;
+//!   [`guidance_core::orbit::apogee_to_circular_dv_m_s`], shared with the Monte Carlo's
+//!   correction), `|Δv₁| + |Δv₂|` booked by the
 //!   rocket equation. At `r_a = r_t` it is the circularization above (Δv₂ = 0), and it is
-//!   continuous in `r_a`: an apogee a kilometre short of the target costs ≈ 0.57 m/s at 400 km
-//!   (0.58 at the unit test's 318 km), one a kilometre high ≈ 0 (the cheaper circularization
-//!   higher up pays for the trim), not the mission (unit test).
+//!   continuous in `r_a`: an apogee a kilometre off the target, either side, costs ≈ 0.3 m/s more
+//!   than the exact one (unit test: 0.30 short, 0.27 high at its 318-km transfer orbit), not the
+//!   mission.
 //!
 //! # Numerical notes
 //!
@@ -47,8 +49,9 @@
 use crate::math;
 
 pub use guidance_core::orbit::{
-    circularization_dv_m_s, hohmann_dv_m_s, osculating, time_to_apogee_s, OrbitError,
-    OsculatingOrbit, CIRCULAR_ECCENTRICITY, EARTH_EQUATORIAL_RADIUS_M, G0_M_S2, MU_EARTH_M3_S2,
+    apogee_to_circular_dv_m_s, circularization_dv_m_s, hohmann_dv_m_s, osculating,
+    time_to_apogee_s, OrbitError, OsculatingOrbit, CIRCULAR_ECCENTRICITY,
+    EARTH_EQUATORIAL_RADIUS_M, G0_M_S2, MU_EARTH_M3_S2,
 };
 
 /// Propellant mass (kg) an impulsive burn of `dv_m_s` (m/s) consumes from a vehicle of
@@ -164,11 +167,7 @@ pub fn burn_coast_burn_to(
     if r_a == target_radius_m {
         return Ok((ins, 0.0));
     }
-    let rt = target_radius_m;
-    let sum = r_a + rt;
-    let v_a = ins.orbit.angular_momentum_m2_s / r_a;
-    let dv1 = math::sqrt(2.0 * mu * rt / (r_a * sum)) - v_a;
-    let dv2 = math::sqrt(mu / rt) - math::sqrt(2.0 * mu * r_a / (rt * sum));
+    let (dv1, dv2) = apogee_to_circular_dv_m_s(&ins.orbit, target_radius_m, mu);
     let total = dv1.abs() + dv2.abs();
     if !total.is_finite() {
         return Err(OrbitError::NonFinite);
@@ -241,8 +240,7 @@ mod tests {
         .unwrap();
         assert_eq!(same, plain);
         assert_eq!(t0, 0.0);
-        // Continuous in the target: 1 m off costs a millimetre per second or so; a kilometre
-        // off, under a metre per second, either side.
+        // Continuous in the target: 1 m off costs a millimetre per second or so.
         let dv = |target: f64| {
             burn_coast_burn_to(
                 r,
@@ -264,11 +262,27 @@ mod tests {
             "{}",
             dv(ra + 1.0) - base
         );
-        let short = dv(ra + 1_000.0) - base.abs();
-        let high = dv(ra - 1_000.0) - base.abs();
-        println!("apogee 1 km short: {short:+.4} m/s, 1 km high: {high:+.4} m/s");
-        assert!(short > 0.5 && short < 0.65, "{short}");
-        assert!(high.abs() < 0.01, "{high}");
+        // The cost of an apogee error for a fixed target (ra): burnout states 0.25 m/s slower and
+        // faster reach apogees ≈ 0.83 km short and high; per km of error the insertion costs
+        // ≈ 0.3 m/s more than from the exact state, either side.
+        for dvt in [-0.25, 0.25] {
+            let (ins, _) = burn_coast_burn_to(
+                r,
+                vr,
+                vt + dvt,
+                20_000.0,
+                450.0,
+                EARTH_EQUATORIAL_RADIUS_M,
+                ra,
+                MU,
+            )
+            .unwrap();
+            let err_km = (ins.orbit.apogee_radius_m - ra) / 1000.0;
+            let per_km = (ins.circularization_dv_m_s - base) / err_km.abs();
+            println!("apogee error {err_km:+.3} km: {per_km:+.4} m/s per km");
+            assert!(err_km.abs() > 0.5 && err_km.abs() < 1.2, "{err_km}");
+            assert!(per_km > 0.2 && per_km < 0.4, "{per_km}");
+        }
         assert!(burn_coast_burn_to(
             r,
             vr,
