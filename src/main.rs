@@ -173,6 +173,11 @@ enum Cmd {
         /// Override one parameter of the initial design or mission: KEY=VALUE. Repeatable.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+        /// Start from another design than the mission's [design]: table1 (the paper's), initial
+        /// (the embedded initial design), a result.json of `ssto optimize`, or a mission file (its
+        /// [design]); --set still applies on top.
+        #[arg(long, value_name = "table1|initial|FILE")]
+        from: Option<String>,
         /// Run directory: history.jsonl (appended as it goes) and result.json.
         #[arg(long, default_value = "ssto-optimize")]
         out: PathBuf,
@@ -354,13 +359,18 @@ fn main() -> ExitCode {
         Cmd::Optimize {
             mission,
             sets,
+            from,
             out,
             resume,
             report,
             max_iterations,
             json,
         } => {
-            let m = match ssto::load_initial(&mission, &sets) {
+            let m = match &from {
+                None => ssto::load_initial(&mission, &sets).map_err(ssto::CalibrateCmdError::from),
+                Some(at) => ssto::load_from(&mission, at, &sets),
+            };
+            let m = match m {
                 Ok(m) => m,
                 Err(e) => return fail(e, BAD_INPUT),
             };

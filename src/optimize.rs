@@ -137,6 +137,21 @@ pub fn load_initial(mission: &Option<PathBuf>, sets: &[String]) -> Result<Missio
     }
 }
 
+/// The mission of [`load_initial`] (without `sets`) with its `[design]` replaced by the design
+/// named by `from` ([`crate::at_design`]: `table1`, `initial`, a `result.json` or a mission
+/// file), then `sets` applied: `ssto optimize --from`.
+pub fn load_from(
+    mission: &Option<PathBuf>,
+    from: &str,
+    sets: &[String],
+) -> Result<Mission, crate::CalibrateCmdError> {
+    let mut base = load_initial(mission, &[])?;
+    base.design = crate::at_design(from)?;
+    let text = base.to_toml_string()?;
+    let origin = format!("<--from {from}>");
+    Ok(Mission::from_toml_str(&text, &origin, sets)?)
+}
+
 /// The design as a JSON object `{name: value}` (values in each parameter's unit).
 fn design_json(d: &DesignParameters) -> serde_json::Value {
     let mut o = serde_json::Map::new();

@@ -323,3 +323,17 @@ fn regress_failed_write_leaves_nothing_behind() {
     assert!(siblings.is_empty(), "temporaries left: {siblings:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn optimize_from_an_unreadable_design_exits_2_and_writes_nothing() {
+    let dir = fresh_dir("optimize_from_bad").join("run");
+    let out = ssto()
+        .args(["optimize", "--from", "no/such/design.toml", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no/such/design.toml"), "{err}");
+    assert!(!dir.exists(), "nothing written");
+}
