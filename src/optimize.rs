@@ -226,6 +226,7 @@ pub fn run_optimize(
         "initial_design": design_json(&r.initial_design),
         "iterations": r.iterations,
         "evaluations": r.evaluations,
+        "sizing_flights": r.sizing_flights,
         "incumbent_iteration": r.incumbent,
         "trace": r.trace,
         "mission_toml": m.to_toml_string()?,
@@ -262,11 +263,12 @@ pub fn run_optimize(
         println!("{}", serde_json::to_string_pretty(&v).map_err(json_out)?);
     } else {
         println!(
-            "ssto optimize: {} ({}) after {} iterations, {} evaluations; payload {:.0} kg (initial {:.0} kg, x{:.2})\n",
+            "ssto optimize: {} ({}) after {} iterations, {} evaluations ({} sizing flights); payload {:.0} kg (initial {:.0} kg, x{:.2})\n",
             r.status,
             r.status_detail(),
             r.iterations,
             r.evaluations,
+            r.sizing_flights,
             r.optimum.summary.payload_kg,
             r.initial.summary.payload_kg,
             r.optimum.summary.payload_kg / r.initial.summary.payload_kg

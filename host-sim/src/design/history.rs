@@ -6,8 +6,13 @@
 //!   ([`Mission::to_toml_string`], every section including `[calibration]` and the `--set`
 //!   overrides) and the program version ([`HistoryIdentity`]).
 //! * `{"crc":…, "type":"eval", "x":[hex…], "ok":…, "payload_kg":hex, "q_max_pa":hex,
-//!   "n_max":hex, "alpha_max_deg":hex, "payload_kg_value":…}` for every new evaluation; floats
-//!   as the 16 hex digits of their bits, so a replay is exact.
+//!   "n_max":hex, "alpha_max_deg":hex, "scale":hex, "slope":hex, "flights":…,
+//!   "sizing_converged":…, "warm":…, "payload_kg_value":…}` for every new evaluation; floats
+//!   as the 16 hex digits of their bits, so a replay is exact. `scale`, `slope` and
+//!   `sizing_converged` are the end of the point's sizing loop: the warm start of the points
+//!   sized from it (`optimize`'s module docs, "Warm starts"), so a resumed run sizes its new
+//!   points from the same bits as the interrupted run did (format 3; format 2 had no sizing
+//!   fields and its cold-started records are refused).
 //! * `{"crc":…, "type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…,
 //!   "step":…, "evaluations":…}` for every SQP iteration (information only).
 //!
@@ -25,6 +30,7 @@ use super::memo::key;
 use super::problem::Record;
 use crate::mission::config::Mission;
 use crate::mission::digest::Fnv1a64;
+use crate::mission::sizing::SizingEnd;
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -128,7 +134,7 @@ impl HistoryIdentity {
 }
 
 /// Format version of the header.
-const FORMAT: u64 = 2;
+const FORMAT: u64 = 3;
 /// Every line starts with this, then 16 hex digits and `",`.
 const CRC_PREFIX: &str = "{\"crc\":\"";
 /// Length of `{"crc":"<16 hex>",`.
@@ -280,13 +286,23 @@ fn parse_history(
             .as_array()
             .and_then(|a| a.iter().map(unhex).collect::<Option<Vec<f64>>>())
             .filter(|x| x.len() == crate::design::param::N);
-        let (Some(x), Some(ok), Some(p), Some(q), Some(nm), Some(a)) = (
+        let sizing = (|| {
+            Some(SizingEnd {
+                scale: unhex(&v["scale"])?,
+                slope: unhex(&v["slope"])?,
+                flights: u32::try_from(v["flights"].as_u64()?).ok()?,
+                converged: v["sizing_converged"].as_bool()?,
+                warm: v["warm"].as_bool()?,
+            })
+        })();
+        let (Some(x), Some(ok), Some(p), Some(q), Some(nm), Some(a), Some(sizing)) = (
             x,
             v["ok"].as_bool(),
             unhex(&v["payload_kg"]),
             unhex(&v["q_max_pa"]),
             unhex(&v["n_max"]),
             unhex(&v["alpha_max_deg"]),
+            sizing,
         ) else {
             return Err(HistoryError::Malformed {
                 path: path.to_path_buf(),
@@ -301,6 +317,7 @@ fn parse_history(
                 q_max_pa: q,
                 n_max: nm,
                 alpha_max_deg: a,
+                sizing,
             },
         );
     }
@@ -410,6 +427,11 @@ impl History {
             "q_max_pa": hex(r.q_max_pa),
             "n_max": hex(r.n_max),
             "alpha_max_deg": hex(r.alpha_max_deg),
+            "scale": hex(r.sizing.scale),
+            "slope": hex(r.sizing.slope),
+            "flights": r.sizing.flights,
+            "sizing_converged": r.sizing.converged,
+            "warm": r.sizing.warm,
             "payload_kg_value": r.payload_kg,
         });
         self.append(&line)

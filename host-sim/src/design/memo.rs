@@ -28,13 +28,17 @@ impl Memo {
             ..Memo::default()
         }
     }
-    /// Counts the points not requested before in this run.
-    pub fn request(&mut self, points: &[Vec<f64>]) {
-        for p in points {
+    /// Counts the points not requested before in this run; returns their indices in `points`
+    /// (the first of equal points).
+    pub fn request(&mut self, points: &[Vec<f64>]) -> Vec<usize> {
+        let mut new = Vec::new();
+        for (i, p) in points.iter().enumerate() {
             if self.requested.insert(key(p)) {
                 self.evaluations += 1;
+                new.push(i);
             }
         }
+        new
     }
     /// Distinct designs requested in this run (each a full sized mission, answered by a
     /// simulation or from a resumed history).

@@ -18,6 +18,7 @@ use super::progress::ProgressReporter;
 use super::sqp::{self, PointEval, SqpError, SqpStatus};
 use crate::mission::config::Mission;
 use crate::mission::evaluate::{evaluate, Evaluation};
+use crate::mission::sizing::WarmStart;
 use guidance_core::DesignParameters;
 use std::path::PathBuf;
 
@@ -114,6 +115,8 @@ pub struct OptimizeResult {
     pub iterations: u32,
     /// Distinct designs evaluated.
     pub evaluations: u32,
+    /// Flights of their sizing loops (a resumed run counts its history's flights too).
+    pub sizing_flights: u64,
     /// The optimum design.
     pub design: DesignParameters,
     /// The initial design.
@@ -165,29 +168,35 @@ struct Optimizer<'a> {
     /// The first history write error: the run stops at the next iteration and fails with it
     /// (no further simulation meanwhile).
     write_error: Option<HistoryError>,
+    /// Sizing flights of the designs requested so far.
+    flights: u64,
 }
 
 impl Optimizer<'_> {
-    /// Records of many points: memo first, the rest simulated in parallel, inserted (and
-    /// written to the history) in the bit order of x.
-    fn records(&mut self, points: &[Vec<f64>]) -> Vec<Record> {
-        self.memo.request(points);
+    /// Records of many points: memo first, the rest simulated in parallel (each sizing loop
+    /// from `warm` if given), inserted (and written to the history) in the bit order of x.
+    fn records(&mut self, points: &[Vec<f64>], warm: Option<WarmStart>) -> Vec<Record> {
+        let first = self.memo.request(points);
         let missing = if self.write_error.is_some() {
             Vec::new()
         } else {
             self.memo.missing(points)
         };
-        let new = self.problem.simulate(&missing);
+        let new = self.problem.simulate(&missing, warm);
         for (p, r) in missing.iter().zip(new) {
             if let Err(e) = self.history.append_eval(p, &r) {
                 self.write_error.get_or_insert(e);
             }
             self.memo.insert(p, r);
         }
-        points
+        let recs: Vec<Record> = points
             .iter()
             .map(|p| self.memo.get(p).unwrap_or(Record::FAILED))
-            .collect()
+            .collect();
+        for i in first {
+            self.flights += u64::from(recs[i].sizing.flights);
+        }
+        recs
     }
 }
 
@@ -200,12 +209,12 @@ impl sqp::Problem for Optimizer<'_> {
     }
     fn evaluate(&mut self, x: &[f64]) -> PointEval {
         let mut points = self.problem.fd_points(x);
-        let mut recs = self.records(&points);
+        let mut recs = self.records(&points, None);
         // A failed forward point: use the backward one instead.
         let retry = self.problem.backward_retries(x, &points, &recs);
         if !retry.is_empty() {
             let pts: Vec<Vec<f64>> = retry.iter().map(|r| r.1.clone()).collect();
-            let rr = self.records(&pts);
+            let rr = self.records(&pts, None);
             for ((i, xb), r) in retry.into_iter().zip(rr) {
                 points[i + 1] = xb;
                 recs[i + 1] = r;
@@ -220,7 +229,7 @@ impl sqp::Problem for Optimizer<'_> {
         let mut points = self.problem.fd_points(x);
         points.truncate(1 + SPECULATIVE);
         let r = self
-            .records(&points)
+            .records(&points, None)
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
@@ -260,12 +269,13 @@ pub fn optimize(
         history,
         progress: ProgressReporter::new(progress, options.max_iterations),
         write_error: None,
+        flights: 0,
     };
     // Iteration 0: the initial design, with its finite-difference stencil (the SQP's first call
     // needs it: simulated together, in parallel).
     let stencil = opt.problem.fd_points(&x0);
     let r0 = opt
-        .records(&stencil)
+        .records(&stencil, None)
         .first()
         .copied()
         .unwrap_or(Record::FAILED);
@@ -298,6 +308,7 @@ pub fn optimize(
         sqp_status: out.status,
         iterations: out.iterations,
         evaluations: opt.memo.evaluations(),
+        sizing_flights: opt.flights,
         design,
         initial_design,
         initial,
@@ -318,6 +329,7 @@ pub fn gradient_at(mission: &Mission, x: &[f64]) -> PointEval {
         history: History::none(),
         progress: ProgressReporter::new(&mut quiet, 0),
         write_error: None,
+        flights: 0,
     };
     sqp::Problem::evaluate(&mut opt, x)
 }

@@ -19,7 +19,8 @@
 use super::param::{unscale, DESIGN_PARAMS, N};
 use super::sqp::PointEval;
 use crate::mission::config::Mission;
-use crate::mission::evaluate::{evaluate, Summary};
+use crate::mission::evaluate::{evaluate_sized, Summary};
+use crate::mission::sizing::{SizingEnd, WarmStart};
 use rayon::prelude::*;
 
 /// Payload normalization of the objective, kg.
@@ -50,6 +51,9 @@ pub struct Record {
     pub n_max: f64,
     /// Peak angle of attack, deg.
     pub alpha_max_deg: f64,
+    /// How its sizing loop ended: the scale and slope a neighbour's warm start takes, the
+    /// flights it cost (`optimize`'s module docs, "Warm starts").
+    pub sizing: SizingEnd,
 }
 
 impl Record {
@@ -60,16 +64,37 @@ impl Record {
         q_max_pa: f64::NAN,
         n_max: f64::NAN,
         alpha_max_deg: f64::NAN,
+        sizing: SizingEnd {
+            scale: f64::NAN,
+            slope: f64::NAN,
+            flights: 0,
+            converged: false,
+            warm: false,
+        },
     };
 
-    /// The record of a mission summary.
+    /// The record of a mission summary (its sizing from the summary, without a slope).
     pub fn of(s: &Summary) -> Self {
+        Self::sized(
+            s,
+            SizingEnd {
+                scale: s.vehicle_scale,
+                slope: f64::NAN,
+                flights: s.sizing_iterations,
+                converged: s.sizing_converged,
+                warm: false,
+            },
+        )
+    }
+    /// The record of a mission summary and the end of its sizing loop.
+    pub fn sized(s: &Summary, sizing: SizingEnd) -> Self {
         Self {
             ok: reached_orbit(s) && s.payload_kg.is_finite(),
             payload_kg: s.payload_kg,
             q_max_pa: s.max_dynamic_pressure_pa,
             n_max: s.max_load_factor,
             alpha_max_deg: s.max_alpha_deg,
+            sizing,
         }
     }
     /// Objective f (to minimize, [-]) and constraints c (≥ 0 feasible, [-]) for `mission`'s
@@ -112,11 +137,15 @@ impl<'a> DesignProblem<'a> {
         m.design = unscale(x, &self.mission.design_parameters());
         m
     }
-    /// Evaluates the scaled points in parallel (one sized mission each); results in order.
-    pub fn simulate(&self, points: &[Vec<f64>]) -> Vec<Record> {
+    /// Evaluates the scaled points in parallel (one sized mission each, every sizing loop
+    /// from `warm` if given, else cold); results in order.
+    pub fn simulate(&self, points: &[Vec<f64>], warm: Option<WarmStart>) -> Vec<Record> {
         points
             .par_iter()
-            .map(|p| Record::of(&evaluate(&self.design_mission(p), false).summary))
+            .map(|p| {
+                let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm);
+                Record::sized(&ev.summary, end)
+            })
             .collect()
     }
     /// Objective and constraints of a record.

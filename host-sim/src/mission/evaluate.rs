@@ -38,7 +38,7 @@ use crate::mission::flight::{
     failed_trajectory, fly_with, Failure, FailureReason, FlightSetup, GuidanceLink,
     PhasePropellant, Sample, Trajectory,
 };
-use crate::mission::sizing::evaluate_with;
+use crate::mission::sizing::{evaluate_with, size, SizingEnd, WarmStart};
 use crate::mission::tables::scale_column;
 use crate::physics::inlet::closed_inlet_coast_coefficient;
 use crate::physics::insertion::{burn_coast_burn_to, Insertion};
@@ -336,6 +336,31 @@ pub fn evaluate(mission: &Mission, record: bool) -> Evaluation {
             (0, false),
             FailureReason::BadTables,
         ),
+    }
+}
+
+/// [`evaluate`] with the sizing loop's end ([`SizingEnd`]), optionally warm-started from a
+/// nearby design's sized vehicle ([`crate::mission::sizing::size`]; without `warm` the bits of
+/// [`evaluate`]).
+pub fn evaluate_sized(
+    mission: &Mission,
+    record: bool,
+    warm: Option<WarmStart>,
+) -> (Evaluation, SizingEnd) {
+    match guidance_core::reference::tables() {
+        Ok(raw) => size(mission, &raw, record, warm),
+        Err(_) => {
+            let s = mission.vehicle.initial_scale;
+            let ev = failed_evaluation(mission, s, (0, false), FailureReason::BadTables);
+            let end = SizingEnd {
+                scale: s,
+                slope: f64::NAN,
+                flights: 0,
+                converged: false,
+                warm: false,
+            };
+            (ev, end)
+        }
     }
 }
 

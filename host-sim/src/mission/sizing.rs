@@ -69,7 +69,51 @@ struct Feasible {
     log: StepLog,
 }
 
-/// Evaluate a mission with the given raw tables, optionally warm-started at scale `s0`.
+/// A warm start of the sizing loop from a nearby design's sized vehicle (module docs, "Warm
+/// start").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarmStart {
+    /// The nearby design's sized scale [-]: the first flight's s.
+    pub scale: f64,
+    /// Its last slope dH/ds of the volume residual [-]: the first step's slope, where it is
+    /// finite, negative and within [`WARM_SLOPE_FACTOR`] of the model slope (else the model
+    /// slope's step, as a cold start).
+    pub slope: f64,
+}
+
+/// How a sizing loop ended: what a warm start of a neighbouring design needs, and its cost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SizingEnd {
+    /// The sized scale s [-] (the evaluation's `vehicle_scale`).
+    pub scale: f64,
+    /// The loop's last estimate of dH/ds [-]: the secant slope through its last two flights,
+    /// or with one flight the slope of its first step (NaN without one).
+    pub slope: f64,
+    /// Flights flown [-], every attempt counted (a warm start's and its cold fall-back's).
+    pub flights: u32,
+    /// The loop converged (`|F(s)| <= tol·s`, or the bracket closed within it).
+    pub converged: bool,
+    /// A warm start was given and its loop's result kept (false: cold, or fell back to cold).
+    pub warm: bool,
+}
+
+impl SizingEnd {
+    /// The warm start this loop's result offers a neighbour: its scale and slope, when it
+    /// converged at a finite positive scale.
+    pub fn warm_start(&self) -> Option<WarmStart> {
+        (self.converged && self.scale.is_finite() && self.scale > 0.0).then_some(WarmStart {
+            scale: self.scale,
+            slope: self.slope,
+        })
+    }
+}
+
+/// A warm start's slope is used only within this factor of the model slope (either way) [-]:
+/// a slope from two flights a few ulp apart, or across a step of F, is not.
+pub const WARM_SLOPE_FACTOR: f64 = 2.0;
+
+/// Evaluate a mission with the given raw tables, optionally warm-started at scale `s0` (with
+/// the model slope's first step, as from `initial_scale`).
 pub fn evaluate_with(
     mission: &Mission,
     raw: &OnboardTables,
@@ -77,10 +121,53 @@ pub fn evaluate_with(
     s0: Option<f64>,
 ) -> Evaluation {
     let tables = calibrated_tables(mission, raw);
+    let s = s0.unwrap_or(mission.vehicle.initial_scale);
+    sizing_loop(mission, &tables, record, s, None).0
+}
+
+/// Size and evaluate a mission: from `vehicle.initial_scale` without `warm` (the bits of
+/// [`evaluate_with`] with `s0 = None`), else from the warm start; a warm start whose loop does
+/// not converge (iteration bound, failed flight, non-finite residual) falls back to the cold
+/// loop, whose result is returned (module docs, "Warm start").
+pub fn size(
+    mission: &Mission,
+    raw: &OnboardTables,
+    record: bool,
+    warm: Option<WarmStart>,
+) -> (Evaluation, SizingEnd) {
+    let tables = calibrated_tables(mission, raw);
+    let cold = mission.vehicle.initial_scale;
+    let Some(w) = warm.filter(|w| w.scale.is_finite() && w.scale > 0.0) else {
+        return sizing_loop(mission, &tables, record, cold, None);
+    };
+    let (ev, end) = sizing_loop(mission, &tables, record, w.scale, Some(w.slope));
+    if end.converged {
+        return (ev, SizingEnd { warm: true, ..end });
+    }
+    let (ev, cold_end) = sizing_loop(mission, &tables, record, cold, None);
+    let flights = end.flights.saturating_add(cold_end.flights);
+    (
+        ev,
+        SizingEnd {
+            flights,
+            ..cold_end
+        },
+    )
+}
+
+/// The loop from scale `s`; the first step with the warm start's slope `warm_slope` (where it
+/// is usable, [`warm_step`]) or the model slope ([`first_step`]).
+fn sizing_loop(
+    mission: &Mission,
+    tables: &OnboardTables,
+    record: bool,
+    s_start: f64,
+    warm_slope: Option<f64>,
+) -> (Evaluation, SizingEnd) {
     let p = &mission.propellant;
     let v = &mission.vehicle;
     let tol = mission.sizing.tolerance;
-    let mut s = s0.unwrap_or(v.initial_scale);
+    let mut s = s_start;
     // The previous flight's (s, H(s)), for the secant.
     let mut previous: Option<(f64, f64)> = None;
     // The bracket of a sign change of F: the latest (s, F > 0) and the latest flight with F < 0.
@@ -88,15 +175,25 @@ pub fn evaluate_with(
     let mut feasible: Option<Feasible> = None;
     // Bracket width before the previous step (for the bisection safeguard).
     let mut widths = [f64::INFINITY; 2];
+    // The latest slope estimate of H (reported, for a neighbour's warm start).
+    let mut slope = f64::NAN;
     let mut iterations: u32 = 0;
+    let end = |s: f64, slope: f64, iterations: u32, converged: bool| SizingEnd {
+        scale: s,
+        slope,
+        flights: iterations,
+        converged,
+        warm: false,
+    };
     loop {
         iterations += 1;
-        let setup = flight_setup(mission, &tables, s, record);
+        let setup = flight_setup(mission, tables, s, record);
         let (traj, log) = fly_logged(&setup);
         let mut flown = insert(mission, &setup, traj);
         if flown.traj.failure.is_some() {
             flown.traj.digest = log.digest();
-            return summarize(mission, s, iterations, false, flown);
+            let ev = summarize(mission, s, iterations, false, flown);
+            return (ev, end(s, slope, iterations, false));
         }
         let (lh2, lox) = (flown.lh2, flown.lox);
         let k_lh2 = (1.0 + p.lh2_reserve()) * (1.0 + p.ullage_fraction);
@@ -109,10 +206,14 @@ pub fn evaluate_with(
         let g = math::pow(v_lh2, 1.0 / 3.0).max(math::pow(v_lox, 1.0 / 3.0));
         let residual = g - s;
         let volume_residual = v_lh2.max(v_lox) - s * s * s;
+        if let Some((s_prev, r_prev)) = previous {
+            slope = (volume_residual - r_prev) / (s - s_prev);
+        }
         let done = residual.abs() <= tol * s;
         if done || !g.is_finite() || iterations >= mission.sizing.max_iterations {
             flown.traj.digest = log.digest();
-            return summarize(mission, s, iterations, done, flown);
+            let ev = summarize(mission, s, iterations, done, flown);
+            return (ev, end(s, slope, iterations, done));
         }
         if residual > 0.0 {
             short = Some((s, residual));
@@ -130,13 +231,28 @@ pub fn evaluate_with(
                 if let Some(f) = feasible.take() {
                     let mut flown = f.flown;
                     flown.traj.digest = f.log.digest();
-                    return summarize(mission, f.s, iterations, true, flown);
+                    let ev = summarize(mission, f.s, iterations, true, flown);
+                    return (ev, end(f.s, slope, iterations, true));
                 }
             }
         }
         let mut s_next = match previous {
             Some((s_prev, r_prev)) => secant_step(s, volume_residual, s_prev, r_prev).unwrap_or(g),
-            None => first_step(s, volume_residual, v_lh2.max(v_lox)).unwrap_or(g),
+            None => {
+                let vol = v_lh2.max(v_lox);
+                let model = model_slope(s, vol);
+                let first = match warm_slope.and_then(|w| warm_step(s, volume_residual, w, model)) {
+                    Some((next, used)) => {
+                        slope = used;
+                        Some(next)
+                    }
+                    None => {
+                        slope = model;
+                        first_step(s, volume_residual, vol)
+                    }
+                };
+                first.unwrap_or(g)
+            }
         };
         if let Some((lo, hi)) = bracket {
             let width = hi - lo;
@@ -157,6 +273,29 @@ pub fn evaluate_with(
         previous = Some((s, volume_residual));
         s = s_next;
     }
+}
+
+/// The model slope `H′ = κ·v/s − 3s²` at (s, v) ([`first_step`]'s).
+fn model_slope(s: f64, v: f64) -> f64 {
+    PROPELLANT_SCALE_EXPONENT * v / s - 3.0 * s * s
+}
+
+/// The first step of a warm start from (s, H(s)) with the neighbour's slope `warm`, bounded
+/// to [s/2, 2·s], and the slope used; `None` (the caller takes the model slope's step) unless
+/// `warm` is finite, negative and within [`WARM_SLOPE_FACTOR`] of the model slope `model`, and
+/// the step finite.
+fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<(f64, f64)> {
+    let usable = warm.is_finite()
+        && warm < 0.0
+        && model < 0.0
+        && warm <= model / WARM_SLOPE_FACTOR
+        && warm >= model * WARM_SLOPE_FACTOR;
+    if !usable {
+        return None;
+    }
+    let next = s - h / warm;
+    next.is_finite()
+        .then(|| (next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR), warm))
 }
 
 /// The first step from (s, H(s)) with the model slope `H′ = κ·v/s − 3s²` (`v` the required
