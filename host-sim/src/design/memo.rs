@@ -45,12 +45,13 @@ impl Memo {
     pub fn evaluations(&self) -> u32 {
         self.evaluations
     }
-    /// The points without a record, each once, in the bit order of x.
-    pub fn missing(&self, points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    /// The points without a record, each once (the index in `points` of its first occurrence),
+    /// in the bit order of x.
+    pub fn missing(&self, points: &[Vec<f64>]) -> Vec<usize> {
         let mut seen = BTreeMap::new();
-        for p in points {
+        for (i, p) in points.iter().enumerate() {
             if !self.records.contains_key(&key(p)) {
-                seen.entry(key(p)).or_insert_with(|| p.clone());
+                seen.entry(key(p)).or_insert(i);
             }
         }
         seen.into_values().collect()

@@ -8,6 +8,46 @@
 //! results are bit-identical for any number of worker threads. A line-search trial is simulated
 //! together with the first [`SPECULATIVE`] points of its own finite-difference stencil (needed when
 //! the trial is accepted; `docs/performance.md`).
+//!
+//! # Warm starts
+//!
+//! A design's sizing loop ([`crate::mission::sizing`]) can start from a nearby design's sized
+//! vehicle ([`WarmStart`]: scale and last slope of the volume residual) instead of from
+//! `initial_scale`. Which start a point gets is fixed by its role in the SQP's sequence of calls:
+//!
+//! * the initial design: cold (as `ssto simulate`);
+//! * a gradient's stencil point `x ± h_i e_i` ([`sqp::Problem::evaluate`]): the base x is
+//!   obtained first (from the memo: it was the accepted line-search trial; at the start, the
+//!   initial design), then every stencil point starts from the base's scale and slope, the
+//!   scale shifted by the previous gradient's finite difference of the sized scale,
+//!   `∂s/∂x_i·(±h_i)` (the `ScaleModel` of the previous iterate; none at the first
+//!   gradient);
+//!
+//! What is not warm-started: the result's two recorded evaluations, the optimum and the
+//! initial design, which are re-evaluated cold (they are what `ssto simulate` gives for those
+//! designs; the optimum's payload can differ from the SQP's record of that point, the last
+//! line of the trace, within the sizing tolerance's effect, ≈ 1e-4 kg).
+//!
+//! **Determinism.** A sized mission is a fixed sequence of IEEE operations on its design and
+//! its start, so a record is a function of (x, start). A start is computed from records only
+//! (the base's, the previous gradient's stencil's) and from the point's role, never from
+//! whether some point happens to be in the memo, and the records are read and the starts
+//! computed serially, in the SQP's fixed call order; only the simulations of one call run in
+//! parallel, each independent of the others. By induction over the calls, every request is
+//! the same (x, start) for any number of worker threads. The memo keys on the bits of x
+//! alone: a design's record is that of its first request (a later request of the same x with
+//! another start is answered from the memo), and since the sequence of requests is fixed, so
+//! is which request was first. (Keying on x and start instead would evaluate one design
+//! twice, with different bits, in one gradient and the next line search.)
+//!
+//! **Resume.** The history records every evaluation with its sizing loop's end (scale, slope,
+//! converged; [`super::history`], format 3), bit-exact. A resumed run makes the same calls: the
+//! requests the interrupted run had answered are answered from the history with the same
+//! records, so the starts derived from them are the same bits, and the first request it had
+//! not answered is simulated from the start the uninterrupted run used. A batch cut in the
+//! middle (some of its records written) is the same: its starts were computed from records
+//! before the batch, its written points are replayed and the others simulated from those
+//! starts. Format-2 histories (records sized cold, without their sizing ends) are refused.
 
 use super::history::{History, HistoryError};
 use super::memo::Memo;
@@ -18,7 +58,7 @@ use super::progress::ProgressReporter;
 use super::sqp::{self, PointEval, SqpError, SqpStatus};
 use crate::mission::config::Mission;
 use crate::mission::evaluate::{evaluate, Evaluation};
-use crate::mission::sizing::WarmStart;
+pub use crate::mission::sizing::WarmStart;
 use guidance_core::DesignParameters;
 use std::path::PathBuf;
 
@@ -159,6 +199,64 @@ impl OptimizeResult {
 /// result the same bits whether a point was simulated speculatively or when it was needed.
 pub const SPECULATIVE: usize = 1;
 
+/// The largest change of the sized scale a [`ScaleModel`] predicts, relative to its base [-]:
+/// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
+/// it; the sizing loop converges from there or falls back to a cold start.
+pub const MAX_PREDICTED_CHANGE: f64 = 0.1;
+
+/// The sized scale around the last gradient's base point, to first order: `s(x) ≈ s_b +
+/// Σ_i ∂s/∂x_i·(x_i − x_b,i)`, the slopes being the stencil's finite differences of the sized
+/// scale (module docs, "Warm starts").
+#[derive(Debug, Clone)]
+struct ScaleModel {
+    /// Its sizing loop's end (s_b and the last slope of the volume residual).
+    warm: WarmStart,
+    /// ∂s/∂x_i (0 where a stencil point's sizing loop did not converge).
+    ds_dx: Vec<f64>,
+}
+
+impl ScaleModel {
+    /// The model of a gradient's stencil (`points[0]` the base, its records `recs`); None when
+    /// the base's sizing did not converge.
+    fn of(points: &[Vec<f64>], recs: &[Record]) -> Option<Self> {
+        let warm = recs.first()?.sizing.warm_start()?;
+        let x = points.first()?;
+        let ds_dx = (0..x.len())
+            .map(|i| {
+                let h = points[i + 1][i] - x[i];
+                match recs[i + 1].sizing.warm_start() {
+                    Some(w) if h != 0.0 => (w.scale - warm.scale) / h,
+                    _ => 0.0,
+                }
+            })
+            .collect();
+        Some(ScaleModel { warm, ds_dx })
+    }
+    /// The predicted change of s from `from` to `to`, bounded to ±[`MAX_PREDICTED_CHANGE`]·s_b.
+    fn change(&self, from: &[f64], to: &[f64]) -> f64 {
+        let mut ds = 0.0;
+        for ((g, a), b) in self.ds_dx.iter().zip(from).zip(to) {
+            ds += g * (b - a);
+        }
+        let bound = MAX_PREDICTED_CHANGE * self.warm.scale;
+        if ds.is_finite() {
+            ds.clamp(-bound, bound)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The warm start of a stencil point `p` of base `x` whose sizing ended in `base`: the base's
+/// scale shifted by the previous gradient's model (if any) and its slope.
+fn stencil_start(base: WarmStart, model: Option<&ScaleModel>, x: &[f64], p: &[f64]) -> WarmStart {
+    let ds = model.map_or(0.0, |m| m.change(x, p));
+    WarmStart {
+        scale: base.scale + ds,
+        slope: base.slope,
+    }
+}
+
 /// The SQP's view of the design problem: problem, memo, history and progress together.
 struct Optimizer<'a> {
     problem: DesignProblem<'a>,
@@ -170,24 +268,31 @@ struct Optimizer<'a> {
     write_error: Option<HistoryError>,
     /// Sizing flights of the designs requested so far.
     flights: u64,
+    /// The scale model of the last gradient ([`sqp::Problem::evaluate`]: the current iterate's).
+    model: Option<ScaleModel>,
 }
 
 impl Optimizer<'_> {
-    /// Records of many points: memo first, the rest simulated in parallel (each sizing loop
-    /// from `warm` if given), inserted (and written to the history) in the bit order of x.
-    fn records(&mut self, points: &[Vec<f64>], warm: Option<WarmStart>) -> Vec<Record> {
+    /// Records of many points: memo first, the rest simulated in parallel (point i's sizing
+    /// loop from `warm[i]`, cold where that is None or `warm` is shorter), inserted (and
+    /// written to the history) in the bit order of x.
+    fn records(&mut self, points: &[Vec<f64>], warm: &[Option<WarmStart>]) -> Vec<Record> {
         let first = self.memo.request(points);
         let missing = if self.write_error.is_some() {
             Vec::new()
         } else {
             self.memo.missing(points)
         };
-        let new = self.problem.simulate(&missing, warm);
-        for (p, r) in missing.iter().zip(new) {
-            if let Err(e) = self.history.append_eval(p, &r) {
+        let jobs: Vec<(&[f64], Option<WarmStart>)> = missing
+            .iter()
+            .map(|&i| (points[i].as_slice(), warm.get(i).copied().flatten()))
+            .collect();
+        let new = self.problem.simulate(&jobs);
+        for (&i, r) in missing.iter().zip(new) {
+            if let Err(e) = self.history.append_eval(&points[i], &r) {
                 self.write_error.get_or_insert(e);
             }
-            self.memo.insert(p, r);
+            self.memo.insert(&points[i], r);
         }
         let recs: Vec<Record> = points
             .iter()
@@ -209,17 +314,31 @@ impl sqp::Problem for Optimizer<'_> {
     }
     fn evaluate(&mut self, x: &[f64]) -> PointEval {
         let mut points = self.problem.fd_points(x);
-        let mut recs = self.records(&points, None);
+        // The base point first (in the memo already but at the start: the accepted trial), then
+        // its stencil sized from the base's sizing loop, shifted by the previous gradient's
+        // scale model (module docs, "Warm starts").
+        let base = self.records(&points[..1], &[]);
+        let warm = base.first().and_then(|r| r.sizing.warm_start());
+        let starts = |model: Option<&ScaleModel>, pts: &[Vec<f64>]| -> Vec<Option<WarmStart>> {
+            pts.iter()
+                .map(|p| warm.map(|w| stencil_start(w, model, x, p)))
+                .collect()
+        };
+        let stencil = starts(self.model.as_ref(), &points[1..]);
+        let mut recs = base;
+        recs.extend(self.records(&points[1..], &stencil));
         // A failed forward point: use the backward one instead.
         let retry = self.problem.backward_retries(x, &points, &recs);
         if !retry.is_empty() {
             let pts: Vec<Vec<f64>> = retry.iter().map(|r| r.1.clone()).collect();
-            let rr = self.records(&pts, None);
+            let back = starts(self.model.as_ref(), &pts);
+            let rr = self.records(&pts, &back);
             for ((i, xb), r) in retry.into_iter().zip(rr) {
                 points[i + 1] = xb;
                 recs[i + 1] = r;
             }
         }
+        self.model = ScaleModel::of(&points, &recs);
         self.problem.assemble(x, &points, &recs)
     }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
@@ -229,7 +348,7 @@ impl sqp::Problem for Optimizer<'_> {
         let mut points = self.problem.fd_points(x);
         points.truncate(1 + SPECULATIVE);
         let r = self
-            .records(&points, None)
+            .records(&points, &[])
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
@@ -270,12 +389,12 @@ pub fn optimize(
         progress: ProgressReporter::new(progress, options.max_iterations),
         write_error: None,
         flights: 0,
+        model: None,
     };
-    // Iteration 0: the initial design, with its finite-difference stencil (the SQP's first call
-    // needs it: simulated together, in parallel).
-    let stencil = opt.problem.fd_points(&x0);
+    // Iteration 0: the initial design, sized cold (its stencil follows in the SQP's first
+    // call, sized from it).
     let r0 = opt
-        .records(&stencil, None)
+        .records(&[x0.to_vec()], &[])
         .first()
         .copied()
         .unwrap_or(Record::FAILED);
@@ -330,6 +449,7 @@ pub fn gradient_at(mission: &Mission, x: &[f64]) -> PointEval {
         progress: ProgressReporter::new(&mut quiet, 0),
         write_error: None,
         flights: 0,
+        model: None,
     };
     sqp::Problem::evaluate(&mut opt, x)
 }

@@ -137,12 +137,12 @@ impl<'a> DesignProblem<'a> {
         m.design = unscale(x, &self.mission.design_parameters());
         m
     }
-    /// Evaluates the scaled points in parallel (one sized mission each, every sizing loop
-    /// from `warm` if given, else cold); results in order.
-    pub fn simulate(&self, points: &[Vec<f64>], warm: Option<WarmStart>) -> Vec<Record> {
+    /// Evaluates the scaled points in parallel (one sized mission each, its sizing loop from
+    /// its warm start if given, else cold); results in order.
+    pub fn simulate(&self, points: &[(&[f64], Option<WarmStart>)]) -> Vec<Record> {
         points
             .par_iter()
-            .map(|p| {
+            .map(|&(p, warm)| {
                 let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm);
                 Record::sized(&ev.summary, end)
             })

@@ -41,6 +41,23 @@
 //! the bracket has not halved (its far end can stay put while the iterates converge from one
 //! side). The reference mission sizes in 5 flights (`docs/performance.md`).
 //!
+//! # Warm start
+//!
+//! [`size`] can start from a nearby design's sized vehicle instead ([`WarmStart`]: its scale
+//! and the last slope of its volume residual, [`SizingEnd`]): the first flight at that scale,
+//! the first step Newton's with that slope instead of the model slope (where it is finite,
+//! negative and within a factor [`WARM_SLOPE_FACTOR`] of the model slope at the flight; else
+//! the model slope's step), then the same secant and safeguards. The optimizer sizes its
+//! finite-difference stencil and its line-search trials this way (`design::optimize`, "Warm
+//! starts"): a stencil point 0.01 of a range from its base sizes in about 3 flights instead of
+//! 5–6. The stopping rule is the same, so a warm-started design is sized to the same tolerance,
+//! but it may converge to another s within it than a cold start would (H is not smooth below
+//! ≈ 1e-5 of s: the burned propellant steps where an event moves by a guidance tick). A warm
+//! start whose loop does not converge within `max_iterations` (or meets a failed flight or a
+//! non-finite residual) falls back to the cold loop, whose result is returned, with the flights
+//! of both counted in [`SizingEnd::flights`]. Without a warm start the loop is the cold one bit
+//! for bit (`ssto simulate`, the goldens).
+//!
 //! Only the reported flight's trajectory digest is computed ([`crate::mission::flight::fly_logged`]
 //! logs the guidance inputs and commands of each flight; the last flight's log is digested).
 
