@@ -22,6 +22,11 @@
 //!   scale shifted by the previous gradient's finite difference of the sized scale,
 //!   `∂s/∂x_i·(±h_i)` (the `ScaleModel` of the previous iterate; none at the first
 //!   gradient);
+//! * a line-search trial and its speculative stencil points ([`sqp::Problem::values`]): from
+//!   the current iterate's scale and slope, the scale moved by the current gradient's model to
+//!   the point, `s_k + Σ_i ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to
+//!   ±[`MAX_PREDICTED_CHANGE`]·s_k). The current iterate is the point of the last gradient
+//!   (the SQP evaluates the gradient at every accepted point before its next line search).
 //!
 //! What is not warm-started: the result's two recorded evaluations, the optimum and the
 //! initial design, which are re-evaluated cold (they are what `ssto simulate` gives for those
@@ -209,6 +214,8 @@ pub const MAX_PREDICTED_CHANGE: f64 = 0.1;
 /// scale (module docs, "Warm starts").
 #[derive(Debug, Clone)]
 struct ScaleModel {
+    /// The base point x_b.
+    x: Vec<f64>,
     /// Its sizing loop's end (s_b and the last slope of the volume residual).
     warm: WarmStart,
     /// ∂s/∂x_i (0 where a stencil point's sizing loop did not converge).
@@ -220,7 +227,7 @@ impl ScaleModel {
     /// the base's sizing did not converge.
     fn of(points: &[Vec<f64>], recs: &[Record]) -> Option<Self> {
         let warm = recs.first()?.sizing.warm_start()?;
-        let x = points.first()?;
+        let x = points.first()?.clone();
         let ds_dx = (0..x.len())
             .map(|i| {
                 let h = points[i + 1][i] - x[i];
@@ -230,7 +237,7 @@ impl ScaleModel {
                 }
             })
             .collect();
-        Some(ScaleModel { warm, ds_dx })
+        Some(ScaleModel { x, warm, ds_dx })
     }
     /// The predicted change of s from `from` to `to`, bounded to ±[`MAX_PREDICTED_CHANGE`]·s_b.
     fn change(&self, from: &[f64], to: &[f64]) -> f64 {
@@ -243,6 +250,13 @@ impl ScaleModel {
             ds.clamp(-bound, bound)
         } else {
             0.0
+        }
+    }
+    /// The warm start at `x`: the predicted scale, the base's slope.
+    fn at(&self, x: &[f64]) -> WarmStart {
+        WarmStart {
+            scale: self.warm.scale + self.change(&self.x, x),
+            slope: self.warm.slope,
         }
     }
 }
@@ -344,11 +358,16 @@ impl sqp::Problem for Optimizer<'_> {
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
         // A line-search trial, with the first SPECULATIVE points of its finite-difference stencil
         // simulated beside it: when the trial is accepted (the usual case), its gradient needs
-        // them next, and on two cores they cost no wall time next to the trial itself.
+        // them next, and on two cores they cost no wall time next to the trial itself. Both are
+        // sized from the current iterate's scale model (module docs, "Warm starts").
         let mut points = self.problem.fd_points(x);
         points.truncate(1 + SPECULATIVE);
+        let starts: Vec<Option<WarmStart>> = points
+            .iter()
+            .map(|p| self.model.as_ref().map(|m| m.at(p)))
+            .collect();
         let r = self
-            .records(&points, &[])
+            .records(&points, &starts)
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
