@@ -71,6 +71,13 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
     );
     assert_eq!(r["iterations"], v["iterations"]);
     assert_eq!(r["evaluations"], v["evaluations"]);
+    // The warm starts of the resumed part came from the history's sizing ends: same flights.
+    assert_eq!(r["sizing_flights"], v["sizing_flights"]);
+    let trace = |d: &std::path::Path| -> serde_json::Value {
+        let text = std::fs::read_to_string(d.join("result.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()["trace"].clone()
+    };
+    assert_eq!(trace(&cut), trace(&dir));
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&cut);
 }
@@ -97,7 +104,7 @@ fn regress_optimizer_bits_identical_for_1_2_and_3_threads() {
             (
                 r.design,
                 r.optimum.summary.trajectory_digest,
-                r.evaluations,
+                (r.evaluations, r.sizing_flights),
                 r.optimum.summary.payload_kg.to_bits(),
                 r.trace
                     .iter()

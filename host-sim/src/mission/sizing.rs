@@ -370,6 +370,53 @@ mod tests {
     }
 
     #[test]
+    fn warm_step_takes_the_neighbours_slope_only_near_the_model_slope() {
+        // H = 0.01 at s = 1 with the neighbour's slope −4 (model slope −2): Newton with −4.
+        assert_eq!(
+            warm_step(1.0, 0.01, -4.0, -2.0),
+            Some((1.0 + 0.01 / 4.0, -4.0))
+        );
+        // Within a factor 2 either way of the model slope, inclusive.
+        assert!(warm_step(1.0, 0.01, -1.0, -2.0).is_some());
+        assert!(warm_step(1.0, 0.01, -0.99, -2.0).is_none());
+        assert!(warm_step(1.0, 0.01, -4.01, -2.0).is_none());
+        // Not a descent slope, not finite, or no model slope: the caller takes the model's step.
+        assert!(warm_step(1.0, 0.01, 2.0, -2.0).is_none());
+        assert!(warm_step(1.0, 0.01, f64::NAN, -2.0).is_none());
+        assert!(warm_step(1.0, 0.01, -2.0, 1.0).is_none());
+        // Bounded to a factor 2.
+        assert_eq!(warm_step(1.0, -10.0, -2.0, -2.0), Some((0.5, -2.0)));
+    }
+
+    #[test]
+    fn a_warm_start_is_offered_only_by_a_converged_loop() {
+        let end = SizingEnd {
+            scale: 1.02,
+            slope: -4.1,
+            flights: 5,
+            converged: true,
+            warm: false,
+        };
+        assert_eq!(
+            end.warm_start(),
+            Some(WarmStart {
+                scale: 1.02,
+                slope: -4.1
+            })
+        );
+        let unconverged = SizingEnd {
+            converged: false,
+            ..end
+        };
+        assert_eq!(unconverged.warm_start(), None);
+        let nan = SizingEnd {
+            scale: f64::NAN,
+            ..end
+        };
+        assert_eq!(nan.warm_start(), None);
+    }
+
+    #[test]
     fn secant_undefined_or_bounded() {
         assert_eq!(secant_step(1.0, 0.5, 2.0, 0.5), None);
         assert_eq!(secant_step(1.0, f64::NAN, 2.0, 0.5), None);
