@@ -103,8 +103,8 @@ pub struct WarmStart {
 pub struct SizingEnd {
     /// The sized scale s [-] (the evaluation's `vehicle_scale`).
     pub scale: f64,
-    /// The loop's last estimate of dH/ds [-]: the secant slope through its last two flights,
-    /// or with one flight the slope of its first step (NaN without one).
+    /// The loop's last estimate of dH/ds [-]: the secant slope through its last two flights
+    /// (NaN after a single flight: a neighbour started from it takes the model slope).
     pub slope: f64,
     /// Flights flown [-], every attempt counted (a warm start's and its cold fall-back's).
     pub flights: u32,
@@ -192,7 +192,8 @@ fn sizing_loop(
     let mut feasible: Option<Feasible> = None;
     // Bracket width before the previous step (for the bisection safeguard).
     let mut widths = [f64::INFINITY; 2];
-    // The latest slope estimate of H (reported, for a neighbour's warm start).
+    // The secant slope of H through the last two flights (reported, for a neighbour's warm
+    // start).
     let mut slope = f64::NAN;
     let mut iterations: u32 = 0;
     let end = |s: f64, slope: f64, iterations: u32, converged: bool| SizingEnd {
@@ -257,18 +258,10 @@ fn sizing_loop(
             Some((s_prev, r_prev)) => secant_step(s, volume_residual, s_prev, r_prev).unwrap_or(g),
             None => {
                 let vol = v_lh2.max(v_lox);
-                let model = model_slope(s, vol);
-                let first = match warm_slope.and_then(|w| warm_step(s, volume_residual, w, model)) {
-                    Some((next, used)) => {
-                        slope = used;
-                        Some(next)
-                    }
-                    None => {
-                        slope = model;
-                        first_step(s, volume_residual, vol)
-                    }
-                };
-                first.unwrap_or(g)
+                warm_slope
+                    .and_then(|w| warm_step(s, volume_residual, w, model_slope(s, vol)))
+                    .or_else(|| first_step(s, volume_residual, vol))
+                    .unwrap_or(g)
             }
         };
         if let Some((lo, hi)) = bracket {
@@ -298,10 +291,10 @@ fn model_slope(s: f64, v: f64) -> f64 {
 }
 
 /// The first step of a warm start from (s, H(s)) with the neighbour's slope `warm`, bounded
-/// to [s/2, 2·s], and the slope used; `None` (the caller takes the model slope's step) unless
+/// to [s/2, 2·s]; `None` (the caller takes the model slope's step) unless
 /// `warm` is finite, negative and within [`WARM_SLOPE_FACTOR`] of the model slope `model`, and
 /// the step finite.
-fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<(f64, f64)> {
+fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<f64> {
     let usable = warm.is_finite()
         && warm < 0.0
         && model < 0.0
@@ -312,7 +305,7 @@ fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<(f64, f64)> {
     }
     let next = s - h / warm;
     next.is_finite()
-        .then(|| (next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR), warm))
+        .then(|| next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR))
 }
 
 /// The first step from (s, H(s)) with the model slope `H′ = κ·v/s − 3s²` (`v` the required
@@ -372,10 +365,7 @@ mod tests {
     #[test]
     fn warm_step_takes_the_neighbours_slope_only_near_the_model_slope() {
         // H = 0.01 at s = 1 with the neighbour's slope −4 (model slope −2): Newton with −4.
-        assert_eq!(
-            warm_step(1.0, 0.01, -4.0, -2.0),
-            Some((1.0 + 0.01 / 4.0, -4.0))
-        );
+        assert_eq!(warm_step(1.0, 0.01, -4.0, -2.0), Some(1.0 + 0.01 / 4.0));
         // Within a factor 2 either way of the model slope, inclusive.
         assert!(warm_step(1.0, 0.01, -1.0, -2.0).is_some());
         assert!(warm_step(1.0, 0.01, -0.99, -2.0).is_none());
@@ -385,7 +375,7 @@ mod tests {
         assert!(warm_step(1.0, 0.01, f64::NAN, -2.0).is_none());
         assert!(warm_step(1.0, 0.01, -2.0, 1.0).is_none());
         // Bounded to a factor 2.
-        assert_eq!(warm_step(1.0, -10.0, -2.0, -2.0), Some((0.5, -2.0)));
+        assert_eq!(warm_step(1.0, -10.0, -2.0, -2.0), Some(0.5));
     }
 
     #[test]
