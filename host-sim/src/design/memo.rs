@@ -28,25 +28,30 @@ impl Memo {
             ..Memo::default()
         }
     }
-    /// Counts the points not requested before in this run.
-    pub fn request(&mut self, points: &[Vec<f64>]) {
-        for p in points {
+    /// Counts the points not requested before in this run; returns their indices in `points`
+    /// (the first of equal points).
+    pub fn request(&mut self, points: &[Vec<f64>]) -> Vec<usize> {
+        let mut new = Vec::new();
+        for (i, p) in points.iter().enumerate() {
             if self.requested.insert(key(p)) {
                 self.evaluations += 1;
+                new.push(i);
             }
         }
+        new
     }
     /// Distinct designs requested in this run (each a full sized mission, answered by a
     /// simulation or from a resumed history).
     pub fn evaluations(&self) -> u32 {
         self.evaluations
     }
-    /// The points without a record, each once, in the bit order of x.
-    pub fn missing(&self, points: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    /// The points without a record, each once (the index in `points` of its first occurrence),
+    /// in the bit order of x.
+    pub fn missing(&self, points: &[Vec<f64>]) -> Vec<usize> {
         let mut seen = BTreeMap::new();
-        for p in points {
+        for (i, p) in points.iter().enumerate() {
             if !self.records.contains_key(&key(p)) {
-                seen.entry(key(p)).or_insert_with(|| p.clone());
+                seen.entry(key(p)).or_insert(i);
             }
         }
         seen.into_values().collect()
