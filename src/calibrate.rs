@@ -25,8 +25,8 @@ pub enum CalibrateCmdError {
     /// The elasticity table cannot be made.
     #[error(transparent)]
     Elasticity(#[from] ElasticityError),
-    /// `--at FILE`: a `result.json` without a design value.
-    #[error("--at {path}: {message}")]
+    /// `--at FILE` / `--from FILE`: a `result.json` that cannot be read or has no design value.
+    #[error("design file {path}: {message} (expected table1, initial, a result.json of `ssto optimize` or a mission file)")]
     At {
         /// The file.
         path: PathBuf,

@@ -1,5 +1,5 @@
 //! `ssto optimize`: from the embedded initial design to the optimum (release builds only: a full
-//! optimization is ~450 sized missions; `.ci/run` runs this file with `--release`).
+//! optimization is ~300 sized missions; `.ci/run` runs this file with `--release`).
 //! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/tests/sqp_hs.rs`.
 
 use std::process::Command;
@@ -361,4 +361,42 @@ fn report_with_a_broken_pil_json_is_exit_2_naming_the_key() {
     assert!(err.contains("pil.json"), "{err}");
     assert!(!out.exists(), "no report on bad input");
     let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "ten sized missions: run with --release")]
+fn optimize_from_table1_keeps_the_missions_calibration_and_applies_set_on_top() {
+    let dir = tmp("from_table1");
+    let mission = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tables/stationary_mission.toml"
+    );
+    let v = ssto(&[
+        "optimize",
+        "--mission",
+        mission,
+        "--from",
+        "table1",
+        "--max-iterations",
+        "0",
+        "--set",
+        "sizing.max_iterations=1",
+        "--set",
+        "q_cruise_pa=85000",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    // No iteration: the result is the start, Table 1 with the --set on top (not the mission
+    // file's own [design], whose M_pull is 14.5 and THR 27.5).
+    let d = &v["design"];
+    assert_eq!(d["mach_pull"].as_f64(), Some(14.919), "{d}");
+    assert_eq!(d["thr"].as_f64(), Some(27.277), "{d}");
+    assert_eq!(d["q_cruise_pa"].as_f64(), Some(85_000.0), "{d}");
+    // The calibration is the --mission file's (the stationary fit), not the embedded one's.
+    let text = std::fs::read_to_string(dir.join("result.json")).unwrap();
+    let r: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let toml = r["mission_toml"].as_str().unwrap();
+    assert!(toml.contains("ramscramjet_isp = 1.53246"), "{toml}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! The optimization history `history.jsonl`: one JSON object a line, appended as the run goes,
 //! tied to its mission and checksummed.
 //!
-//! * The first line is the header `{"crc":…, "type":"header", "format":2,
+//! * The first line is the header `{"crc":…, "type":"header", "format":3,
 //!   "mission_fnv1a64":hex, "version":…}`: the FNV-1a 64 of the resolved mission TOML
 //!   ([`Mission::to_toml_string`], every section including `[calibration]` and the `--set`
 //!   overrides) and the program version ([`HistoryIdentity`]).
@@ -94,6 +94,20 @@ pub enum HistoryError {
         found: HistoryIdentity,
         /// This run's identity.
         expected: HistoryIdentity,
+    },
+    /// The header's format is not this version's (an older history, whose records do not
+    /// carry what a resumed run needs to rebuild its evaluations, e.g. the sizing ends).
+    #[error(
+        "{}:1: history format {found}, this ssto writes format {expected}: it cannot be resumed by this version; start a new run with --out",
+        path.display()
+    )]
+    OtherFormat {
+        /// The history file.
+        path: PathBuf,
+        /// The format in the file's header (as written).
+        found: String,
+        /// This version's format.
+        expected: u64,
     },
     /// A line's checksum does not match its text (altered, or copied from another run).
     #[error(
@@ -249,7 +263,14 @@ fn parse_history(
                 mission_fnv1a64: v["mission_fnv1a64"].as_str().unwrap_or("?").to_string(),
                 version: v["version"].as_str().unwrap_or("?").to_string(),
             };
-            if found != *id || v["format"] != FORMAT {
+            if v["format"] != FORMAT {
+                return Err(HistoryError::OtherFormat {
+                    path: path.to_path_buf(),
+                    found: v["format"].to_string(),
+                    expected: FORMAT,
+                });
+            }
+            if found != *id {
                 return Err(HistoryError::OtherMission {
                     path: path.to_path_buf(),
                     found,
@@ -503,5 +524,26 @@ mod tests {
         );
         let e = parse_history(path, &bad, &me).unwrap_err();
         assert!(matches!(e, HistoryError::Damaged { line: 2, .. }), "{e}");
+    }
+
+    #[test]
+    fn an_older_format_is_refused_by_its_format_not_as_another_mission() {
+        let path = Path::new("h.jsonl");
+        let me = id("0123456789abcdef");
+        let mut v = serde_json::json!({
+            "type": "header",
+            "format": 2,
+            "mission_fnv1a64": me.mission_fnv1a64,
+            "version": me.version,
+        });
+        let text = sealed("", &v);
+        let e = parse_history(path, &text, &me).unwrap_err();
+        assert!(
+            matches!(e, HistoryError::OtherFormat { ref found, expected: FORMAT, .. } if found == "2"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("format 2"), "{e}");
+        v["format"] = serde_json::json!(FORMAT);
+        assert!(parse_history(path, &sealed("", &v), &me).is_ok());
     }
 }
