@@ -26,8 +26,10 @@ pub enum CalibrateCmdError {
     #[error(transparent)]
     Elasticity(#[from] ElasticityError),
     /// `--at FILE` / `--from FILE`: a `result.json` that cannot be read or has no design value.
-    #[error("design file {path}: {message} (expected table1, initial, a result.json of `ssto optimize` or a mission file)")]
+    #[error("{option} {path}: {message} (expected table1, initial, a result.json of `ssto optimize` or a mission file)", path = path.display())]
     At {
+        /// The option that named the file (`--at`, `--from`).
+        option: &'static str,
         /// The file.
         path: PathBuf,
         /// What was wrong.
@@ -56,12 +58,18 @@ pub enum CalibrateCmdError {
 /// initial design), a `result.json` of `ssto optimize` (its `design`), or a mission file (its
 /// `[design]`).
 pub fn at_design(at: &str) -> Result<DesignParameters, CalibrateCmdError> {
+    design_named("--at", at)
+}
+
+/// [`at_design`] for the command-line option `option` (named in its errors).
+pub fn design_named(option: &'static str, at: &str) -> Result<DesignParameters, CalibrateCmdError> {
     match at {
         "table1" => Ok(host_sim::paper::DESIGN),
         "initial" => Ok(host_sim::design::optimize::INITIAL_DESIGN),
         file if file.ends_with(".json") => {
             let path = PathBuf::from(file);
             let err = |message: String| CalibrateCmdError::At {
+                option,
                 path: path.clone(),
                 message,
             };

@@ -138,7 +138,7 @@ pub fn load_initial(mission: &Option<PathBuf>, sets: &[String]) -> Result<Missio
 }
 
 /// The mission of [`load_initial`] (without `sets`) with its `[design]` replaced by the design
-/// named by `from` ([`crate::at_design`]: `table1`, `initial`, a `result.json` or a mission
+/// named by `from` ([`crate::design_named`]: `table1`, `initial`, a `result.json` or a mission
 /// file), then `sets` applied: `ssto optimize --from`.
 pub fn load_from(
     mission: &Option<PathBuf>,
@@ -146,7 +146,7 @@ pub fn load_from(
     sets: &[String],
 ) -> Result<Mission, crate::CalibrateCmdError> {
     let mut base = load_initial(mission, &[])?;
-    base.design = crate::at_design(from)?;
+    base.design = crate::design_named("--from", from)?;
     let text = base.to_toml_string()?;
     let origin = format!("<--from {from}>");
     Ok(Mission::from_toml_str(&text, &origin, sets)?)
