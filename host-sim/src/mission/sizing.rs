@@ -303,7 +303,11 @@ fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<f64> {
     if !usable {
         return None;
     }
-    let next = s - h / warm;
+    bounded(s, s - h / warm)
+}
+
+/// The step `next` from s bounded to [s/2, 2·s]; `None` when it is not finite.
+fn bounded(s: f64, next: f64) -> Option<f64> {
     next.is_finite()
         .then(|| next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR))
 }
@@ -312,16 +316,11 @@ fn warm_step(s: f64, h: f64, warm: f64, model: f64) -> Option<f64> {
 /// volume ratio v(s), module docs), bounded to [s/2, 2·s]; `None` unless that slope is negative
 /// and the step finite.
 fn first_step(s: f64, h: f64, v: f64) -> Option<f64> {
-    let slope = PROPELLANT_SCALE_EXPONENT * v / s - 3.0 * s * s;
+    let slope = model_slope(s, v);
     if slope.is_nan() || slope >= 0.0 {
         return None;
     }
-    let next = s - h / slope;
-    if next.is_finite() {
-        Some(next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR))
-    } else {
-        None
-    }
+    bounded(s, s - h / slope)
 }
 
 /// The secant step from (s, r) and (s_prev, r_prev), bounded to [s/2, 2·s]; `None` when it is
@@ -331,12 +330,7 @@ fn secant_step(s: f64, r: f64, s_prev: f64, r_prev: f64) -> Option<f64> {
     if dr == 0.0 {
         return None;
     }
-    let next = s - r * (s - s_prev) / dr;
-    if next.is_finite() {
-        Some(next.clamp(s / MAX_STEP_FACTOR, s * MAX_STEP_FACTOR))
-    } else {
-        None
-    }
+    bounded(s, s - r * (s - s_prev) / dr)
 }
 
 #[cfg(test)]

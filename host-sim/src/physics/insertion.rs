@@ -227,35 +227,25 @@ mod tests {
         let plain =
             burn_coast_burn(r, vr, vt, 20_000.0, 450.0, EARTH_EQUATORIAL_RADIUS_M, MU).unwrap();
         let ra = plain.orbit.apogee_radius_m;
-        let (same, t0) = burn_coast_burn_to(
-            r,
-            vr,
-            vt,
-            20_000.0,
-            450.0,
-            EARTH_EQUATORIAL_RADIUS_M,
-            ra,
-            MU,
-        )
-        .unwrap();
-        assert_eq!(same, plain);
-        assert_eq!(t0, 0.0);
-        // Continuous in the target: 1 m off costs a millimetre per second or so.
-        let dv = |target: f64| {
+        // The insertion from burnout speed components (vr, vt_m_s) into the orbit at `target_m`.
+        let to = |vt_m_s: f64, target_m: f64| {
             burn_coast_burn_to(
                 r,
                 vr,
-                vt,
+                vt_m_s,
                 20_000.0,
                 450.0,
                 EARTH_EQUATORIAL_RADIUS_M,
-                target,
+                target_m,
                 MU,
             )
             .unwrap()
-            .0
-            .circularization_dv_m_s
         };
+        let (same, t0) = to(vt, ra);
+        assert_eq!(same, plain);
+        assert_eq!(t0, 0.0);
+        // Continuous in the target: 1 m off costs a millimetre per second or so.
+        let dv = |target: f64| to(vt, target).0.circularization_dv_m_s;
         let base = plain.circularization_dv_m_s;
         assert!(
             (dv(ra + 1.0) - base).abs() < 2e-3,
@@ -266,17 +256,7 @@ mod tests {
         // faster reach apogees ≈ 0.83 km short and high; per km of error the insertion costs
         // ≈ 0.3 m/s more than from the exact state, either side.
         for dvt in [-0.25, 0.25] {
-            let (ins, _) = burn_coast_burn_to(
-                r,
-                vr,
-                vt + dvt,
-                20_000.0,
-                450.0,
-                EARTH_EQUATORIAL_RADIUS_M,
-                ra,
-                MU,
-            )
-            .unwrap();
+            let (ins, _) = to(vt + dvt, ra);
             let err_km = (ins.orbit.apogee_radius_m - ra) / 1000.0;
             let per_km = (ins.circularization_dv_m_s - base) / err_km.abs();
             println!("apogee error {err_km:+.3} km: {per_km:+.4} m/s per km");
