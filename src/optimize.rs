@@ -242,6 +242,7 @@ pub fn run_optimize(
         "iterations": r.iterations,
         "evaluations": r.evaluations,
         "sizing_flights": r.sizing_flights,
+        "probe_flights": r.probe_flights,
         "incumbent_iteration": r.incumbent,
         "trace": r.trace,
         "mission_toml": m.to_toml_string()?,

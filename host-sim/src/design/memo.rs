@@ -4,7 +4,7 @@
 //! by the gradient stencil, and a resumed run answers the evaluations of its history from here.
 //! `BTreeMap` order is the bit order of x: fixed, independent of threads and of hashing.
 
-use super::problem::Record;
+use super::problem::{Probe, Record};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The memo key of x: the bits of each entry.
@@ -63,5 +63,50 @@ impl Memo {
     /// The record of x, if any.
     pub fn get(&self, x: &[f64]) -> Option<Record> {
         self.records.get(&key(x)).copied()
+    }
+}
+
+/// The memo key of a probe of x at scale s: the bits of x, then those of s.
+pub fn probe_key(x: &[f64], s: f64) -> Vec<u64> {
+    let mut k = key(x);
+    k.push(s.to_bits());
+    k
+}
+
+/// Gradient probes (one flight of x at a fixed scale s) by the bits of (x, s), and the distinct
+/// probes requested in this run. Probes are not written to the history: a resumed run flies
+/// them again, to the same bits (a probe is a function of x and s alone).
+#[derive(Debug, Clone, Default)]
+pub struct ProbeMemo {
+    probes: BTreeMap<Vec<u64>, Probe>,
+    requested: BTreeSet<Vec<u64>>,
+}
+
+impl ProbeMemo {
+    /// Counts the probes not requested before in this run.
+    pub fn request(&mut self, jobs: &[(Vec<f64>, f64)]) -> u64 {
+        jobs.iter()
+            .filter(|(x, s)| self.requested.insert(probe_key(x, *s)))
+            .count() as u64
+    }
+    /// The probes without a result, each once (the index in `jobs` of its first occurrence), in
+    /// the bit order of (x, s).
+    pub fn missing(&self, jobs: &[(Vec<f64>, f64)]) -> Vec<usize> {
+        let mut seen = BTreeMap::new();
+        for (i, (x, s)) in jobs.iter().enumerate() {
+            let k = probe_key(x, *s);
+            if !self.probes.contains_key(&k) {
+                seen.entry(k).or_insert(i);
+            }
+        }
+        seen.into_values().collect()
+    }
+    /// Stores the probe of x at s.
+    pub fn insert(&mut self, x: &[f64], s: f64, p: Probe) {
+        self.probes.insert(probe_key(x, s), p);
+    }
+    /// The probe of x at s, if any.
+    pub fn get(&self, x: &[f64], s: f64) -> Option<Probe> {
+        self.probes.get(&probe_key(x, s)).copied()
     }
 }

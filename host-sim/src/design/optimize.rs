@@ -2,12 +2,46 @@
 //! ([`super::param`]), maximizing payload at fixed TOGW (the paper's main loop, Fig. 5).
 //!
 //! [`optimize`] wires the parts together: the [`DesignProblem`] (x → f, c and the FD stencil),
-//! the [`Memo`] (every evaluation once, keyed on the bits of x), the [`History`] file and the
-//! [`ProgressReporter`]. Cache look-ups and insertions and the history writes happen serially
-//! in the fixed point order, the simulations of one stencil in parallel (rayon), so the
-//! results are bit-identical for any number of worker threads. A line-search trial is simulated
-//! together with the first [`SPECULATIVE`] points of its own finite-difference stencil (needed when
-//! the trial is accepted; `docs/performance.md`).
+//! the [`Memo`] (every sized evaluation once, keyed on the bits of x; the gradient probes in a
+//! [`ProbeMemo`] keyed on x and the scale), the [`History`] file and the [`ProgressReporter`].
+//! Cache look-ups and insertions and the history writes happen serially in the fixed point
+//! order, the simulations of one batch in parallel (rayon), so the results are bit-identical
+//! for any number of worker threads.
+//!
+//! # Gradients
+//!
+//! f and c are functions of the *sized* mission: a point's vehicle scale s*(x) is the root of
+//! its tanks' volume residual H(x, s) = 0 (`mission::sizing`), which takes 3–7 flights. A
+//! gradient does not size its stencil. It flies each point once at a fixed scale (a *probe*,
+//! `mission::sizing::probe`) and carries the result to the scale its tanks need, to first
+//! order (the implicit function theorem on H):
+//!
+//! ```text
+//! H_s = (H(x, s(1+δ)) − H(x, s))/(s·δ)       V_s likewise, for V = payload, q_max, n_max, α_max
+//! lin(V)(p) = V(p) − V_s·H(p)/H_s             s*(p) ≈ s_p − H(p)/H_s
+//! V*(x + h e_i) ≈ V(x) + lin(V)(x + h e_i, s_i) − lin(V)(x, s)
+//! ```
+//!
+//! (δ = [`SCALE_STEP`], V(x) the base's sized record, s its sized scale). The two base probes
+//! at s and s(1+δ) and one probe per stencil point make 11 flights, all independent, instead
+//! of 9 sized stencil points of ≈ 3–4 flights each in turn. The derivatives in s are taken at
+//! the base, so a stencil point far from its own s* carries the cross term ∂²V/∂x∂s·h·Δs
+//! (3 % of the turboramjet inlet's derivative at the initial design, where Δs = 0.2 %): each
+//! stencil point is therefore probed at its predicted scale s_i = s + Σ ∂s/∂x_j·Δx_j from the
+//! last gradient's scale model, and the first gradient of a run, which has no model, probes its
+//! stencil twice (at s, then at the scales its first pass predicts; 20 flights).
+//! `host-sim/tests/probe_gradient.rs` checks the result against the sized stencil at the
+//! initial design: every derivative within 0.5 % (they agree to ≈ 1e-4). Where a base probe
+//! fails or H_s is not a descent slope, the gradient sizes its stencil as before (warm
+//! starts, below); a failed stencil probe is replaced by its backward probe, as a failed sized
+//! point is.
+//!
+//! The first line-search trial after a gradient has its own gradient's probes flown beside it
+//! (a trial's sizing loop is sequential: on two cores the probes cost little wall time next to
+//! it), at the scale the current scale model predicts for it; if the trial is accepted and its
+//! sized scale is within [`REPROBE`] of that prediction, its gradient uses them, else it probes
+//! at the sized scale. Probes are not written to the history: a resumed run flies them again,
+//! to the same bits.
 //!
 //! # Warm starts
 //!
@@ -16,17 +50,13 @@
 //! `initial_scale`. Which start a point gets is fixed by its role in the SQP's sequence of calls:
 //!
 //! * the initial design: cold (as `ssto simulate`);
-//! * a gradient's stencil point `x ± h_i e_i` ([`sqp::Problem::evaluate`]): the base x is
-//!   obtained first (from the memo: it was the accepted line-search trial; at the start, the
-//!   initial design), then every stencil point starts from the base's scale and slope, the
-//!   scale shifted by the previous gradient's finite difference of the sized scale,
-//!   `∂s/∂x_i·(±h_i)` (the `ScaleModel` of the previous iterate; none at the first
-//!   gradient);
-//! * a line-search trial and its speculative stencil points ([`sqp::Problem::values`]): from
-//!   the current iterate's scale and slope, the scale moved by the current gradient's model to
-//!   the point, `s_k + Σ_i ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to
-//!   ±[`MAX_PREDICTED_CHANGE`]·s_k). The current iterate is the point of the last gradient
-//!   (the SQP evaluates the gradient at every accepted point before its next line search).
+//! * a line-search trial ([`sqp::Problem::values`]): from the current iterate's scale and
+//!   slope, the scale moved by the current gradient's model to the point, `s_k + Σ_i
+//!   ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to ±[`MAX_PREDICTED_CHANGE`]·s_k). The current
+//!   iterate is the point of the last gradient (the SQP evaluates the gradient at every
+//!   accepted point before its next line search);
+//! * a sized stencil point `x ± h_i e_i` (where probing fails): from the base's scale and
+//!   slope, the scale shifted by the previous gradient's model, `∂s/∂x_i·(±h_i)`.
 //!
 //! What is not warm-started: the result's two recorded evaluations, the optimum and the
 //! initial design, which are re-evaluated cold (they are what `ssto simulate` gives for those
@@ -34,10 +64,11 @@
 //! line of the trace, within the sizing tolerance's effect, ≈ 1e-4 kg).
 //!
 //! **Determinism.** A sized mission is a fixed sequence of IEEE operations on its design and
-//! its start, so a record is a function of (x, start). A start is computed from records only
-//! (the base's, the previous gradient's stencil's) and from the point's role, never from
-//! whether some point happens to be in the memo, and the records are read and the starts
-//! computed serially, in the SQP's fixed call order; only the simulations of one call run in
+//! its start, so a record is a function of (x, start); a probe is a function of (x, s). A start
+//! or a probe's scale is computed from records only (the base's, the previous gradient's
+//! stencil's) and from the point's role in the sequence of calls (e.g. whether a trial is the
+//! first of its line search), never from whether some point happens to be in a memo, and the
+//! records are read and the starts computed serially, in the SQP's fixed call order; only the simulations of one call run in
 //! parallel, each independent of the others. By induction over the calls, every request is
 //! the same (x, start) for any number of worker threads. The memo keys on the bits of x
 //! alone: a design's record is that of its first request (a later request of the same x with
@@ -53,16 +84,19 @@
 //! middle (some of its records written) is the same: its starts were computed from records
 //! before the batch, its written points are replayed and the others simulated from those
 //! starts. Format-2 histories (records sized cold, without their sizing ends) are refused.
+//! The gradient probes are not in the history: a resumed run flies them again, at the scales
+//! derived from the same records, to the same bits.
 
 use super::history::{History, HistoryError};
-use super::memo::Memo;
+use super::memo::{key, Memo, ProbeMemo};
 use super::param::{scale, unscale};
 pub use super::problem::Record;
-use super::problem::{DesignProblem, N_CONSTRAINTS};
+use super::problem::{DesignProblem, Done, Job, Probe, N_CONSTRAINTS};
 use super::progress::ProgressReporter;
 use super::sqp::{self, PointEval, SqpError, SqpStatus};
 use crate::mission::config::Mission;
 use crate::mission::evaluate::{evaluate, Evaluation};
+use crate::mission::sizing::SizingEnd;
 pub use crate::mission::sizing::WarmStart;
 use guidance_core::DesignParameters;
 use std::path::PathBuf;
@@ -162,6 +196,8 @@ pub struct OptimizeResult {
     pub evaluations: u32,
     /// Flights of their sizing loops (a resumed run counts its history's flights too).
     pub sizing_flights: u64,
+    /// Gradient probe flights (one flight each, at a fixed scale; module docs, "Gradients").
+    pub probe_flights: u64,
     /// The optimum design.
     pub design: DesignParameters,
     /// The initial design.
@@ -198,11 +234,16 @@ impl OptimizeResult {
     }
 }
 
-/// Points of a line-search trial's finite-difference stencil simulated together with the trial
-/// ([`sqp::Problem::values`]): a fixed count, not the number of worker threads, so that the
-/// evaluations (and the history file) are the same for any thread count; the memo makes every
-/// result the same bits whether a point was simulated speculatively or when it was needed.
-pub const SPECULATIVE: usize = 1;
+/// The relative step of the scale probe [-]: a gradient's derivatives in the scale are
+/// forward differences between the base design flown at s and at s·(1 + `SCALE_STEP`) (module
+/// docs, "Gradients"). 1e-3 is above the ≈ 1e-5 roughness of the volume residual in s
+/// (`docs/performance.md`) and below the stencil's own scale changes (≈ 1e-3–1e-2).
+pub const SCALE_STEP: f64 = 1e-3;
+
+/// A line-search trial's speculative probes are used for its gradient only when its sized
+/// scale is within this fraction of the scale they were flown at [-]; else the gradient probes
+/// again at the sized scale (module docs, "Gradients").
+pub const REPROBE: f64 = 1e-3;
 
 /// The largest change of the sized scale a [`ScaleModel`] predicts, relative to its base [-]:
 /// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
@@ -284,6 +325,15 @@ struct Optimizer<'a> {
     flights: u64,
     /// The scale model of the last gradient ([`sqp::Problem::evaluate`]: the current iterate's).
     model: Option<ScaleModel>,
+    /// The gradient probes flown so far.
+    probes: ProbeMemo,
+    /// Probe flights requested so far.
+    probe_flights: u64,
+    /// A gradient was evaluated since the last line-search trial: the next trial is the first of
+    /// its line search, and its gradient probes are flown beside it.
+    fresh: bool,
+    /// The last speculated trial: its x (memo key) and the scale its probes were flown at.
+    speculated: Option<(Vec<u64>, f64)>,
 }
 
 impl Optimizer<'_> {
@@ -291,22 +341,55 @@ impl Optimizer<'_> {
     /// loop from `warm[i]`, cold where that is None or `warm` is shorter), inserted (and
     /// written to the history) in the bit order of x.
     fn records(&mut self, points: &[Vec<f64>], warm: &[Option<WarmStart>]) -> Vec<Record> {
+        self.batch(points, warm, &[]).0
+    }
+
+    /// The probes `(x, s)` (probe memo first, the rest flown in parallel).
+    fn probes(&mut self, jobs: &[(Vec<f64>, f64)]) -> Vec<Probe> {
+        self.batch(&[], &[], jobs).1
+    }
+
+    /// Sized records of `points` (as [`Self::records`]) and `probes`, the simulations of both
+    /// in one parallel batch (a trial's sizing loop beside its speculative probes).
+    fn batch(
+        &mut self,
+        points: &[Vec<f64>],
+        warm: &[Option<WarmStart>],
+        probes: &[(Vec<f64>, f64)],
+    ) -> (Vec<Record>, Vec<Probe>) {
         let first = self.memo.request(points);
-        let missing = if self.write_error.is_some() {
-            Vec::new()
+        self.probe_flights += self.probes.request(probes);
+        let (missing, missing_probes) = if self.write_error.is_some() {
+            (Vec::new(), Vec::new())
         } else {
-            self.memo.missing(points)
+            (self.memo.missing(points), self.probes.missing(probes))
         };
-        let jobs: Vec<(&[f64], Option<WarmStart>)> = missing
+        let mut jobs: Vec<Job> = missing
             .iter()
-            .map(|&i| (points[i].as_slice(), warm.get(i).copied().flatten()))
+            .map(|&i| Job::Size(points[i].as_slice(), warm.get(i).copied().flatten()))
             .collect();
-        let new = self.problem.simulate(&jobs);
-        for (&i, r) in missing.iter().zip(new) {
+        jobs.extend(
+            missing_probes
+                .iter()
+                .map(|&i| Job::Probe(probes[i].0.as_slice(), probes[i].1)),
+        );
+        let mut done = self.problem.run(&jobs).into_iter();
+        for &i in &missing {
+            let r = match done.next() {
+                Some(Done::Sized(r)) => r,
+                _ => Record::FAILED,
+            };
             if let Err(e) = self.history.append_eval(&points[i], &r) {
                 self.write_error.get_or_insert(e);
             }
             self.memo.insert(&points[i], r);
+        }
+        for &i in &missing_probes {
+            let p = match done.next() {
+                Some(Done::Probe(p)) => p,
+                _ => Probe::FAILED,
+            };
+            self.probes.insert(&probes[i].0, probes[i].1, p);
         }
         let recs: Vec<Record> = points
             .iter()
@@ -315,31 +398,85 @@ impl Optimizer<'_> {
         for i in first {
             self.flights += u64::from(recs[i].sizing.flights);
         }
-        recs
+        let probed = probes
+            .iter()
+            .map(|(x, s)| self.probes.get(x, *s).unwrap_or(Probe::FAILED))
+            .collect();
+        (recs, probed)
     }
-}
 
-impl sqp::Problem for Optimizer<'_> {
-    fn dim(&self) -> usize {
-        N
+    /// The probes of a gradient at `x` around scale `s`: the base at s and at s·(1 +
+    /// [`SCALE_STEP`]), then the stencil points of [`DesignProblem::fd_points`], each at s
+    /// moved by the last gradient's scale model (module docs, "Gradients").
+    fn probe_jobs(&self, x: &[f64], s: f64) -> Vec<(Vec<f64>, f64)> {
+        let points = self.problem.fd_points(x);
+        let mut jobs = vec![(x.to_vec(), s), (x.to_vec(), s * (1.0 + SCALE_STEP))];
+        jobs.extend(points.into_iter().skip(1).map(|p| {
+            let sp = self.stencil_scale(s, x, &p);
+            (p, sp)
+        }));
+        jobs
     }
-    fn n_ineq(&self) -> usize {
-        N_CONSTRAINTS
+
+    /// The scale a stencil point `p` of base `x` is probed at: s moved by the last gradient's
+    /// scale model ([`ScaleModel::change`]; s itself without a model).
+    fn stencil_scale(&self, s: f64, x: &[f64], p: &[f64]) -> f64 {
+        s + self.model.as_ref().map_or(0.0, |m| m.change(x, p))
     }
-    fn evaluate(&mut self, x: &[f64]) -> PointEval {
+
+    /// The gradient at `x` (sized record `base`) from probes at scale `s` (module docs,
+    /// "Gradients"); None where the base's probes fail or give no descent slope of H in s
+    /// (the caller sizes the stencil instead).
+    fn probe_gradient(&mut self, x: &[f64], base: Record, s: f64) -> Option<PointEval> {
+        let jobs = self.probe_jobs(x, s);
+        let mut pr = self.probes(&jobs);
+        let (p0, pu) = (pr[0], pr[1]);
+        let ds_probe = jobs[1].1 - s;
+        let h_s = (pu.volume_residual - p0.volume_residual) / ds_probe;
+        if !(p0.record.ok && pu.record.ok && h_s.is_finite() && h_s < 0.0) {
+            return None;
+        }
         let mut points = self.problem.fd_points(x);
-        // The base point first (in the memo already but at the start: the accepted trial), then
-        // its stencil sized from the base's sizing loop, shifted by the previous gradient's
-        // scale model (module docs, "Warm starts").
-        let base = self.records(&points[..1], &[]);
-        let warm = base.first().and_then(|r| r.sizing.warm_start());
+        // A failed forward probe: the backward one instead (as a sized stencil's retries).
+        let probe_recs: Vec<Record> = std::iter::once(base)
+            .chain(pr[2..].iter().map(|p| p.record))
+            .collect();
+        let retry = self.problem.backward_retries(x, &points, &probe_recs);
+        if !retry.is_empty() {
+            let back: Vec<(Vec<f64>, f64)> = retry
+                .iter()
+                .map(|r| (r.1.clone(), self.stencil_scale(s, x, &r.1)))
+                .collect();
+            let rp = self.probes(&back);
+            for ((i, xb), p) in retry.into_iter().zip(rp) {
+                points[i + 1] = xb;
+                pr[i + 2] = p;
+            }
+        }
+        let recs: Vec<Record> = std::iter::once(base)
+            .chain(
+                pr[2..]
+                    .iter()
+                    .map(|p| linearized(&base, &p0, &pu, ds_probe, h_s, p)),
+            )
+            .collect();
+        self.model = ScaleModel::of(&points, &recs);
+        Some(self.problem.assemble(x, &points, &recs))
+    }
+
+    /// The gradient at `x` (sized record `base`) from sized stencil points, each sized from
+    /// the base's sizing loop shifted by the previous gradient's scale model (module docs,
+    /// "Warm starts"): where probing is not possible.
+    fn sized_gradient(&mut self, x: &[f64], base: Record) -> PointEval {
+        let mut points = self.problem.fd_points(x);
+        let warm = base.sizing.warm_start();
         let starts = |model: Option<&ScaleModel>, pts: &[Vec<f64>]| -> Vec<Option<WarmStart>> {
             pts.iter()
                 .map(|p| warm.map(|w| stencil_start(w, model, x, p)))
                 .collect()
         };
         let stencil = starts(self.model.as_ref(), &points[1..]);
-        let mut recs = base;
+        let mut recs = vec![base];
         recs.extend(self.records(&points[1..], &stencil));
         // A failed forward point: use the backward one instead.
         let retry = self.problem.backward_retries(x, &points, &recs);
@@ -355,19 +492,108 @@ impl sqp::Problem for Optimizer<'_> {
         self.model = ScaleModel::of(&points, &recs);
         self.problem.assemble(x, &points, &recs)
     }
+}
+
+/// The sized record a stencil probe `p` stands for, to first order in the scale (module docs,
+/// "Gradients"). Each value V of a probe is carried to the scale its tanks need,
+/// `lin(V) = V − V_s·H/H_s` (H its volume residual; V_s and H_s the derivatives in s from the
+/// base's probes `p0` and `pu`, `ds_probe` apart), and the record is the base's sized record
+/// `base` plus `lin(V_p) − lin(V_0)`; its scale likewise, `s_b + (s_p − H_p/H_s) − (s_0 −
+/// H_0/H_s)`. A failed probe is a failed record.
+fn linearized(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64, p: &Probe) -> Record {
+    if !p.record.ok {
+        return Record::FAILED;
+    }
+    // The scale changes the tanks need from the probe's scale and from the base probe's.
+    let ds_p = -p.volume_residual / h_s;
+    let ds_0 = -p0.volume_residual / h_s;
+    let lin = |b: f64, v0: f64, vu: f64, v: f64| {
+        let v_s = (vu - v0) / ds_probe;
+        b + (v + v_s * ds_p) - (v0 + v_s * ds_0)
+    };
+    let (r, r0, ru) = (&p.record, &p0.record, &pu.record);
+    Record {
+        ok: true,
+        payload_kg: lin(base.payload_kg, r0.payload_kg, ru.payload_kg, r.payload_kg),
+        q_max_pa: lin(base.q_max_pa, r0.q_max_pa, ru.q_max_pa, r.q_max_pa),
+        n_max: lin(base.n_max, r0.n_max, ru.n_max, r.n_max),
+        alpha_max_deg: lin(
+            base.alpha_max_deg,
+            r0.alpha_max_deg,
+            ru.alpha_max_deg,
+            r.alpha_max_deg,
+        ),
+        sizing: SizingEnd {
+            scale: base.sizing.scale + (r.sizing.scale + ds_p) - (r0.sizing.scale + ds_0),
+            slope: base.sizing.slope,
+            flights: 1,
+            converged: true,
+            warm: true,
+        },
+    }
+}
+
+impl sqp::Problem for Optimizer<'_> {
+    fn dim(&self) -> usize {
+        N
+    }
+    fn n_ineq(&self) -> usize {
+        N_CONSTRAINTS
+    }
+    fn evaluate(&mut self, x: &[f64]) -> PointEval {
+        // The base point first (in the memo already but at the start: the accepted trial), then
+        // the gradient from probes at the scale its trial's speculative probes were flown at
+        // when that is close to its sized scale, else at the sized scale (module docs,
+        // "Gradients"); sized stencil points where probing fails.
+        let base = self
+            .records(&[x.to_vec()], &[])
+            .first()
+            .copied()
+            .unwrap_or(Record::FAILED);
+        let speculated = self.speculated.take();
+        self.fresh = true;
+        let Some(w) = base.sizing.warm_start().filter(|_| base.ok) else {
+            return self.sized_gradient(x, base);
+        };
+        let s = match speculated {
+            Some((k, s_p)) if k == key(x) && (s_p - w.scale).abs() <= REPROBE * w.scale => s_p,
+            _ => w.scale,
+        };
+        // Without a scale model (the first gradient) every stencil probe is flown at s, and its
+        // value's change with s is taken at the base: off by the cross term ∂²V/∂x∂s·h·Δs (3 %
+        // of the turboramjet inlet's derivative at the initial design). The first pass's model
+        // then moves each stencil probe to its predicted scale, and a second pass (the base's
+        // probes from the memo) leaves only the prediction's error in that term.
+        let passes = if self.model.is_none() { 2 } else { 1 };
+        let mut pe = None;
+        for _ in 0..passes {
+            pe = self.probe_gradient(x, base, s);
+            if pe.is_none() {
+                break;
+            }
+        }
+        match pe {
+            Some(pe) => pe,
+            None => self.sized_gradient(x, base),
+        }
+    }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
-        // A line-search trial, with the first SPECULATIVE points of its finite-difference stencil
-        // simulated beside it: when the trial is accepted (the usual case), its gradient needs
-        // them next, and on two cores they cost no wall time next to the trial itself. Both are
-        // sized from the current iterate's scale model (module docs, "Warm starts").
-        let mut points = self.problem.fd_points(x);
-        points.truncate(1 + SPECULATIVE);
-        let starts: Vec<Option<WarmStart>> = points
-            .iter()
-            .map(|p| self.model.as_ref().map(|m| m.at(p)))
-            .collect();
+        // A line-search trial, sized from the current iterate's scale model (module docs, "Warm
+        // starts"). The first trial of a line search (usually accepted early in a run) has its
+        // gradient's probes flown beside it, at the model's scale for it: on two cores they
+        // cost little wall time next to the trial's sequential sizing loop.
+        let start = self.model.as_ref().map(|m| m.at(x));
+        let speculate = std::mem::take(&mut self.fresh);
+        let probes = match start {
+            Some(w) if speculate => {
+                self.speculated = Some((key(x), w.scale));
+                self.probe_jobs(x, w.scale)
+            }
+            _ => Vec::new(),
+        };
         let r = self
-            .records(&points, &starts)
+            .batch(&[x.to_vec()], &[start], &probes)
+            .0
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
@@ -409,6 +635,10 @@ pub fn optimize(
         write_error: None,
         flights: 0,
         model: None,
+        probes: ProbeMemo::default(),
+        probe_flights: 0,
+        fresh: false,
+        speculated: None,
     };
     // Iteration 0: the initial design, sized cold (its stencil follows in the SQP's first
     // call, sized from it).
@@ -447,6 +677,7 @@ pub fn optimize(
         iterations: out.iterations,
         evaluations: opt.memo.evaluations(),
         sizing_flights: opt.flights,
+        probe_flights: opt.probe_flights,
         design,
         initial_design,
         initial,
@@ -456,19 +687,57 @@ pub fn optimize(
     })
 }
 
-/// The objective, constraints and their finite-difference derivatives at scaled point `x` (one
-/// base evaluation plus the nine perturbed ones, in parallel, no memo from earlier calls): the
-/// unit of work of one SQP gradient, for benchmarks.
-pub fn gradient_at(mission: &Mission, x: &[f64]) -> PointEval {
-    let mut quiet = |_: &Progress| {};
-    let mut opt = Optimizer {
+/// A fresh optimizer of `mission` without history or progress output (the benchmarks' and
+/// tests' entry points below).
+fn bare<'a>(mission: &'a Mission, quiet: &'a mut dyn FnMut(&Progress)) -> Optimizer<'a> {
+    Optimizer {
         problem: DesignProblem::new(mission),
         memo: Memo::default(),
         history: History::none(),
-        progress: ProgressReporter::new(&mut quiet, 0),
+        progress: ProgressReporter::new(quiet, 0),
         write_error: None,
         flights: 0,
         model: None,
-    };
-    sqp::Problem::evaluate(&mut opt, x)
+        probes: ProbeMemo::default(),
+        probe_flights: 0,
+        fresh: false,
+        speculated: None,
+    }
+}
+
+/// The objective, constraints and their derivatives at scaled point `x` as the optimizer's
+/// gradient computes them (no memo from earlier calls): the base sized cold, then the probes at
+/// its sized scale (module docs, "Gradients"; the sized stencil where probing fails). The unit
+/// of work of one SQP gradient, for benchmarks; with its flights (sizing, probes).
+pub fn gradient_at(mission: &Mission, x: &[f64]) -> (PointEval, u64, u64) {
+    let mut quiet = |_: &Progress| {};
+    let mut opt = bare(mission, &mut quiet);
+    let pe = sqp::Problem::evaluate(&mut opt, x);
+    (pe, opt.flights, opt.probe_flights)
+}
+
+/// [`gradient_at`] evaluated twice at `x`, the second time with the first one's scale model
+/// (as at an iterate after the first, whose stencil probes start at their predicted scales):
+/// the second evaluation, with the flights of both.
+pub fn gradient_at_with_model(mission: &Mission, x: &[f64]) -> (PointEval, u64, u64) {
+    let mut quiet = |_: &Progress| {};
+    let mut opt = bare(mission, &mut quiet);
+    let _ = sqp::Problem::evaluate(&mut opt, x);
+    let pe = sqp::Problem::evaluate(&mut opt, x);
+    (pe, opt.flights, opt.probe_flights)
+}
+
+/// The same derivatives from the sized finite-difference stencil (every stencil point sized,
+/// warm-started from the base): what [`gradient_at`]'s probes stand for, to compare with it
+/// (tests); with its sizing flights.
+pub fn sized_gradient_at(mission: &Mission, x: &[f64]) -> (PointEval, u64) {
+    let mut quiet = |_: &Progress| {};
+    let mut opt = bare(mission, &mut quiet);
+    let base = opt
+        .records(&[x.to_vec()], &[])
+        .first()
+        .copied()
+        .unwrap_or(Record::FAILED);
+    let pe = opt.sized_gradient(x, base);
+    (pe, opt.flights)
 }

@@ -19,7 +19,7 @@
 use super::param::{unscale, DESIGN_PARAMS, N};
 use super::sqp::PointEval;
 use crate::mission::config::Mission;
-use crate::mission::evaluate::{evaluate_sized, Summary};
+use crate::mission::evaluate::{evaluate_probe, evaluate_sized, Summary};
 use crate::mission::sizing::{SizingEnd, WarmStart};
 use rayon::prelude::*;
 
@@ -116,6 +116,44 @@ impl Record {
     }
 }
 
+/// One flight of a design at a fixed vehicle scale, not sized: a gradient probe (`optimize`'s
+/// module docs, "Gradients").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    /// The evaluation of the vehicle at that scale (payload, peaks, status; `sizing.scale` the
+    /// scale flown, `sizing.converged` false).
+    pub record: Record,
+    /// Its volume residual H(s) = v(s) − s³ [-] (`mission::sizing`; NaN when the flight failed).
+    pub volume_residual: f64,
+}
+
+impl Probe {
+    /// A probe whose flight failed.
+    pub const FAILED: Probe = Probe {
+        record: Record::FAILED,
+        volume_residual: f64::NAN,
+    };
+}
+
+/// One simulation of a batch: a sized mission (from its warm start, cold without) or a probe
+/// at a fixed scale.
+#[derive(Debug, Clone, Copy)]
+pub enum Job<'a> {
+    /// Size and evaluate the scaled point.
+    Size(&'a [f64], Option<WarmStart>),
+    /// Fly the scaled point at the scale [-].
+    Probe(&'a [f64], f64),
+}
+
+/// The result of a [`Job`].
+#[derive(Debug, Clone, Copy)]
+pub enum Done {
+    /// A sized mission's record.
+    Sized(Record),
+    /// A probe.
+    Probe(Probe),
+}
+
 /// The design problem: the mission whose `[design]` is replaced by the unscaled design vector.
 #[derive(Debug, Clone, Copy)]
 pub struct DesignProblem<'a> {
@@ -137,14 +175,28 @@ impl<'a> DesignProblem<'a> {
         m.design = unscale(x, &self.mission.design_parameters());
         m
     }
-    /// Evaluates the scaled points in parallel (one sized mission each, its sizing loop from
-    /// its warm start if given, else cold); results in order.
-    pub fn simulate(&self, points: &[(&[f64], Option<WarmStart>)]) -> Vec<Record> {
-        points
-            .par_iter()
-            .map(|&(p, warm)| {
-                let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm);
-                Record::sized(&ev.summary, end)
+    /// Runs a batch of sized missions and probes in parallel; results in order.
+    pub fn run(&self, jobs: &[Job]) -> Vec<Done> {
+        jobs.par_iter()
+            .map(|&job| match job {
+                Job::Size(p, warm) => {
+                    let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm);
+                    Done::Sized(Record::sized(&ev.summary, end))
+                }
+                Job::Probe(p, s) => {
+                    let (ev, h) = evaluate_probe(&self.design_mission(p), s);
+                    let end = SizingEnd {
+                        scale: s,
+                        slope: f64::NAN,
+                        flights: 1,
+                        converged: false,
+                        warm: false,
+                    };
+                    Done::Probe(Probe {
+                        record: Record::sized(&ev.summary, end),
+                        volume_residual: h,
+                    })
+                }
             })
             .collect()
     }

@@ -38,7 +38,7 @@ use crate::mission::flight::{
     failed_trajectory, fly_with, Failure, FailureReason, FlightSetup, GuidanceLink,
     PhasePropellant, Sample, Trajectory,
 };
-use crate::mission::sizing::{evaluate_with, size, SizingEnd, WarmStart};
+use crate::mission::sizing::{evaluate_with, probe, size, SizingEnd, WarmStart};
 use crate::mission::tables::scale_column;
 use crate::physics::inlet::closed_inlet_coast_coefficient;
 use crate::physics::insertion::{burn_coast_burn_to, Insertion};
@@ -361,6 +361,19 @@ pub fn evaluate_sized(
             };
             (ev, end)
         }
+    }
+}
+
+/// One flight of `mission` at the fixed scale `s` with the embedded tables, not sized
+/// ([`crate::mission::sizing::probe`]): its evaluation and volume residual H(s) [-] (NaN when
+/// the flight failed or the tables do not load).
+pub fn evaluate_probe(mission: &Mission, s: f64) -> (Evaluation, f64) {
+    match guidance_core::reference::tables() {
+        Ok(raw) => probe(mission, &raw, s),
+        Err(_) => (
+            failed_evaluation(mission, s, (0, false), FailureReason::BadTables),
+            f64::NAN,
+        ),
     }
 }
 

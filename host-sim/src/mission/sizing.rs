@@ -78,10 +78,22 @@ pub const PROPELLANT_SCALE_EXPONENT: f64 = 1.0;
 /// A step that cuts |H| at least by this factor [-] is not bisected for a slow bracket.
 pub const FAST_REDUCTION: f64 = 0.1;
 
+/// A bracket across which F changes by at least this many times its width in s, `ΔF ≥
+/// STEP_SLOPE·Δs` [-], holds a step of F: the smooth slope is `F′ ≈ κ/3 − 1 = −2/3` (module docs).
+pub const STEP_SLOPE: f64 = 10.0;
+
+/// A bracket holding a step of F ([`STEP_SLOPE`]) closes once its width is at most this fraction
+/// of the feasible end's oversizing, `Δs ≤ STEP_WIDTH·|F_f|·s_f` [-]: every scale in the bracket
+/// is then within a tenth of that oversizing of the feasible end, and narrowing it further only
+/// locates the step.
+pub const STEP_WIDTH: f64 = 0.1;
+
 /// A flight of the loop whose residual is negative (tanks larger than needed), kept as the
 /// bracket's feasible end.
 struct Feasible {
     s: f64,
+    /// F(s) < 0.
+    residual: f64,
     flown: Flown,
     log: StepLog,
 }
@@ -181,8 +193,6 @@ fn sizing_loop(
     s_start: f64,
     warm_slope: Option<f64>,
 ) -> (Evaluation, SizingEnd) {
-    let p = &mission.propellant;
-    let v = &mission.vehicle;
     let tol = mission.sizing.tolerance;
     let mut s = s_start;
     // The previous flight's (s, H(s)), for the secant.
@@ -213,14 +223,7 @@ fn sizing_loop(
             let ev = summarize(mission, s, iterations, false, flown);
             return (ev, end(s, slope, iterations, false));
         }
-        let (lh2, lox) = (flown.lh2, flown.lox);
-        let k_lh2 = (1.0 + p.lh2_reserve()) * (1.0 + p.ullage_fraction);
-        let k_lox = (1.0 + p.lox_reserve()) * (1.0 + p.ullage_fraction);
-        // Required tank volumes over the reference ones: the cubes of the scales that hold them.
-        let v_lh2 =
-            lh2 * k_lh2 / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3);
-        let v_lox =
-            lox * k_lox / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3);
+        let (v_lh2, v_lox) = required_volumes(mission, &flown);
         let g = math::pow(v_lh2, 1.0 / 3.0).max(math::pow(v_lox, 1.0 / 3.0));
         let residual = g - s;
         let volume_residual = v_lh2.max(v_lox) - s * s * s;
@@ -236,16 +239,25 @@ fn sizing_loop(
         if residual > 0.0 {
             short = Some((s, residual));
         } else {
-            feasible = Some(Feasible { s, flown, log });
+            feasible = Some(Feasible {
+                s,
+                residual,
+                flown,
+                log,
+            });
         }
         let bracket = match (short, &feasible) {
             (Some((sa, _)), Some(f)) => Some((sa.min(f.s), sa.max(f.s))),
             _ => None,
         };
-        if let (Some((lo, hi)), Some(f)) = (bracket, &feasible) {
-            // F changes sign within tol·s but never gets within it: a step of F (an event of the
-            // flight moving by a guidance tick); the feasible end is the sized vehicle.
-            if hi - lo <= tol * f.s {
+        if let (Some((lo, hi)), Some((_, r_short)), Some(f)) = (bracket, short, &feasible) {
+            // F changes sign within tol·s but never gets within it, or across a step (an event
+            // of the flight moving by a guidance tick) that the bracket has narrowed to the
+            // feasible end's own oversizing: the feasible end is the sized vehicle.
+            let width = hi - lo;
+            let step = r_short - f.residual >= STEP_SLOPE * width
+                && width <= STEP_WIDTH * f.residual.abs() * f.s;
+            if width <= tol * f.s || step {
                 if let Some(f) = feasible.take() {
                     let mut flown = f.flown;
                     flown.traj.digest = f.log.digest();
@@ -283,6 +295,40 @@ fn sizing_loop(
         previous = Some((s, volume_residual));
         s = s_next;
     }
+}
+
+/// The tank volumes a flown mission needs over the reference ones, (LH2, LOX) [-]: the burned
+/// masses with reserve and ullage over density and the reference tank volume (module docs);
+/// their cube roots are the scales that hold them.
+fn required_volumes(mission: &Mission, flown: &Flown) -> (f64, f64) {
+    let p = &mission.propellant;
+    let v = &mission.vehicle;
+    let k_lh2 = (1.0 + p.lh2_reserve()) * (1.0 + p.ullage_fraction);
+    let k_lox = (1.0 + p.lox_reserve()) * (1.0 + p.ullage_fraction);
+    let v_lh2 =
+        flown.lh2 * k_lh2 / p.lh2_density_kg_m3 / (v.lh2_volume_fraction * v.reference_volume_m3);
+    let v_lox =
+        flown.lox * k_lox / p.lox_density_kg_m3 / (v.lox_volume_fraction * v.reference_volume_m3);
+    (v_lh2, v_lox)
+}
+
+/// One flight of `mission` at the fixed scale `s`, not sized (the optimizer's gradient probes,
+/// `design::optimize`, "Gradients"): the evaluation at s (payload, peaks and status of the
+/// vehicle at that scale, its tanks taken to what it burned, as in every evaluation) and the
+/// volume residual H(s) = v(s) − s³ [-] (module docs; NaN when the flight failed). The flight is
+/// the sizing loop's flight at s, bit for bit; no trajectory digest is taken.
+pub fn probe(mission: &Mission, raw: &OnboardTables, s: f64) -> (Evaluation, f64) {
+    let tables = calibrated_tables(mission, raw);
+    let setup = flight_setup(mission, &tables, s, false);
+    let (traj, _) = fly_logged(&setup);
+    let flown = insert(mission, &setup, traj);
+    let h = if flown.traj.failure.is_some() {
+        f64::NAN
+    } else {
+        let (v_lh2, v_lox) = required_volumes(mission, &flown);
+        v_lh2.max(v_lox) - s * s * s
+    };
+    (summarize(mission, s, 1, false, flown), h)
 }
 
 /// The model slope `H′ = κ·v/s − 3s²` at (s, v) ([`first_step`]'s).
