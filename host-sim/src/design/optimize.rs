@@ -36,12 +36,11 @@
 //! starts, below); a failed stencil probe is replaced by its backward probe, as a failed sized
 //! point is.
 //!
-//! The first line-search trial after a gradient has its own gradient's probes flown beside it
-//! (a trial's sizing loop is sequential: on two cores the probes cost little wall time next to
-//! it), at the scale the current scale model predicts for it; if the trial is accepted and its
-//! sized scale is within [`REPROBE`] of that prediction, its gradient uses them, else it probes
-//! at the sized scale. Probes are not written to the history: a resumed run flies them again,
-//! to the same bits.
+//! Probes are not written to the history: a resumed run flies them again, to the same bits.
+//! (Flying a trial's gradient probes beside its sequential sizing loop, at the scale the model
+//! predicts for it, was tried and dropped: on the embedded mission the first trial of a line
+//! search was accepted in 5 of 35 line searches, and its sized scale was then 3e-4–5e-3 away
+//! from the prediction, so the probes were never usable.)
 //!
 //! # Warm starts
 //!
@@ -66,8 +65,8 @@
 //! **Determinism.** A sized mission is a fixed sequence of IEEE operations on its design and
 //! its start, so a record is a function of (x, start); a probe is a function of (x, s). A start
 //! or a probe's scale is computed from records only (the base's, the previous gradient's
-//! stencil's) and from the point's role in the sequence of calls (e.g. whether a trial is the
-//! first of its line search), never from whether some point happens to be in a memo, and the
+//! stencil's) and from the point's role in the sequence of calls, never from whether some
+//! point happens to be in a memo, and the
 //! records are read and the starts computed serially, in the SQP's fixed call order; only the simulations of one call run in
 //! parallel, each independent of the others. By induction over the calls, every request is
 //! the same (x, start) for any number of worker threads. The memo keys on the bits of x
@@ -88,7 +87,7 @@
 //! derived from the same records, to the same bits.
 
 use super::history::{History, HistoryError};
-use super::memo::{key, Memo, ProbeMemo};
+use super::memo::{Memo, ProbeMemo};
 use super::param::{scale, unscale};
 pub use super::problem::Record;
 use super::problem::{DesignProblem, Done, Job, Probe, N_CONSTRAINTS};
@@ -240,11 +239,6 @@ impl OptimizeResult {
 /// (`docs/performance.md`) and below the stencil's own scale changes (≈ 1e-3–1e-2).
 pub const SCALE_STEP: f64 = 1e-3;
 
-/// A line-search trial's speculative probes are used for its gradient only when its sized
-/// scale is within this fraction of the scale they were flown at [-]; else the gradient probes
-/// again at the sized scale (module docs, "Gradients").
-pub const REPROBE: f64 = 1e-3;
-
 /// The largest change of the sized scale a [`ScaleModel`] predicts, relative to its base [-]:
 /// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
 /// it; the sizing loop converges from there or falls back to a cold start.
@@ -329,11 +323,6 @@ struct Optimizer<'a> {
     probes: ProbeMemo,
     /// Probe flights requested so far.
     probe_flights: u64,
-    /// A gradient was evaluated since the last line-search trial: the next trial is the first of
-    /// its line search, and its gradient probes are flown beside it.
-    fresh: bool,
-    /// The last speculated trial: its x (memo key) and the scale its probes were flown at.
-    speculated: Option<(Vec<u64>, f64)>,
 }
 
 impl Optimizer<'_> {
@@ -350,7 +339,7 @@ impl Optimizer<'_> {
     }
 
     /// Sized records of `points` (as [`Self::records`]) and `probes`, the simulations of both
-    /// in one parallel batch (a trial's sizing loop beside its speculative probes).
+    /// in one parallel batch.
     fn batch(
         &mut self,
         points: &[Vec<f64>],
@@ -542,23 +531,17 @@ impl sqp::Problem for Optimizer<'_> {
     }
     fn evaluate(&mut self, x: &[f64]) -> PointEval {
         // The base point first (in the memo already but at the start: the accepted trial), then
-        // the gradient from probes at the scale its trial's speculative probes were flown at
-        // when that is close to its sized scale, else at the sized scale (module docs,
-        // "Gradients"); sized stencil points where probing fails.
+        // the gradient from probes around its sized scale (module docs, "Gradients"); sized
+        // stencil points where probing fails.
         let base = self
             .records(&[x.to_vec()], &[])
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
-        let speculated = self.speculated.take();
-        self.fresh = true;
         let Some(w) = base.sizing.warm_start().filter(|_| base.ok) else {
             return self.sized_gradient(x, base);
         };
-        let s = match speculated {
-            Some((k, s_p)) if k == key(x) && (s_p - w.scale).abs() <= REPROBE * w.scale => s_p,
-            _ => w.scale,
-        };
+        let s = w.scale;
         // Without a scale model (the first gradient) every stencil probe is flown at s, and its
         // value's change with s is taken at the base: off by the cross term ∂²V/∂x∂s·h·Δs (3 %
         // of the turboramjet inlet's derivative at the initial design). The first pass's model
@@ -579,21 +562,10 @@ impl sqp::Problem for Optimizer<'_> {
     }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
         // A line-search trial, sized from the current iterate's scale model (module docs, "Warm
-        // starts"). The first trial of a line search (usually accepted early in a run) has its
-        // gradient's probes flown beside it, at the model's scale for it: on two cores they
-        // cost little wall time next to the trial's sequential sizing loop.
+        // starts").
         let start = self.model.as_ref().map(|m| m.at(x));
-        let speculate = std::mem::take(&mut self.fresh);
-        let probes = match start {
-            Some(w) if speculate => {
-                self.speculated = Some((key(x), w.scale));
-                self.probe_jobs(x, w.scale)
-            }
-            _ => Vec::new(),
-        };
         let r = self
-            .batch(&[x.to_vec()], &[start], &probes)
-            .0
+            .records(&[x.to_vec()], &[start])
             .first()
             .copied()
             .unwrap_or(Record::FAILED);
@@ -637,8 +609,6 @@ pub fn optimize(
         model: None,
         probes: ProbeMemo::default(),
         probe_flights: 0,
-        fresh: false,
-        speculated: None,
     };
     // Iteration 0: the initial design, sized cold (its stencil follows in the SQP's first
     // call, sized from it).
@@ -700,8 +670,6 @@ fn bare<'a>(mission: &'a Mission, quiet: &'a mut dyn FnMut(&Progress)) -> Optimi
         model: None,
         probes: ProbeMemo::default(),
         probe_flights: 0,
-        fresh: false,
-        speculated: None,
     }
 }
 
