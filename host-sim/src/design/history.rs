@@ -1,18 +1,19 @@
 //! The optimization history `history.jsonl`: one JSON object a line, appended as the run goes,
 //! tied to its mission and checksummed.
 //!
-//! * The first line is the header `{"crc":…, "type":"header", "format":3,
+//! * The first line is the header `{"crc":…, "type":"header", "format":4,
 //!   "mission_fnv1a64":hex, "version":…}`: the FNV-1a 64 of the resolved mission TOML
 //!   ([`Mission::to_toml_string`], every section including `[calibration]` and the `--set`
 //!   overrides) and the program version ([`HistoryIdentity`]).
 //! * `{"crc":…, "type":"eval", "x":[hex…], "ok":…, "payload_kg":hex, "q_max_pa":hex,
 //!   "n_max":hex, "alpha_max_deg":hex, "scale":hex, "slope":hex, "flights":…,
-//!   "sizing_converged":…, "warm":…, "payload_kg_value":…}` for every new evaluation; floats
-//!   as the 16 hex digits of their bits, so a replay is exact. `scale`, `slope` and
-//!   `sizing_converged` are the end of the point's sizing loop: the warm start of the points
-//!   sized from it (`optimize`'s module docs, "Warm starts"), so a resumed run sizes its new
-//!   points from the same bits as the interrupted run did (format 3; format 2 had no sizing
-//!   fields and its cold-started records are refused).
+//!   "sizing_converged":…, "warm":…, "linearized":…, "payload_kg_value":…}` for every new
+//!   evaluation; floats as the 16 hex digits of their bits, so a replay is exact. `scale`,
+//!   `slope` and `sizing_converged` are the end of the point's sizing loop: the warm start of
+//!   the points sized from it (`optimize`'s module docs, "Warm starts"), so a resumed run sizes
+//!   its new points from the same bits as the interrupted run did; `linearized` marks a
+//!   line-search trial carried to its sized scale from a probe pair instead ("Trials"; format
+//!   4; format 3 had no such records, format 2 no sizing fields: both are refused).
 //! * `{"crc":…, "type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…,
 //!   "step":…, "evaluations":…}` for every SQP iteration (information only).
 //!
@@ -148,7 +149,7 @@ impl HistoryIdentity {
 }
 
 /// Format version of the header.
-const FORMAT: u64 = 3;
+const FORMAT: u64 = 4;
 /// Every line starts with this, then 16 hex digits and `",`.
 const CRC_PREFIX: &str = "{\"crc\":\"";
 /// Length of `{"crc":"<16 hex>",`.
@@ -316,7 +317,17 @@ fn parse_history(
                 warm: v["warm"].as_bool()?,
             })
         })();
-        let (Some(x), Some(ok), Some(p), Some(q), Some(nm), Some(a), Some(sizing)) = (
+        let linearized = v["linearized"].as_bool();
+        let (
+            Some(x),
+            Some(ok),
+            Some(p),
+            Some(q),
+            Some(nm),
+            Some(a),
+            Some(sizing),
+            Some(linearized),
+        ) = (
             x,
             v["ok"].as_bool(),
             unhex(&v["payload_kg"]),
@@ -324,7 +335,9 @@ fn parse_history(
             unhex(&v["n_max"]),
             unhex(&v["alpha_max_deg"]),
             sizing,
-        ) else {
+            linearized,
+        )
+        else {
             return Err(HistoryError::Malformed {
                 path: path.to_path_buf(),
                 line: n + 1,
@@ -339,6 +352,7 @@ fn parse_history(
                 n_max: nm,
                 alpha_max_deg: a,
                 sizing,
+                linearized,
             },
         );
     }
@@ -453,6 +467,7 @@ impl History {
             "flights": r.sizing.flights,
             "sizing_converged": r.sizing.converged,
             "warm": r.sizing.warm,
+            "linearized": r.linearized,
             "payload_kg_value": r.payload_kg,
         });
         self.append(&line)

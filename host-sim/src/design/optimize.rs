@@ -42,6 +42,29 @@
 //! search was accepted in 5 of 35 line searches, and its sized scale was then 3e-4–5e-3 away
 //! from the prediction, so the probes were never usable.)
 //!
+//! # Trials
+//!
+//! A line-search trial x needs f and c only, and a sizing loop is sequential (3–5 flights one
+//! after the other). The trial is instead flown as a pair of probes, at the scale s_p the
+//! current gradient's scale model predicts for it and at s_p(1 + δ), in parallel, and carried
+//! to its sized scale by one Newton step on H with the pair's own slope:
+//!
+//! ```text
+//! H_s = (H(x, s_p(1+δ)) − H(x, s_p))/(s_p·δ)     Δs = −H(x, s_p)/H_s
+//! s*(x) ≈ s_p + Δs                               V*(x) ≈ V(x, s_p) + V_s·Δs
+//! ```
+//!
+//! The error is of second order in the prediction's error Δs (the derivatives are the trial's
+//! own, so there is no cross term): 2.4e-3 kg and 0.50 kg against the sized payload for steps
+//! of 0.005 and 0.05 (scaled) from the initial design (`host-sim/tests/probe_gradient.rs`), and
+//! 7.5e-5 kg at the embedded run's optimum (the SQP's record of it against its cold
+//! re-evaluation). The record is marked `linearized` (its `sizing.scale` the Newton estimate,
+//! `sizing.slope` the pair's H_s, 2 flights) and is the base of the next gradient, whose probes
+//! fly around that scale. Where the pair is not usable (one probe failed, H_s not a descent
+//! slope, or |Δs| > [`LINEARIZED_MAX_CHANGE`]·s_p) the trial is sized as before; both probes
+//! failed make a failed trial (the line search steps back). The first gradient's base, the
+//! initial design, is sized cold; so are the result's two evaluations.
+//!
 //! # Warm starts
 //!
 //! A design's sizing loop ([`crate::mission::sizing`]) can start from a nearby design's sized
@@ -49,8 +72,8 @@
 //! `initial_scale`. Which start a point gets is fixed by its role in the SQP's sequence of calls:
 //!
 //! * the initial design: cold (as `ssto simulate`);
-//! * a line-search trial ([`sqp::Problem::values`]): from the current iterate's scale and
-//!   slope, the scale moved by the current gradient's model to the point, `s_k + Σ_i
+//! * a line-search trial ([`sqp::Problem::values`]) whose probe pair is not usable ("Trials"):
+//!   from the current iterate's scale and slope, the scale moved by the current gradient's model to the point, `s_k + Σ_i
 //!   ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to ±[`MAX_PREDICTED_CHANGE`]·s_k). The current
 //!   iterate is the point of the last gradient (the SQP evaluates the gradient at every
 //!   accepted point before its next line search);
@@ -67,8 +90,8 @@
 //! or a probe's scale is computed from records only (the base's, the previous gradient's
 //! stencil's) and from the point's role in the sequence of calls, never from whether some
 //! point happens to be in a memo, and the
-//! records are read and the starts computed serially, in the SQP's fixed call order; only the simulations of one call run in
-//! parallel, each independent of the others. By induction over the calls, every request is
+//! records are read and the starts computed serially, in the SQP's fixed call order; only the
+//! simulations of one call run in parallel, each independent of the others. By induction over the calls, every request is
 //! the same (x, start) for any number of worker threads. The memo keys on the bits of x
 //! alone: a design's record is that of its first request (a later request of the same x with
 //! another start is answered from the memo), and since the sequence of requests is fixed, so
@@ -76,13 +99,14 @@
 //! twice, with different bits, in one gradient and the next line search.)
 //!
 //! **Resume.** The history records every evaluation with its sizing loop's end (scale, slope,
-//! converged; [`super::history`], format 3), bit-exact. A resumed run makes the same calls: the
+//! converged, linearized; [`super::history`], format 4), bit-exact. A resumed run makes the same calls: the
 //! requests the interrupted run had answered are answered from the history with the same
 //! records, so the starts derived from them are the same bits, and the first request it had
 //! not answered is simulated from the start the uninterrupted run used. A batch cut in the
 //! middle (some of its records written) is the same: its starts were computed from records
 //! before the batch, its written points are replayed and the others simulated from those
-//! starts. Format-2 histories (records sized cold, without their sizing ends) are refused.
+//! starts. Older formats (2: records sized cold, without their sizing ends; 3: no linearized
+//! trials) are refused.
 //! The gradient probes are not in the history: a resumed run flies them again, at the scales
 //! derived from the same records, to the same bits.
 
@@ -239,7 +263,12 @@ impl OptimizeResult {
 /// (`docs/performance.md`) and below the stencil's own scale changes (≈ 1e-3–1e-2).
 pub const SCALE_STEP: f64 = 1e-3;
 
-/// The largest change of the sized scale a [`ScaleModel`] predicts, relative to its base [-]:
+/// The largest Newton step of a line-search trial's probe pair, relative to the probed scale
+/// [-]: beyond it the trial is sized instead (module docs, "Trials"; the linearization's error
+/// grows with the square of the step).
+pub const LINEARIZED_MAX_CHANGE: f64 = 1e-2;
+
+/// The largest change of the sized scale a `ScaleModel` predicts, relative to its base [-]:
 /// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
 /// it; the sizing loop converges from there or falls back to a cold start.
 pub const MAX_PREDICTED_CHANGE: f64 = 0.1;
@@ -394,6 +423,30 @@ impl Optimizer<'_> {
         (recs, probed)
     }
 
+    /// A line-search trial's record from the probe pair at `x`, scale `s` and s·(1 +
+    /// [`SCALE_STEP`]) (module docs, "Trials"), recorded in the memo and the history as `x`'s
+    /// evaluation; None (the caller sizes the trial) where the pair gives no descent slope of H,
+    /// one of its flights fails, or the Newton step exceeds [`LINEARIZED_MAX_CHANGE`]. Both
+    /// failing makes a failed record.
+    fn linearized_trial(&mut self, x: &[f64], s: f64) -> Option<Record> {
+        let su = s * (1.0 + SCALE_STEP);
+        // The pair's flights are the evaluation's (its record says 2), not gradient probes.
+        let probe_flights = self.probe_flights;
+        let pair = self.probes(&[(x.to_vec(), s), (x.to_vec(), su)]);
+        self.probe_flights = probe_flights;
+        let r = trial_record(&pair[0], &pair[1], su - s)?;
+        if !self.memo.request(&[x.to_vec()]).is_empty() {
+            self.flights += u64::from(r.sizing.flights);
+        }
+        if self.write_error.is_none() {
+            if let Err(e) = self.history.append_eval(x, &r) {
+                self.write_error.get_or_insert(e);
+            }
+        }
+        self.memo.insert(x, r);
+        Some(r)
+    }
+
     /// The probes of a gradient at `x` around scale `s`: the base at s and at s·(1 +
     /// [`SCALE_STEP`]), then the stencil points of [`DesignProblem::fd_points`], each at s
     /// moved by the last gradient's scale model (module docs, "Gradients").
@@ -483,6 +536,53 @@ impl Optimizer<'_> {
     }
 }
 
+/// The record a line-search trial's probe pair stands for (module docs, "Trials"): the values
+/// V of the probe `p0` at s carried to the scale its tanks need by one Newton step on H,
+/// `Δs = −H_0/H_s`, `V* = V_0 + V_s·Δs`, the derivatives in s from the pair (`pu` `ds_probe`
+/// above `p0`); a failed record when both probes failed; None when one did, H_s is not a
+/// descent slope, or |Δs| > [`LINEARIZED_MAX_CHANGE`]·s.
+fn trial_record(p0: &Probe, pu: &Probe, ds_probe: f64) -> Option<Record> {
+    let (r0, ru) = (&p0.record, &pu.record);
+    if !r0.ok && !ru.ok {
+        return Some(Record {
+            linearized: true,
+            sizing: SizingEnd {
+                flights: 2,
+                ..Record::FAILED.sizing
+            },
+            ..Record::FAILED
+        });
+    }
+    let h_s = (pu.volume_residual - p0.volume_residual) / ds_probe;
+    let s = r0.sizing.scale;
+    let ds = -p0.volume_residual / h_s;
+    let usable = r0.ok
+        && ru.ok
+        && h_s.is_finite()
+        && h_s < 0.0
+        && ds.is_finite()
+        && ds.abs() <= LINEARIZED_MAX_CHANGE * s;
+    if !usable {
+        return None;
+    }
+    let lin = |v0: f64, vu: f64| v0 + (vu - v0) / ds_probe * ds;
+    Some(Record {
+        ok: true,
+        payload_kg: lin(r0.payload_kg, ru.payload_kg),
+        q_max_pa: lin(r0.q_max_pa, ru.q_max_pa),
+        n_max: lin(r0.n_max, ru.n_max),
+        alpha_max_deg: lin(r0.alpha_max_deg, ru.alpha_max_deg),
+        sizing: SizingEnd {
+            scale: s + ds,
+            slope: h_s,
+            flights: 2,
+            converged: true,
+            warm: true,
+        },
+        linearized: true,
+    })
+}
+
 /// The sized record a stencil probe `p` stands for, to first order in the scale (module docs,
 /// "Gradients"). Each value V of a probe is carried to the scale its tanks need,
 /// `lin(V) = V − V_s·H/H_s` (H its volume residual; V_s and H_s the derivatives in s from the
@@ -519,6 +619,7 @@ fn linearized(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64, p:
             converged: true,
             warm: true,
         },
+        linearized: true,
     }
 }
 
@@ -561,14 +662,22 @@ impl sqp::Problem for Optimizer<'_> {
         }
     }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
-        // A line-search trial, sized from the current iterate's scale model (module docs, "Warm
-        // starts").
+        // A line-search trial: a pair of probes at the current iterate's scale model's
+        // prediction for it, carried to its sized scale by one Newton step (module docs,
+        // "Trials"); sized from that prediction where the pair cannot be used (warm starts).
         let start = self.model.as_ref().map(|m| m.at(x));
-        let r = self
-            .records(&[x.to_vec()], &[start])
-            .first()
-            .copied()
-            .unwrap_or(Record::FAILED);
+        let r = match (self.memo.get(x), start) {
+            (None, Some(w)) => self.linearized_trial(x, w.scale),
+            _ => None,
+        };
+        let r = match r {
+            Some(r) => r,
+            None => self
+                .records(&[x.to_vec()], &[start])
+                .first()
+                .copied()
+                .unwrap_or(Record::FAILED),
+        };
         let (f, c) = self.problem.f_c(&r);
         Some((f, c.to_vec()))
     }
@@ -695,6 +804,19 @@ pub fn gradient_at_with_model(mission: &Mission, x: &[f64]) -> (PointEval, u64, 
     (pe, opt.flights, opt.probe_flights)
 }
 
+/// A line-search trial at `x` after a gradient at `base` (module docs, "Trials"): its record
+/// (linearized from its probe pair, or sized where the pair is not usable), with the
+/// evaluation's flights. For tests: compare with the sized evaluation of `x`.
+pub fn trial_at(mission: &Mission, base: &[f64], x: &[f64]) -> (Record, u64) {
+    let mut quiet = |_: &Progress| {};
+    let mut opt = bare(mission, &mut quiet);
+    let _ = sqp::Problem::evaluate(&mut opt, base);
+    let before = opt.flights;
+    let _ = sqp::Problem::values(&mut opt, x);
+    let r = opt.memo.get(x).unwrap_or(Record::FAILED);
+    (r, opt.flights - before)
+}
+
 /// The same derivatives from the sized finite-difference stencil (every stencil point sized,
 /// warm-started from the base): what [`gradient_at`]'s probes stand for, to compare with it
 /// (tests); with its sizing flights.
@@ -708,4 +830,82 @@ pub fn sized_gradient_at(mission: &Mission, x: &[f64]) -> (PointEval, u64) {
         .unwrap_or(Record::FAILED);
     let pe = opt.sized_gradient(x, base);
     (pe, opt.flights)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A probe at scale `s` with volume residual `h` and payload `p` (peaks at fixed values).
+    fn probe(s: f64, h: f64, p: f64, ok: bool) -> Probe {
+        Probe {
+            record: Record {
+                ok,
+                payload_kg: p,
+                q_max_pa: 9.0e4,
+                n_max: 1.0,
+                alpha_max_deg: 9.0,
+                sizing: SizingEnd {
+                    scale: s,
+                    slope: f64::NAN,
+                    flights: 1,
+                    converged: false,
+                    warm: false,
+                },
+                linearized: false,
+            },
+            volume_residual: h,
+        }
+    }
+
+    #[test]
+    fn a_trial_pair_takes_one_newton_step_on_the_volume_residual() {
+        // H(s) = 0.01 − 2·(s − 1), payload 100 − 1000·(s − 1): the root is s = 1.005, where the
+        // payload is 95 (exact for lines, up to rounding).
+        let ds = 1e-3;
+        let r = trial_record(
+            &probe(1.0, 0.01, 100.0, true),
+            &probe(1.0 + ds, 0.01 - 2.0 * ds, 100.0 - 1000.0 * ds, true),
+            ds,
+        )
+        .unwrap();
+        assert!(r.ok && r.linearized && r.sizing.converged);
+        assert!((r.sizing.scale - 1.005).abs() < 1e-12, "{}", r.sizing.scale);
+        assert!((r.payload_kg - 95.0).abs() < 1e-9, "{}", r.payload_kg);
+        assert!((r.sizing.slope + 2.0).abs() < 1e-9);
+        assert_eq!(r.q_max_pa, 9.0e4);
+        assert_eq!(r.sizing.flights, 2);
+        // A residual that grows with s, a step beyond the bound, or one failed probe: sized.
+        // (H_s = −0.5 puts the root at 1.02, beyond LINEARIZED_MAX_CHANGE.)
+        let p0 = probe(1.0, 0.01, 100.0, true);
+        let up = probe(1.0 + ds, 0.01 + 2.0 * ds, 99.0, true);
+        assert!(trial_record(&p0, &up, ds).is_none());
+        let far = probe(1.0 + ds, 0.01 - 0.5 * ds, 99.0, true);
+        assert!(trial_record(&p0, &far, ds).is_none());
+        let failed = probe(1.0 + ds, f64::NAN, f64::NAN, false);
+        assert!(trial_record(&p0, &failed, ds).is_none());
+        // Both failed: a failed trial, not sized.
+        let both = trial_record(&failed, &failed, ds).unwrap();
+        assert!(!both.ok && both.linearized && both.sizing.warm_start().is_none());
+    }
+
+    #[test]
+    fn a_stencil_probe_is_carried_to_its_scale_relative_to_the_base_probe() {
+        // Base sized at s = 1 with payload 50; its probes at s = 1 (H = 0) and 1.001. A stencil
+        // probe at s = 1.002 with H = 0.01 and payload 60: its scale moves by −H/H_s = +0.005
+        // and its payload by −1000·0.005 = −5 from the probe's, relative to the base probe.
+        let ds = 1e-3;
+        let p0 = probe(1.0, 0.0, 50.0, true);
+        let pu = probe(1.0 + ds, -2.0 * ds, 50.0 - 1000.0 * ds, true);
+        let h_s = -2.0;
+        let mut base = p0.record;
+        base.sizing.converged = true;
+        let p = probe(1.002, 0.01, 60.0, true);
+        let r = linearized(&base, &p0, &pu, ds, h_s, &p);
+        assert!(r.ok && r.linearized);
+        assert!((r.payload_kg - 55.0).abs() < 1e-9, "{}", r.payload_kg);
+        assert!((r.sizing.scale - 1.007).abs() < 1e-12, "{}", r.sizing.scale);
+        let failed = probe(1.0, f64::NAN, f64::NAN, false);
+        assert!(!linearized(&base, &p0, &pu, ds, h_s, &failed).ok);
+    }
 }

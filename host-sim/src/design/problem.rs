@@ -54,6 +54,11 @@ pub struct Record {
     /// How its sizing loop ended: the scale and slope a neighbour's warm start takes, the
     /// flights it cost (`optimize`'s module docs, "Warm starts").
     pub sizing: SizingEnd,
+    /// Not sized by the loop but carried to its sized scale from a pair of probes, to second
+    /// order in the scale prediction's error (a line-search trial, `optimize`'s module docs,
+    /// "Trials"): `sizing.scale` is the Newton estimate of the sized scale, `sizing.slope` the
+    /// pair's dH/ds, `sizing.flights` 2.
+    pub linearized: bool,
 }
 
 impl Record {
@@ -71,6 +76,7 @@ impl Record {
             converged: false,
             warm: false,
         },
+        linearized: false,
     };
 
     /// The record of a mission summary (its sizing from the summary, without a slope).
@@ -95,6 +101,7 @@ impl Record {
             n_max: s.max_load_factor,
             alpha_max_deg: s.max_alpha_deg,
             sizing,
+            linearized: false,
         }
     }
     /// Objective f (to minimize, [-]) and constraints c (≥ 0 feasible, [-]) for `mission`'s
