@@ -22,7 +22,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("mission/evaluation", |b| {
         b.iter(|| black_box(evaluate(black_box(&m), false)))
     });
-    // One SQP gradient: the base design and its nine finite-difference perturbations, in parallel.
+    // One SQP gradient as the optimizer's first: the base design sized cold, then its probes (the
+    // base at two scales, the nine stencil points twice: at the base's scale and at their
+    // predicted scales), in parallel.
     let mut mi = m;
     mi.design = host_sim::design::optimize::INITIAL_DESIGN;
     let x0 = host_sim::design::param::scale(&host_sim::design::optimize::INITIAL_DESIGN);

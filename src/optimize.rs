@@ -279,12 +279,13 @@ pub fn run_optimize(
         println!("{}", serde_json::to_string_pretty(&v).map_err(json_out)?);
     } else {
         println!(
-            "ssto optimize: {} ({}) after {} iterations, {} evaluations ({} sizing flights); payload {:.0} kg (initial {:.0} kg, x{:.2})\n",
+            "ssto optimize: {} ({}) after {} iterations, {} evaluations ({} flights, {} gradient probe flights); payload {:.0} kg (initial {:.0} kg, x{:.2})\n",
             r.status,
             r.status_detail(),
             r.iterations,
             r.evaluations,
             r.sizing_flights,
+            r.probe_flights,
             r.optimum.summary.payload_kg,
             r.initial.summary.payload_kg,
             r.optimum.summary.payload_kg / r.initial.summary.payload_kg

@@ -1,5 +1,5 @@
 //! `ssto optimize`: from the embedded initial design to the optimum (release builds only: a full
-//! optimization is ~300 sized missions; `.ci/run` runs this file with `--release`).
+//! optimization is ~90 evaluations and ~500 flights; `.ci/run` runs this file with `--release`).
 //! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/tests/sqp_hs.rs`.
 
 use std::process::Command;
@@ -71,8 +71,10 @@ fn val_optimum_at_least_1_8x_initial_payload_in_orbit_within_limits_and_resumabl
     );
     assert_eq!(r["iterations"], v["iterations"]);
     assert_eq!(r["evaluations"], v["evaluations"]);
-    // The warm starts of the resumed part came from the history's sizing ends: same flights.
+    // The warm starts and probe scales of the resumed part came from the history's records:
+    // same flights (the gradients' probes are flown again, the trials' come with their records).
     assert_eq!(r["sizing_flights"], v["sizing_flights"]);
+    assert_eq!(r["probe_flights"], v["probe_flights"]);
     let trace = |d: &std::path::Path| -> serde_json::Value {
         let text = std::fs::read_to_string(d.join("result.json")).unwrap();
         serde_json::from_str::<serde_json::Value>(&text).unwrap()["trace"].clone()
@@ -104,7 +106,7 @@ fn regress_optimizer_bits_identical_for_1_2_and_3_threads() {
             (
                 r.design,
                 r.optimum.summary.trajectory_digest,
-                (r.evaluations, r.sizing_flights),
+                (r.evaluations, r.sizing_flights, r.probe_flights),
                 r.optimum.summary.payload_kg.to_bits(),
                 r.trace
                     .iter()
@@ -113,8 +115,8 @@ fn regress_optimizer_bits_identical_for_1_2_and_3_threads() {
             )
         })
     };
-    // 1, 2 and 3 worker threads (3 > the two cores of CI: more workers than the speculative
-    // line-search points and uneven stencil rounds).
+    // 1, 2 and 3 worker threads (3 > the two cores of CI: more workers than a trial's probe
+    // pair, and uneven rounds of a gradient's 11 probes).
     let (a, b, c) = (run(1), run(2), run(3));
     for other in [&b, &c] {
         assert_eq!(format!("{:?}", a.0), format!("{:?}", other.0));

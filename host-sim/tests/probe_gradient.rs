@@ -3,7 +3,7 @@
 //! through the volume residual's slope in the scale) against the gradient of the sized stencil
 //! (every point sized to the tolerance) at the embedded initial design; and a line-search
 //! trial carried to its sized scale from a probe pair (`design::optimize`, "Trials") against
-//! the sized evaluation of the same design. Release only: about 90 flights.
+//! the sized evaluation of the same design. Release only: about 180 flights.
 
 use host_sim::design::optimize::{
     gradient_at, gradient_at_with_model, sized_gradient_at, trial_at, INITIAL_DESIGN,
@@ -13,7 +13,7 @@ use host_sim::mission::config::Mission;
 use host_sim::mission::evaluate::evaluate_sized;
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "about 50 flights: run with --release")]
+#[cfg_attr(debug_assertions, ignore = "about 110 flights: run with --release")]
 fn val_probe_gradient_matches_the_sized_stencil_at_the_initial_design() {
     let mut m = Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
@@ -24,44 +24,65 @@ fn val_probe_gradient_matches_the_sized_stencil_at_the_initial_design() {
     println!(
         "probes: {sizing_flights} sizing + {probe_flights} probe flights; sized stencil: {sized_flights} flights"
     );
-    assert_eq!(probe.f, sized.f, "the same base record");
-    assert_eq!(probe.c, sized.c);
+    // The base is sized cold in both; the probe gradient returns its values re-estimated from
+    // its probes at the sized scale (the same flight, carried by −H/H_s with |H| ≤ tol).
+    assert!(
+        (probe.f - sized.f).abs() <= 1e-9,
+        "{} vs {}",
+        probe.f,
+        sized.f
+    );
+    for (a, b) in probe.c.iter().zip(&sized.c) {
+        assert!((a - b).abs() <= 1e-9, "{a} vs {b}");
+    }
     // Two flights a stencil point (at the base's scale, then at its predicted scale), plus the
     // base at its scale and at the scale step.
     assert_eq!(probe_flights, 2 * DESIGN_PARAMS.len() as u64 + 2);
     assert!(sizing_flights + probe_flights < sized_flights);
-    let scale_g = probe.grad.iter().fold(0.0f64, |a, g| a.max(g.abs()));
     for (i, p) in DESIGN_PARAMS.iter().enumerate() {
-        let (a, b) = (probe.grad[i], sized.grad[i]);
         println!(
-            "{:<28} probe {a:+.6e}  with model {:+.6e}  sized {b:+.6e}",
-            p.name, modelled.grad[i]
-        );
-        assert!(
-            (a - b).abs() <= 5e-3 * b.abs().max(0.05 * scale_g),
-            "{}: df/dx {a} (probes) vs {b} (sized)",
-            p.name
+            "{:<28} probe {:+.6e}  with model {:+.6e}  sized {:+.6e}",
+            p.name, probe.grad[i], modelled.grad[i], sized.grad[i]
         );
     }
-    for (j, (rp, rs)) in probe.jac.iter().zip(&sized.jac).enumerate() {
-        let scale_c = rs.iter().fold(0.0f64, |a, g| a.max(g.abs()));
-        for (i, p) in DESIGN_PARAMS.iter().enumerate() {
-            let (a, b) = (rp[i], rs[i]);
-            assert!(
-                (a - b).abs() <= 5e-3 * b.abs().max(0.05 * scale_c) + 1e-12,
-                "constraint {j}, {}: dc/dx {a} (probes) vs {b} (sized)",
-                p.name
-            );
-        }
+    // Worst error of each derivative row against the sized stencil, relative to
+    // max(|sized|, 5 % of the row's largest |sized|) (a row's near-zero entries are compared
+    // with the row's scale). Measured: df/dx 3.2e-4 and dc/dx 6.2e-4 for the first gradient
+    // (its stencil probed twice), 2.2e-6 and 2.9e-6 with a model (every later gradient). (Of
+    // its own small value, the ascent γ̇'s df/dx is off by 8.2e-4 and 8.6e-4.)
+    let worst = |a: &[f64], b: &[f64]| {
+        let row = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+            m.max((x - y).abs() / y.abs().max(0.05 * row).max(1e-300))
+        })
+    };
+    for (name, g, tol_f, tol_c) in [
+        ("first gradient", &probe, 1e-3, 2e-3),
+        ("with a model", &modelled, 1e-4, 1e-4),
+    ] {
+        let e_f = worst(&g.grad, &sized.grad);
+        let e_c = g
+            .jac
+            .iter()
+            .zip(&sized.jac)
+            .skip(1) // the orbit row is 0 by construction
+            .fold(0.0f64, |m, (a, b)| m.max(worst(a, b)));
+        println!("{name}: df/dx within {e_f:.2e}, dc/dx within {e_c:.2e}");
+        assert!(e_f <= tol_f, "{name}: df/dx off by {e_f}");
+        assert!(e_c <= tol_c, "{name}: dc/dx off by {e_c}");
     }
 }
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "about 40 flights: run with --release")]
+#[cfg_attr(debug_assertions, ignore = "about 60 flights: run with --release")]
 fn val_linearized_trial_matches_the_sized_evaluation() {
-    // Trials of the kind the line search makes: from the initial design, a short and a long
-    // step in the two parameters with the largest scale effect (M_pull, turboramjet inlet).
-    // Measured: 2.4e-3 kg and 0.50 kg off the sized payload (of changes of 437 and 3,923 kg).
+    // Trials of the kind the line search makes: from the initial design, steps of 0.005 to
+    // 0.3 (scaled) in the two parameters with the largest scale effect (M_pull, turboramjet
+    // inlet). The first three are carried to their sized scales from their probes (the pair,
+    // plus one and two refining probes); the last needs a 2.8 % scale change, beyond
+    // LINEARIZED_MAX_CHANGE, and is sized, its pair's 2 flights booked with it. Measured:
+    // 2.4e-3, 3.8e-3 and 1.0e-4 kg off the sized payload (of changes of 437, 3,923 and
+    // 9,133 kg).
     let mut m = Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
     let x0 = scale(&m.design_parameters());
@@ -73,8 +94,13 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
         .iter()
         .position(|p| p.name == "turboramjet_inlet_area_m2")
         .unwrap();
-    for (step, tol_kg) in [(0.005, 0.02), (0.05, 2.0)] {
-        let mut x = x0.clone();
+    for (step, linearized, probe_flights) in [
+        (0.005, true, 2),
+        (0.05, true, 3),
+        (0.15, true, 4),
+        (0.3, false, 2),
+    ] {
+        let mut x = x0;
         x[i_m] += step;
         x[i_t] += step;
         let (r, flights) = trial_at(&m, &x0, &x);
@@ -82,18 +108,25 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
         mx.design = unscale(&x, &m.design_parameters());
         let (ev, end) = evaluate_sized(&mx, false, None);
         println!(
-            "step {step}: linearized {} kg at s {} ({flights} flights), sized {} kg at s {} ({} flights)",
-            r.payload_kg, r.sizing.scale, ev.summary.payload_kg, end.scale, end.flights
+            "step {step}: trial {} kg at s {} ({flights} flights, linearized {}), sized {} kg at s {} ({} flights)",
+            r.payload_kg, r.sizing.scale, r.linearized, ev.summary.payload_kg, end.scale, end.flights
         );
-        assert!(r.linearized && r.ok, "{r:?}");
-        assert_eq!(flights, 2);
-        assert!(
-            (r.payload_kg - ev.summary.payload_kg).abs() <= tol_kg,
-            "step {step}: {} vs {}",
-            r.payload_kg,
-            ev.summary.payload_kg
-        );
-        assert!((r.sizing.scale / end.scale - 1.0).abs() <= 1e-4);
-        assert!((r.q_max_pa / ev.summary.max_dynamic_pressure_pa - 1.0).abs() <= 1e-3);
+        assert!(r.ok, "{r:?}");
+        assert_eq!(r.linearized, linearized, "step {step}");
+        if linearized {
+            assert_eq!(flights, probe_flights);
+            assert!(
+                (r.payload_kg - ev.summary.payload_kg).abs() <= 0.02,
+                "step {step}: {} vs {}",
+                r.payload_kg,
+                ev.summary.payload_kg
+            );
+            assert!((r.sizing.scale / end.scale - 1.0).abs() <= 1e-7);
+            assert!((r.q_max_pa - ev.summary.max_dynamic_pressure_pa).abs() <= 1.0);
+        } else {
+            // Sized from the model's prediction, with the pair's flights.
+            assert_eq!(flights, u64::from(r.sizing.flights));
+            assert!(u64::from(r.sizing.flights) > probe_flights);
+        }
     }
 }

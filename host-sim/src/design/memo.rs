@@ -40,8 +40,9 @@ impl Memo {
         }
         new
     }
-    /// Distinct designs requested in this run (each a full sized mission, answered by a
-    /// simulation or from a resumed history).
+    /// Distinct designs requested in this run (each a sized mission or a line-search trial
+    /// carried to its sized scale from its probes, answered by a simulation or from a resumed
+    /// history).
     pub fn evaluations(&self) -> u32 {
         self.evaluations
     }

@@ -11,10 +11,10 @@
 //! # Gradients
 //!
 //! f and c are functions of the *sized* mission: a point's vehicle scale s*(x) is the root of
-//! its tanks' volume residual H(x, s) = 0 (`mission::sizing`), which takes 3–7 flights. A
-//! gradient does not size its stencil. It flies each point once at a fixed scale (a *probe*,
-//! `mission::sizing::probe`) and carries the result to the scale its tanks need, to first
-//! order (the implicit function theorem on H):
+//! its tanks' volume residual H(x, s) = 0 (`mission::sizing`), which takes 3–7 flights one
+//! after the other. A gradient does not size its stencil. It flies each point once at a fixed
+//! scale (a *probe*, `mission::sizing::probe`) and carries the result to the scale its tanks
+//! need, to first order (the implicit function theorem on H):
 //!
 //! ```text
 //! H_s = (H(x, s(1+δ)) − H(x, s))/(s·δ)       V_s likewise, for V = payload, q_max, n_max, α_max
@@ -22,48 +22,59 @@
 //! V*(x + h e_i) ≈ V(x) + lin(V)(x + h e_i, s_i) − lin(V)(x, s)
 //! ```
 //!
-//! (δ = [`SCALE_STEP`], V(x) the base's sized record, s its sized scale). The two base probes
-//! at s and s(1+δ) and one probe per stencil point make 11 flights, all independent, instead
-//! of 9 sized stencil points of ≈ 3–4 flights each in turn. The derivatives in s are taken at
-//! the base, so a stencil point far from its own s* carries the cross term ∂²V/∂x∂s·h·Δs
-//! (3 % of the turboramjet inlet's derivative at the initial design, where Δs = 0.2 %): each
-//! stencil point is therefore probed at its predicted scale s_i = s + Σ ∂s/∂x_j·Δx_j from the
-//! last gradient's scale model, and the first gradient of a run, which has no model, probes its
-//! stencil twice (at s, then at the scales its first pass predicts; 20 flights).
-//! `host-sim/tests/probe_gradient.rs` checks the result against the sized stencil at the
-//! initial design: every derivative within 0.5 % (they agree to ≈ 1e-4). Where a base probe
-//! fails or H_s is not a descent slope, the gradient sizes its stencil as before (warm
-//! starts, below); a failed stencil probe is replaced by its backward probe, as a failed sized
-//! point is.
+//! (δ = [`SCALE_STEP`], V(x) the base's record, s its sized scale). The two base probes at s
+//! and s(1+δ) and one probe per stencil point make 11 flights, all independent, instead of 9
+//! sized stencil points of ≈ 3–4 flights each in turn. The derivatives in s are taken at the
+//! base, so a stencil point far from its own s* carries the cross term ∂²V/∂x∂s·h·Δs (3 %
+//! of the turboramjet inlet's derivative at the initial design, where Δs = 0.2 %): each stencil
+//! point is therefore probed at its predicted scale s_i = s + Σ ∂s/∂x_j·Δx_j from the last
+//! gradient's scale model, and a gradient without a model (the run's first, or one after a
+//! model-less gradient) probes its stencil twice (at s, then at the scales its first pass
+//! predicts; 20 flights). `host-sim/tests/probe_gradient.rs` checks both against the sized
+//! stencil at the initial design: the worst derivative error, relative to max(|sized|, 5 % of
+//! its row's largest), is 3.2e-4 (df/dx) and 6.2e-4 (dc/dx) for the twice-probed first
+//! gradient and 2.2e-6 / 2.9e-6 with a model. Where a base probe fails or H_s is not a
+//! descent slope, the gradient sizes its whole stencil (warm starts, below); a failed stencil
+//! probe is replaced by its backward probe, and where that fails too, that one point is sized.
+//! Gradient probes are not written to the history: a resumed run flies them again, to the same
+//! bits, and counts them again.
 //!
-//! Probes are not written to the history: a resumed run flies them again, to the same bits.
 //! (Flying a trial's gradient probes beside its sequential sizing loop, at the scale the model
 //! predicts for it, was tried and dropped: on the embedded mission the first trial of a line
 //! search was accepted in 5 of 35 line searches, and its sized scale was then 3e-4–5e-3 away
-//! from the prediction, so the probes were never usable.)
+//! from the prediction, so the probes were usable twice. Reusing a linearized trial's probe
+//! pair as its gradient's base probes was dropped too: 2 flights fewer per iteration, but the
+//! embedded run ended `stalled` at 30,362 kg.)
 //!
 //! # Trials
 //!
-//! A line-search trial x needs f and c only, and a sizing loop is sequential (3–5 flights one
-//! after the other). The trial is instead flown as a pair of probes, at the scale s_p the
-//! current gradient's scale model predicts for it and at s_p(1 + δ), in parallel, and carried
-//! to its sized scale by one Newton step on H with the pair's own slope:
+//! A line-search trial x needs f and c only, and a sizing loop is sequential. The trial is
+//! instead flown as a pair of probes, at the scale s_p the current gradient's scale model
+//! predicts for it and at s_p(1 + δ), in parallel, and carried to its sized scale by a Newton
+//! step on H with the pair's own slope:
 //!
 //! ```text
 //! H_s = (H(x, s_p(1+δ)) − H(x, s_p))/(s_p·δ)     Δs = −H(x, s_p)/H_s
 //! s*(x) ≈ s_p + Δs                               V*(x) ≈ V(x, s_p) + V_s·Δs
 //! ```
 //!
-//! The error is of second order in the prediction's error Δs (the derivatives are the trial's
-//! own, so there is no cross term): 2.4e-3 kg and 0.50 kg against the sized payload for steps
-//! of 0.005 and 0.05 (scaled) from the initial design (`host-sim/tests/probe_gradient.rs`), and
-//! 7.5e-5 kg at the embedded run's optimum (the SQP's record of it against its cold
-//! re-evaluation). The record is marked `linearized` (its `sizing.scale` the Newton estimate,
-//! `sizing.slope` the pair's H_s, 2 flights) and is the base of the next gradient, whose probes
-//! fly around that scale. Where the pair is not usable (one probe failed, H_s not a descent
-//! slope, or |Δs| > [`LINEARIZED_MAX_CHANGE`]·s_p) the trial is sized as before; both probes
-//! failed make a failed trial (the line search steps back). The first gradient's base, the
-//! initial design, is sized cold; so are the result's two evaluations.
+//! The pair's slope is a forward difference, off by ≈ 3e-3 relative, so one step leaves an
+//! error of ≈ 3e-3·Δs (a review measured 37.6 kg of payload and 630 Pa of q_max on the long
+//! first steps of the embedded run with that step alone). Where |Δs| > [`REFINE_CHANGE`]·s_p
+//! the trial is refined: a probe at the estimate, and a secant step through the last two
+//! probes, at most [`MAX_REFINE`] times (each one flight after the other). Measured against
+//! the sized evaluation (`host-sim/tests/probe_gradient.rs`, steps of 0.005, 0.05 and 0.15
+//! scaled from the initial design): 2.4e-3 kg (the pair alone), 3.8e-3 kg (one refining
+//! probe) and 1.0e-4 kg (two), for payload changes of 437, 3,923 and 9,133 kg, within 1 Pa of
+//! q_max. The record is marked `linearized` (its `sizing.scale` the estimate, `sizing.slope`
+//! the last secant's H_s, its 2–4 flights booked with it) and is the base of the next
+//! gradient, whose probes fly around that scale. Where the probes are not usable (one flight
+//! failed or missed the orbit, H_s not a descent slope, or a step beyond
+//! [`LINEARIZED_MAX_CHANGE`]·s_p) the trial is sized as before, its probes' flights booked with
+//! it; both flights of the pair failed make a failed trial (the line search steps back). The
+//! run's first gradient base, the initial design, is sized cold; so are the result's two
+//! evaluations, so the optimum's payload can differ from the SQP's record of that point (the
+//! last line of the trace, a linearized value; 7.5e-5 kg at the embedded optimum).
 //!
 //! # Warm starts
 //!
@@ -72,43 +83,39 @@
 //! `initial_scale`. Which start a point gets is fixed by its role in the SQP's sequence of calls:
 //!
 //! * the initial design: cold (as `ssto simulate`);
-//! * a line-search trial ([`sqp::Problem::values`]) whose probe pair is not usable ("Trials"):
-//!   from the current iterate's scale and slope, the scale moved by the current gradient's model to the point, `s_k + Σ_i
-//!   ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to ±[`MAX_PREDICTED_CHANGE`]·s_k). The current
-//!   iterate is the point of the last gradient (the SQP evaluates the gradient at every
-//!   accepted point before its next line search);
+//! * a line-search trial ([`sqp::Problem::values`]) whose probes are not usable ("Trials"):
+//!   from the current iterate's scale and slope, the scale moved by the current gradient's
+//!   model to the point, `s_k + Σ_i ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to
+//!   ±[`MAX_PREDICTED_CHANGE`]·s_k); cold while there is no model. The current iterate is the
+//!   point of the last gradient (the SQP evaluates the gradient at every accepted point before
+//!   its next line search);
 //! * a sized stencil point `x ± h_i e_i` (where probing fails): from the base's scale and
 //!   slope, the scale shifted by the previous gradient's model, `∂s/∂x_i·(±h_i)`.
-//!
-//! What is not warm-started: the result's two recorded evaluations, the optimum and the
-//! initial design, which are re-evaluated cold (they are what `ssto simulate` gives for those
-//! designs; the optimum's payload can differ from the SQP's record of that point, the last
-//! line of the trace, within the sizing tolerance's effect, ≈ 1e-4 kg).
 //!
 //! **Determinism.** A sized mission is a fixed sequence of IEEE operations on its design and
 //! its start, so a record is a function of (x, start); a probe is a function of (x, s). A start
 //! or a probe's scale is computed from records only (the base's, the previous gradient's
-//! stencil's) and from the point's role in the sequence of calls, never from whether some
-//! point happens to be in a memo, and the
-//! records are read and the starts computed serially, in the SQP's fixed call order; only the
-//! simulations of one call run in parallel, each independent of the others. By induction over the calls, every request is
-//! the same (x, start) for any number of worker threads. The memo keys on the bits of x
-//! alone: a design's record is that of its first request (a later request of the same x with
-//! another start is answered from the memo), and since the sequence of requests is fixed, so
-//! is which request was first. (Keying on x and start instead would evaluate one design
-//! twice, with different bits, in one gradient and the next line search.)
+//! stencil's) and from the point's role in the sequence of calls, and the records are read and
+//! the starts computed serially, in the SQP's fixed call order; only the simulations of one
+//! call run in parallel, each independent of the others. By induction over the calls, every
+//! request is the same (x, start) for any number of worker threads. The memo keys on the bits
+//! of x alone: a design's record is that of its first request (a later request of the same x,
+//! trial or stencil, is answered from the memo), and since the sequence of requests is fixed,
+//! so is which request was first. (Keying on x and start instead would evaluate one design
+//! twice, with different bits, in one gradient and the next line search.) A trial's probes do
+//! not enter the probe memo: they belong to its record, which carries their flights.
 //!
 //! **Resume.** The history records every evaluation with its sizing loop's end (scale, slope,
-//! converged, linearized; [`super::history`], format 4), bit-exact. A resumed run makes the same calls: the
-//! requests the interrupted run had answered are answered from the history with the same
-//! records, so the starts derived from them are the same bits, and the first request it had
-//! not answered is simulated from the start the uninterrupted run used. A batch cut in the
-//! middle (some of its records written) is the same: its starts were computed from records
-//! before the batch, its written points are replayed and the others simulated from those
-//! starts. Older formats (2: records sized cold, without their sizing ends; 3: no linearized
-//! trials) are refused.
-//! The gradient probes are not in the history: a resumed run flies them again, at the scales
-//! derived from the same records, to the same bits.
+//! converged, linearized; [`super::history`], format 4), bit-exact. A resumed run makes the
+//! same calls: the requests the interrupted run had answered are answered from the history
+//! with the same records, so the starts and probe scales derived from them are the same bits,
+//! and the first request it had not answered is simulated from the start the uninterrupted run
+//! used. A batch cut in the middle (some of its records written) is the same: its starts were
+//! computed from records before the batch, its written points are replayed and the others
+//! simulated from those starts. Older formats (2: records sized cold, without their sizing
+//! ends; 3: no linearized trials) are refused. The gradient probes are not in the history: a
+//! resumed run flies them again, at the scales derived from the same records, to the same
+//! bits.
 
 use super::history::{History, HistoryError};
 use super::memo::{Memo, ProbeMemo};
@@ -217,9 +224,11 @@ pub struct OptimizeResult {
     pub iterations: u32,
     /// Distinct designs evaluated.
     pub evaluations: u32,
-    /// Flights of their sizing loops (a resumed run counts its history's flights too).
+    /// Flights of those evaluations: their sizing loops and the line-search trials' own
+    /// probes (a resumed run counts its history's flights too).
     pub sizing_flights: u64,
-    /// Gradient probe flights (one flight each, at a fixed scale; module docs, "Gradients").
+    /// Gradient probe flights (one flight each, at a fixed scale; module docs, "Gradients"); a
+    /// resumed run flies and counts them again.
     pub probe_flights: u64,
     /// The optimum design.
     pub design: DesignParameters,
@@ -263,10 +272,17 @@ impl OptimizeResult {
 /// (`docs/performance.md`) and below the stencil's own scale changes (≈ 1e-3–1e-2).
 pub const SCALE_STEP: f64 = 1e-3;
 
-/// The largest Newton step of a line-search trial's probe pair, relative to the probed scale
-/// [-]: beyond it the trial is sized instead (module docs, "Trials"; the linearization's error
-/// grows with the square of the step).
+/// The largest Newton step of a line-search trial's probes, relative to the probed scale [-]:
+/// beyond it the trial is sized instead (module docs, "Trials").
 pub const LINEARIZED_MAX_CHANGE: f64 = 1e-2;
+
+/// A trial's Newton step beyond this fraction of the probed scale [-] is refined by a probe at
+/// its estimate and a secant step (module docs, "Trials"): the pair's slope is a forward
+/// difference, off by ≈ 3e-3 relative, so one step leaves ≈ 3e-3 of itself.
+pub const REFINE_CHANGE: f64 = 1e-4;
+
+/// The most refining probes of one trial [-] (each one flight after the other).
+pub const MAX_REFINE: u32 = 2;
 
 /// The largest change of the sized scale a `ScaleModel` predicts, relative to its base [-]:
 /// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
@@ -359,21 +375,23 @@ impl Optimizer<'_> {
     /// loop from `warm[i]`, cold where that is None or `warm` is shorter), inserted (and
     /// written to the history) in the bit order of x.
     fn records(&mut self, points: &[Vec<f64>], warm: &[Option<WarmStart>]) -> Vec<Record> {
-        self.batch(points, warm, &[]).0
+        self.batch(points, warm, &[], 0).0
     }
 
     /// The probes `(x, s)` (probe memo first, the rest flown in parallel).
     fn probes(&mut self, jobs: &[(Vec<f64>, f64)]) -> Vec<Probe> {
-        self.batch(&[], &[], jobs).1
+        self.batch(&[], &[], jobs, 0).1
     }
 
     /// Sized records of `points` (as [`Self::records`]) and `probes`, the simulations of both
-    /// in one parallel batch.
+    /// in one parallel batch; `extra` flights (a trial's unusable probes) are booked with each
+    /// newly simulated sized record.
     fn batch(
         &mut self,
         points: &[Vec<f64>],
         warm: &[Option<WarmStart>],
         probes: &[(Vec<f64>, f64)],
+        extra: u32,
     ) -> (Vec<Record>, Vec<Probe>) {
         let first = self.memo.request(points);
         self.probe_flights += self.probes.request(probes);
@@ -393,10 +411,11 @@ impl Optimizer<'_> {
         );
         let mut done = self.problem.run(&jobs).into_iter();
         for &i in &missing {
-            let r = match done.next() {
+            let mut r = match done.next() {
                 Some(Done::Sized(r)) => r,
                 _ => Record::FAILED,
             };
+            r.sizing.flights = r.sizing.flights.saturating_add(extra);
             if let Err(e) = self.history.append_eval(&points[i], &r) {
                 self.write_error.get_or_insert(e);
             }
@@ -423,28 +442,73 @@ impl Optimizer<'_> {
         (recs, probed)
     }
 
-    /// A line-search trial's record from the probe pair at `x`, scale `s` and s·(1 +
-    /// [`SCALE_STEP`]) (module docs, "Trials"), recorded in the memo and the history as `x`'s
-    /// evaluation; None (the caller sizes the trial) where the pair gives no descent slope of H,
-    /// one of its flights fails, or the Newton step exceeds [`LINEARIZED_MAX_CHANGE`]. Both
-    /// failing makes a failed record.
-    fn linearized_trial(&mut self, x: &[f64], s: f64) -> Option<Record> {
+    /// A line-search trial's record from its probes (module docs, "Trials"): the pair at `x`,
+    /// scale `s` and s·(1 + [`SCALE_STEP`]), a third probe at the first Newton estimate where
+    /// that step exceeds [`REFINE_CHANGE`]; recorded in the memo and the history as `x`'s
+    /// evaluation. `Err(flights)` where the probes cannot be used ([`TrialStep::Unusable`]):
+    /// the caller sizes the trial and books those flights with it. The probes bypass the probe
+    /// memo (they belong to this evaluation only), so a resumed run, which answers `x` from
+    /// its history, flies none of them and counts the same flights.
+    fn linearized_trial(&mut self, x: &[f64], s: f64) -> Result<Record, u32> {
+        if self.write_error.is_some() {
+            return Err(0);
+        }
         let su = s * (1.0 + SCALE_STEP);
-        // The pair's flights are the evaluation's (its record says 2), not gradient probes.
-        let probe_flights = self.probe_flights;
-        let pair = self.probes(&[(x.to_vec(), s), (x.to_vec(), su)]);
-        self.probe_flights = probe_flights;
-        let r = trial_record(&pair[0], &pair[1], su - s)?;
+        let pair = self.fly_probes(&[Job::Probe(x, s), Job::Probe(x, su)]);
+        let (p0, pu) = (pair[0], pair[1]);
+        let r = match trial_step(&p0, &pu, su - s) {
+            TrialStep::Failed => Record {
+                linearized: true,
+                sizing: SizingEnd {
+                    flights: 2,
+                    ..Record::FAILED.sizing
+                },
+                ..Record::FAILED
+            },
+            TrialStep::Unusable => return Err(2),
+            TrialStep::Newton { .. } => {
+                // Secant steps from probes at the estimates while a step exceeds
+                // REFINE_CHANGE (at most MAX_REFINE of them): the pair's forward slope is off by
+                // ≈ 3e-3 relative, and a secant through the last two probes by about half of
+                // the curvature over their distance.
+                let (mut a, mut b, mut cur, mut flights) = (p0, pu, p0, 2u32);
+                for _ in 0..MAX_REFINE {
+                    let Some(ds) = secant_step(&a, &b, &cur) else {
+                        return Err(flights);
+                    };
+                    if ds.abs() <= REFINE_CHANGE * s {
+                        break;
+                    }
+                    let next = self.fly_probes(&[Job::Probe(x, cur.record.sizing.scale + ds)])[0];
+                    flights += 1;
+                    if !(next.record.ok && next.volume_residual.is_finite()) {
+                        return Err(flights);
+                    }
+                    (a, b, cur) = (cur, next, next);
+                }
+                trial_record(&a, &b, &cur, flights).ok_or(flights)?
+            }
+        };
         if !self.memo.request(&[x.to_vec()]).is_empty() {
             self.flights += u64::from(r.sizing.flights);
         }
-        if self.write_error.is_none() {
-            if let Err(e) = self.history.append_eval(x, &r) {
-                self.write_error.get_or_insert(e);
-            }
+        if let Err(e) = self.history.append_eval(x, &r) {
+            self.write_error.get_or_insert(e);
         }
         self.memo.insert(x, r);
-        Some(r)
+        Ok(r)
+    }
+
+    /// Flies probe jobs in parallel, outside the probe memo (a trial's own probes).
+    fn fly_probes(&self, jobs: &[Job]) -> Vec<Probe> {
+        self.problem
+            .run(jobs)
+            .into_iter()
+            .map(|d| match d {
+                Done::Probe(p) => p,
+                Done::Sized(_) => Probe::FAILED,
+            })
+            .collect()
     }
 
     /// The probes of a gradient at `x` around scale `s`: the base at s and at s·(1 +
@@ -495,13 +559,35 @@ impl Optimizer<'_> {
                 pr[i + 2] = p;
             }
         }
-        let recs: Vec<Record> = std::iter::once(base)
+        // The base's values as the gradient returns them: re-estimated from its own probes, so
+        // that f, c and the derivatives come from one linearization, and a trial near x, whose
+        // pair flies near the same scale, is compared with a value of the same kind (a
+        // linearized trial's record differs from it by the roughness of H in s, up to ≈ 0.5 kg;
+        // compared with the record, the line search saw that offset as a step at α → 0).
+        let base = carried(&base, &p0, &pu, ds_probe, h_s);
+        let mut recs: Vec<Record> = std::iter::once(base)
             .chain(
                 pr[2..]
                     .iter()
                     .map(|p| linearized(&base, &p0, &pu, ds_probe, h_s, p)),
             )
             .collect();
+        // A stencil point whose probe (and backward probe) failed is sized, from the base's
+        // end shifted by the model, as in a sized stencil: its failure at the probed scale
+        // need not be the sized mission's.
+        let failed: Vec<usize> = (0..N).filter(|&i| !recs[i + 1].ok).collect();
+        if !failed.is_empty() {
+            let warm = base.sizing.warm_start();
+            let pts: Vec<Vec<f64>> = failed.iter().map(|&i| points[i + 1].clone()).collect();
+            let starts: Vec<Option<WarmStart>> = pts
+                .iter()
+                .map(|p| warm.map(|w| stencil_start(w, self.model.as_ref(), x, p)))
+                .collect();
+            let sized = self.records(&pts, &starts);
+            for (&i, r) in failed.iter().zip(sized) {
+                recs[i + 1] = r;
+            }
+        }
         self.model = ScaleModel::of(&points, &recs);
         Some(self.problem.assemble(x, &points, &recs))
     }
@@ -536,51 +622,110 @@ impl Optimizer<'_> {
     }
 }
 
-/// The record a line-search trial's probe pair stands for (module docs, "Trials"): the values
-/// V of the probe `p0` at s carried to the scale its tanks need by one Newton step on H,
-/// `Δs = −H_0/H_s`, `V* = V_0 + V_s·Δs`, the derivatives in s from the pair (`pu` `ds_probe`
-/// above `p0`); a failed record when both probes failed; None when one did, H_s is not a
-/// descent slope, or |Δs| > [`LINEARIZED_MAX_CHANGE`]·s.
-fn trial_record(p0: &Probe, pu: &Probe, ds_probe: f64) -> Option<Record> {
-    let (r0, ru) = (&p0.record, &pu.record);
-    if !r0.ok && !ru.ok {
-        return Some(Record {
-            linearized: true,
-            sizing: SizingEnd {
-                flights: 2,
-                ..Record::FAILED.sizing
-            },
-            ..Record::FAILED
-        });
+/// What a line-search trial's probe pair allows (module docs, "Trials").
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum TrialStep {
+    /// Both flights failed (no volume residual); or both missed the orbit within
+    /// [`LINEARIZED_MAX_CHANGE`] of the sized scale's estimate; or one of them missed it; or
+    /// H_s is not a descent slope: a failed trial.
+    Failed,
+    /// The Newton step exceeds [`LINEARIZED_MAX_CHANGE`] (both flights in orbit, or both out
+    /// of it that far from the estimate): the trial is sized instead.
+    Unusable,
+    /// The Newton step `ds` = −H_0/H_s [-] with the pair's slope `h_s` [-].
+    Newton {
+        /// dH/ds from the pair [-].
+        h_s: f64,
+        /// The step from the pair's first scale to the Newton estimate [-].
+        ds: f64,
+    },
+}
+
+/// The Newton step of a trial's probe pair `p0` (at s) and `pu` (`ds_probe` above it).
+fn trial_step(p0: &Probe, pu: &Probe, ds_probe: f64) -> TrialStep {
+    if p0.volume_residual.is_nan() && pu.volume_residual.is_nan() {
+        return TrialStep::Failed;
     }
     let h_s = (pu.volume_residual - p0.volume_residual) / ds_probe;
-    let s = r0.sizing.scale;
     let ds = -p0.volume_residual / h_s;
-    let usable = r0.ok
-        && ru.ok
-        && h_s.is_finite()
-        && h_s < 0.0
-        && ds.is_finite()
-        && ds.abs() <= LINEARIZED_MAX_CHANGE * s;
-    if !usable {
+    let descent = h_s.is_finite() && h_s < 0.0 && ds.is_finite();
+    let near = descent && ds.abs() <= LINEARIZED_MAX_CHANGE * p0.record.sizing.scale;
+    match (p0.record.ok, pu.record.ok) {
+        (true, true) if near => TrialStep::Newton { h_s, ds },
+        // A long step to the sized scale: sized from the model's prediction.
+        (true, true) if descent => TrialStep::Unusable,
+        // Both flights missed the orbit (or failed) within a linearizable distance of the
+        // sized scale's estimate, or one did and the other did not (the status steps within
+        // δ of scale), or the tanks' need grows faster than their volume: not accepted (a
+        // sized loop across such a step takes 10–50 flights and ends out of orbit as often
+        // as not); the line search steps back.
+        (false, false) if !near && descent => TrialStep::Unusable,
+        _ => TrialStep::Failed,
+    }
+}
+
+/// The Newton step from probe `cur` with the volume residual's slope through probes `a` and
+/// `b` [-]; None unless the slope is finite and negative and the step finite.
+fn secant_step(a: &Probe, b: &Probe, cur: &Probe) -> Option<f64> {
+    let dsab = b.record.sizing.scale - a.record.sizing.scale;
+    let h_s = (b.volume_residual - a.volume_residual) / dsab;
+    let ds = -cur.volume_residual / h_s;
+    (h_s.is_finite() && h_s < 0.0 && ds.is_finite()).then_some(ds)
+}
+
+/// The record a trial's probes stand for (module docs, "Trials"): the values V of probe `cur`
+/// carried to the scale its tanks need by a Newton step with the slopes through probes `a` and
+/// `b`, `Δs = −H_cur/H_s`, `V* = V_cur + V_s·Δs` (`cur` is `a` for the pair alone, `b` after a
+/// refining probe); `flights` the evaluation's. None when `cur` missed the orbit or failed, the
+/// slope is not a descent slope, or the step exceeds [`LINEARIZED_MAX_CHANGE`].
+fn trial_record(a: &Probe, b: &Probe, cur: &Probe, flights: u32) -> Option<Record> {
+    let (ra, rb, r) = (&a.record, &b.record, &cur.record);
+    let s = r.sizing.scale;
+    let ds = secant_step(a, b, cur)?;
+    if !(r.ok && ds.abs() <= LINEARIZED_MAX_CHANGE * s) {
         return None;
     }
-    let lin = |v0: f64, vu: f64| v0 + (vu - v0) / ds_probe * ds;
+    let dsab = rb.sizing.scale - ra.sizing.scale;
+    let h_s = (b.volume_residual - a.volume_residual) / dsab;
+    let lin = |v: f64, va: f64, vb: f64| v + (vb - va) / dsab * ds;
     Some(Record {
         ok: true,
+        payload_kg: lin(r.payload_kg, ra.payload_kg, rb.payload_kg),
+        q_max_pa: lin(r.q_max_pa, ra.q_max_pa, rb.q_max_pa),
+        n_max: lin(r.n_max, ra.n_max, rb.n_max),
+        alpha_max_deg: lin(r.alpha_max_deg, ra.alpha_max_deg, rb.alpha_max_deg),
+        sizing: SizingEnd {
+            scale: s + ds,
+            slope: h_s,
+            flights,
+            converged: true,
+            warm: false,
+        },
+        linearized: true,
+    })
+}
+
+/// The base record `base` re-estimated from its probes `p0` (at its probe scale) and `pu`
+/// (`ds_probe` above): each value V(p0) + V_s·Δs_0 and the scale s_0 + Δs_0, Δs_0 = −H_0/H_s
+/// (module docs, "Gradients"); the base itself where p0 did not reach the orbit.
+fn carried(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64) -> Record {
+    let ds = -p0.volume_residual / h_s;
+    let (r0, ru) = (&p0.record, &pu.record);
+    if !(base.ok && r0.ok && ru.ok && ds.is_finite()) {
+        return *base;
+    }
+    let lin = |v0: f64, vu: f64| v0 + (vu - v0) / ds_probe * ds;
+    Record {
         payload_kg: lin(r0.payload_kg, ru.payload_kg),
         q_max_pa: lin(r0.q_max_pa, ru.q_max_pa),
         n_max: lin(r0.n_max, ru.n_max),
         alpha_max_deg: lin(r0.alpha_max_deg, ru.alpha_max_deg),
         sizing: SizingEnd {
-            scale: s + ds,
-            slope: h_s,
-            flights: 2,
-            converged: true,
-            warm: true,
+            scale: r0.sizing.scale + ds,
+            ..base.sizing
         },
-        linearized: true,
-    })
+        ..*base
+    }
 }
 
 /// The sized record a stencil probe `p` stands for, to first order in the scale (module docs,
@@ -590,12 +735,12 @@ fn trial_record(p0: &Probe, pu: &Probe, ds_probe: f64) -> Option<Record> {
 /// `base` plus `lin(V_p) − lin(V_0)`; its scale likewise, `s_b + (s_p − H_p/H_s) − (s_0 −
 /// H_0/H_s)`. A failed probe is a failed record.
 fn linearized(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64, p: &Probe) -> Record {
-    if !p.record.ok {
-        return Record::FAILED;
-    }
     // The scale changes the tanks need from the probe's scale and from the base probe's.
     let ds_p = -p.volume_residual / h_s;
     let ds_0 = -p0.volume_residual / h_s;
+    if !(p.record.ok && ds_p.is_finite() && ds_0.is_finite()) {
+        return Record::FAILED;
+    }
     let lin = |b: f64, v0: f64, vu: f64, v: f64| {
         let v_s = (vu - v0) / ds_probe;
         b + (v + v_s * ds_p) - (v0 + v_s * ds_0)
@@ -617,7 +762,7 @@ fn linearized(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64, p:
             slope: base.sizing.slope,
             flights: 1,
             converged: true,
-            warm: true,
+            warm: false,
         },
         linearized: true,
     }
@@ -666,14 +811,15 @@ impl sqp::Problem for Optimizer<'_> {
         // prediction for it, carried to its sized scale by one Newton step (module docs,
         // "Trials"); sized from that prediction where the pair cannot be used (warm starts).
         let start = self.model.as_ref().map(|m| m.at(x));
-        let r = match (self.memo.get(x), start) {
+        let tried = match (self.memo.get(x), start) {
             (None, Some(w)) => self.linearized_trial(x, w.scale),
-            _ => None,
+            _ => Err(0),
         };
-        let r = match r {
-            Some(r) => r,
-            None => self
-                .records(&[x.to_vec()], &[start])
+        let r = match tried {
+            Ok(r) => r,
+            Err(extra) => self
+                .batch(&[x.to_vec()], &[start], &[], extra)
+                .0
                 .first()
                 .copied()
                 .unwrap_or(Record::FAILED),
@@ -860,33 +1006,73 @@ mod tests {
 
     #[test]
     fn a_trial_pair_takes_one_newton_step_on_the_volume_residual() {
-        // H(s) = 0.01 − 2·(s − 1), payload 100 − 1000·(s − 1): the root is s = 1.005, where the
-        // payload is 95 (exact for lines, up to rounding).
+        // H(s) = 0.005 − 2·(s − 1), payload 100 − 1000·(s − 1): the root is s = 1.0025, where
+        // the payload is 97.5 (exact for lines, up to rounding).
         let ds = 1e-3;
-        let r = trial_record(
-            &probe(1.0, 0.01, 100.0, true),
-            &probe(1.0 + ds, 0.01 - 2.0 * ds, 100.0 - 1000.0 * ds, true),
-            ds,
-        )
-        .unwrap();
+        let p0 = probe(1.0, 0.005, 100.0, true);
+        let pu = probe(1.0 + ds, 0.005 - 2.0 * ds, 100.0 - 1000.0 * ds, true);
+        let TrialStep::Newton { h_s, ds: step } = trial_step(&p0, &pu, ds) else {
+            panic!("a usable pair");
+        };
+        assert!((h_s + 2.0).abs() < 1e-9 && (step - 0.0025).abs() < 1e-12);
+        let r = trial_record(&p0, &pu, &p0, 2).unwrap();
         assert!(r.ok && r.linearized && r.sizing.converged);
-        assert!((r.sizing.scale - 1.005).abs() < 1e-12, "{}", r.sizing.scale);
-        assert!((r.payload_kg - 95.0).abs() < 1e-9, "{}", r.payload_kg);
-        assert!((r.sizing.slope + 2.0).abs() < 1e-9);
-        assert_eq!(r.q_max_pa, 9.0e4);
-        assert_eq!(r.sizing.flights, 2);
-        // A residual that grows with s, a step beyond the bound, or one failed probe: sized.
-        // (H_s = −0.5 puts the root at 1.02, beyond LINEARIZED_MAX_CHANGE.)
-        let p0 = probe(1.0, 0.01, 100.0, true);
-        let up = probe(1.0 + ds, 0.01 + 2.0 * ds, 99.0, true);
-        assert!(trial_record(&p0, &up, ds).is_none());
-        let far = probe(1.0 + ds, 0.01 - 0.5 * ds, 99.0, true);
-        assert!(trial_record(&p0, &far, ds).is_none());
+        assert!(
+            (r.sizing.scale - 1.0025).abs() < 1e-12,
+            "{}",
+            r.sizing.scale
+        );
+        assert!((r.payload_kg - 97.5).abs() < 1e-9, "{}", r.payload_kg);
+        assert!((r.sizing.slope - h_s).abs() < 1e-9);
+        assert_eq!((r.q_max_pa, r.sizing.flights), (9.0e4, 2));
+        // A step beyond the bound (H_s = −0.25 puts the root at 1.02): sized; a residual that
+        // grows with s, one failed or orbit-missing probe: a failed trial.
+        let far = probe(1.0 + ds, 0.005 - 0.25 * ds, 99.0, true);
+        assert_eq!(trial_step(&p0, &far, ds), TrialStep::Unusable);
+        let up = probe(1.0 + ds, 0.005 + 2.0 * ds, 99.0, true);
+        assert_eq!(trial_step(&p0, &up, ds), TrialStep::Failed);
         let failed = probe(1.0 + ds, f64::NAN, f64::NAN, false);
-        assert!(trial_record(&p0, &failed, ds).is_none());
-        // Both failed: a failed trial, not sized.
-        let both = trial_record(&failed, &failed, ds).unwrap();
-        assert!(!both.ok && both.linearized && both.sizing.warm_start().is_none());
+        assert_eq!(trial_step(&p0, &failed, ds), TrialStep::Failed);
+        let missed = probe(1.0 + ds, 0.005 - 2.0 * ds, 99.0, false);
+        assert_eq!(trial_step(&p0, &missed, ds), TrialStep::Failed);
+        // Both missed the orbit near the estimate: failed; far from it: sized.
+        let missed0 = probe(1.0, 0.005, 100.0, false);
+        assert_eq!(trial_step(&missed0, &missed, ds), TrialStep::Failed);
+        let missed_far = probe(1.0, 0.2, 100.0, false);
+        let missed_faru = probe(1.0 + ds, 0.2 - 2.0 * ds, 99.0, false);
+        assert_eq!(
+            trial_step(&missed_far, &missed_faru, ds),
+            TrialStep::Unusable
+        );
+        // Both flights failed: a failed trial.
+        assert_eq!(trial_step(&failed, &failed, ds), TrialStep::Failed);
+    }
+
+    #[test]
+    fn a_refining_probe_takes_a_secant_step_from_the_first_estimate() {
+        // H(u) = 0.01 − 2u − 50u², u = s − 1: the pair's forward slope (−2.05) is off the
+        // slope near the root (−2.45); the root is u* = (√6 − 2)/100 = 0.0044949.
+        let h = |u: f64| 0.01 - 2.0 * u - 50.0 * u * u;
+        let v = |u: f64| 100.0 - 1000.0 * u;
+        let ds = 1e-3;
+        let p0 = probe(1.0, h(0.0), v(0.0), true);
+        let pu = probe(1.0 + ds, h(ds), v(ds), true);
+        let TrialStep::Newton { ds: u1, .. } = trial_step(&p0, &pu, ds) else {
+            panic!("a usable pair");
+        };
+        let root = (6.0f64.sqrt() - 2.0) / 100.0;
+        let first = trial_record(&p0, &pu, &p0, 2).unwrap();
+        let p1 = probe(1.0 + u1, h(u1), v(u1), true);
+        let second = trial_record(&p0, &p1, &p1, 3).unwrap();
+        let (e1, e2) = (
+            (first.sizing.scale - 1.0 - root).abs(),
+            (second.sizing.scale - 1.0 - root).abs(),
+        );
+        assert!(e1 > 3e-4 && e2 < 0.15 * e1, "errors {e1} {e2}");
+        assert_eq!(second.sizing.flights, 3);
+        // The payload, linear in s, is exact at the estimate.
+        let s2 = second.sizing.scale - 1.0;
+        assert!((second.payload_kg - v(s2)).abs() < 1e-9);
     }
 
     #[test]
@@ -905,6 +1091,18 @@ mod tests {
         assert!(r.ok && r.linearized);
         assert!((r.payload_kg - 55.0).abs() < 1e-9, "{}", r.payload_kg);
         assert!((r.sizing.scale - 1.007).abs() < 1e-12, "{}", r.sizing.scale);
+        // Probes off the base's sized scale (a base probe with H_0 = 0.002, 1e-3 short of its
+        // root): the stencil point is carried relative to it, so the same record comes out.
+        let q0 = probe(1.0, 0.002, 51.0, true);
+        let qu = probe(1.0 + ds, 0.002 - 2.0 * ds, 51.0 - 1000.0 * ds, true);
+        let q = probe(1.002, 0.012, 61.0, true);
+        let r2 = linearized(&base, &q0, &qu, ds, h_s, &q);
+        assert!((r2.payload_kg - 55.0).abs() < 1e-9, "{}", r2.payload_kg);
+        assert!(
+            (r2.sizing.scale - 1.007).abs() < 1e-12,
+            "{}",
+            r2.sizing.scale
+        );
         let failed = probe(1.0, f64::NAN, f64::NAN, false);
         assert!(!linearized(&base, &p0, &pu, ds, h_s, &failed).ok);
     }

@@ -54,10 +54,10 @@ pub struct Record {
     /// How its sizing loop ended: the scale and slope a neighbour's warm start takes, the
     /// flights it cost (`optimize`'s module docs, "Warm starts").
     pub sizing: SizingEnd,
-    /// Not sized by the loop but carried to its sized scale from a pair of probes, to second
-    /// order in the scale prediction's error (a line-search trial, `optimize`'s module docs,
-    /// "Trials"): `sizing.scale` is the Newton estimate of the sized scale, `sizing.slope` the
-    /// pair's dH/ds, `sizing.flights` 2.
+    /// Not sized by the loop but carried to its sized scale from its probes (a line-search
+    /// trial, `optimize`'s module docs, "Trials": a pair and up to two refining probes, Newton
+    /// and secant steps on the volume residual): `sizing.scale` is the estimate of the sized
+    /// scale, `sizing.slope` the last secant's dH/ds, `sizing.flights` the probes' (2–4).
     pub linearized: bool,
 }
 

@@ -78,22 +78,10 @@ pub const PROPELLANT_SCALE_EXPONENT: f64 = 1.0;
 /// A step that cuts |H| at least by this factor [-] is not bisected for a slow bracket.
 pub const FAST_REDUCTION: f64 = 0.1;
 
-/// A bracket across which F changes by at least this many times its width in s, `ΔF ≥
-/// STEP_SLOPE·Δs` [-], holds a step of F: the smooth slope is `F′ ≈ κ/3 − 1 = −2/3` (module docs).
-pub const STEP_SLOPE: f64 = 10.0;
-
-/// A bracket holding a step of F ([`STEP_SLOPE`]) closes once its width is at most this fraction
-/// of the feasible end's oversizing, `Δs ≤ STEP_WIDTH·|F_f|·s_f` [-]: every scale in the bracket
-/// is then within a tenth of that oversizing of the feasible end, and narrowing it further only
-/// locates the step.
-pub const STEP_WIDTH: f64 = 0.1;
-
 /// A flight of the loop whose residual is negative (tanks larger than needed), kept as the
 /// bracket's feasible end.
 struct Feasible {
     s: f64,
-    /// F(s) < 0.
-    residual: f64,
     flown: Flown,
     log: StepLog,
 }
@@ -239,25 +227,16 @@ fn sizing_loop(
         if residual > 0.0 {
             short = Some((s, residual));
         } else {
-            feasible = Some(Feasible {
-                s,
-                residual,
-                flown,
-                log,
-            });
+            feasible = Some(Feasible { s, flown, log });
         }
         let bracket = match (short, &feasible) {
             (Some((sa, _)), Some(f)) => Some((sa.min(f.s), sa.max(f.s))),
             _ => None,
         };
-        if let (Some((lo, hi)), Some((_, r_short)), Some(f)) = (bracket, short, &feasible) {
-            // F changes sign within tol·s but never gets within it, or across a step (an event
-            // of the flight moving by a guidance tick) that the bracket has narrowed to the
-            // feasible end's own oversizing: the feasible end is the sized vehicle.
-            let width = hi - lo;
-            let step = r_short - f.residual >= STEP_SLOPE * width
-                && width <= STEP_WIDTH * f.residual.abs() * f.s;
-            if width <= tol * f.s || step {
+        if let (Some((lo, hi)), Some(f)) = (bracket, &feasible) {
+            // F changes sign within tol·s but never gets within it: a step of F (an event of the
+            // flight moving by a guidance tick); the feasible end is the sized vehicle.
+            if hi - lo <= tol * f.s {
                 if let Some(f) = feasible.take() {
                     let mut flown = f.flown;
                     flown.traj.digest = f.log.digest();
