@@ -1,5 +1,5 @@
 //! `ssto optimize`: from the embedded initial design to the optimum (release builds only: a full
-//! optimization is ~90 evaluations and ~500 flights; `.ci/run` runs this file with `--release`).
+//! optimization is ~55 evaluations and ~400 flights; `.ci/run` runs this file with `--release`).
 //! The SQP engine itself is tested on Hock–Schittkowski problems in `host-sim/tests/sqp_hs.rs`.
 
 use std::process::Command;

@@ -1,6 +1,7 @@
-//! The optimizer's gradient from probes (`design::optimize`, "Gradients": the stencil flown at
-//! the base's sized scale, one flight a point, and the sizing's effect added to first order
-//! through the volume residual's slope in the scale) against the gradient of the sized stencil
+//! The optimizer's gradient from probes (`design::optimize`, "Gradients": each stencil point
+//! flown at a fixed scale, at its predicted one when the last gradient gives a prediction and
+//! twice without one, and the sizing's effect added to first order through the volume
+//! residual's slope in the scale) against the gradient of the sized stencil
 //! (every point sized to the tolerance) at the embedded initial design; and a line-search
 //! trial carried to its sized scale from a probe pair (`design::optimize`, "Trials") against
 //! the sized evaluation of the same design. Release only: about 180 flights.

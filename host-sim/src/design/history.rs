@@ -1,7 +1,7 @@
 //! The optimization history `history.jsonl`: one JSON object a line, appended as the run goes,
 //! tied to its mission and checksummed.
 //!
-//! * The first line is the header `{"crc":…, "type":"header", "format":4,
+//! * The first line is the header `{"crc":…, "type":"header", "format":5,
 //!   "mission_fnv1a64":hex, "version":…}`: the FNV-1a 64 of the resolved mission TOML
 //!   ([`Mission::to_toml_string`], every section including `[calibration]` and the `--set`
 //!   overrides) and the program version ([`HistoryIdentity`]).
@@ -12,8 +12,10 @@
 //!   `slope` and `sizing_converged` are the end of the point's sizing loop: the warm start of
 //!   the points sized from it (`optimize`'s module docs, "Warm starts"), so a resumed run sizes
 //!   its new points from the same bits as the interrupted run did; `linearized` marks a
-//!   line-search trial carried to its sized scale from a probe pair instead ("Trials"; format
-//!   4; format 3 had no such records, format 2 no sizing fields: both are refused).
+//!   line-search trial carried to its sized scale from a probe pair and up to two refining
+//!   probes instead ("Trials"); `flights` of a trial sized after its probes includes theirs
+//!   (format 5; format 4, from this work's first versions, had unrefined trials; format 3 no
+//!   linearized records, format 2 no sizing fields: all are refused).
 //! * `{"crc":…, "type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…,
 //!   "step":…, "evaluations":…}` for every SQP iteration (information only).
 //!
@@ -149,7 +151,7 @@ impl HistoryIdentity {
 }
 
 /// Format version of the header.
-const FORMAT: u64 = 4;
+const FORMAT: u64 = 5;
 /// Every line starts with this, then 16 hex digits and `",`.
 const CRC_PREFIX: &str = "{\"crc\":\"";
 /// Length of `{"crc":"<16 hex>",`.

@@ -22,7 +22,11 @@
 //! V*(x + h e_i) ≈ V(x) + lin(V)(x + h e_i, s_i) − lin(V)(x, s)
 //! ```
 //!
-//! (δ = [`SCALE_STEP`], V(x) the base's record, s its sized scale). The two base probes at s
+//! (δ = [`SCALE_STEP`], s the base's sized scale, V(x) the base's values re-estimated from its
+//! own probes, `lin(V)(x, s)`, which the gradient returns as f and c: a line-search trial near
+//! x flies its pair near s and is compared with a value of the same kind; compared with the
+//! base's record, the line search saw the roughness of H between two linearizations, 0.55 kg on
+//! the stationary fit, as a step at α → 0). The two base probes at s
 //! and s(1+δ) and one probe per stencil point make 11 flights, all independent, instead of 9
 //! sized stencil points of ≈ 3–4 flights each in turn. The derivatives in s are taken at the
 //! base, so a stencil point far from its own s* carries the cross term ∂²V/∂x∂s·h·Δs (3 %
@@ -68,13 +72,17 @@
 //! probe) and 1.0e-4 kg (two), for payload changes of 437, 3,923 and 9,133 kg, within 1 Pa of
 //! q_max. The record is marked `linearized` (its `sizing.scale` the estimate, `sizing.slope`
 //! the last secant's H_s, its 2–4 flights booked with it) and is the base of the next
-//! gradient, whose probes fly around that scale. Where the probes are not usable (one flight
-//! failed or missed the orbit, H_s not a descent slope, or a step beyond
-//! [`LINEARIZED_MAX_CHANGE`]·s_p) the trial is sized as before, its probes' flights booked with
-//! it; both flights of the pair failed make a failed trial (the line search steps back). The
-//! run's first gradient base, the initial design, is sized cold; so are the result's two
-//! evaluations, so the optimum's payload can differ from the SQP's record of that point (the
-//! last line of the trace, a linearized value; 7.5e-5 kg at the embedded optimum).
+//! gradient, whose probes fly around that scale. A long step (beyond
+//! [`LINEARIZED_MAX_CHANGE`]·s_p from the pair, both in orbit), or a refining probe that fails
+//! or whose step is not a bounded descent step, sends the trial to the sizing loop as before,
+//! its probes' flights booked with it. A pair whose flights both failed, one of which reached
+//! the orbit and the other not (the mission's status steps within δ of scale), both of which
+//! missed it near the estimate, or whose H_s is not a descent slope, makes a failed trial (the
+//! line search steps back): sizing such trials took 6–56 flights and ended out of orbit in 10
+//! of 15 cases on one embedded run. The run's first gradient base, the initial design, is sized
+//! cold; so are the result's two evaluations, so the optimum's payload can differ from the
+//! SQP's record of that point (the last line of the trace, a linearized value: 7.2e-3 kg at the
+//! embedded optimum, 1.2e-6 kg at the stationary fit's).
 //!
 //! # Warm starts
 //!
@@ -94,8 +102,8 @@
 //!
 //! **Determinism.** A sized mission is a fixed sequence of IEEE operations on its design and
 //! its start, so a record is a function of (x, start); a probe is a function of (x, s). A start
-//! or a probe's scale is computed from records only (the base's, the previous gradient's
-//! stencil's) and from the point's role in the sequence of calls, and the records are read and
+//! or a probe's scale is computed from records and probes only (the base's, the previous
+//! gradient's stencil's) and from the point's role in the sequence of calls, and the records are read and
 //! the starts computed serially, in the SQP's fixed call order; only the simulations of one
 //! call run in parallel, each independent of the others. By induction over the calls, every
 //! request is the same (x, start) for any number of worker threads. The memo keys on the bits
@@ -106,14 +114,14 @@
 //! not enter the probe memo: they belong to its record, which carries their flights.
 //!
 //! **Resume.** The history records every evaluation with its sizing loop's end (scale, slope,
-//! converged, linearized; [`super::history`], format 4), bit-exact. A resumed run makes the
+//! converged, linearized; [`super::history`], format 5), bit-exact. A resumed run makes the
 //! same calls: the requests the interrupted run had answered are answered from the history
 //! with the same records, so the starts and probe scales derived from them are the same bits,
 //! and the first request it had not answered is simulated from the start the uninterrupted run
 //! used. A batch cut in the middle (some of its records written) is the same: its starts were
 //! computed from records before the batch, its written points are replayed and the others
 //! simulated from those starts. Older formats (2: records sized cold, without their sizing
-//! ends; 3: no linearized trials) are refused. The gradient probes are not in the history: a
+//! ends; 3: no linearized trials; 4: unrefined trials) are refused. The gradient probes are not in the history: a
 //! resumed run flies them again, at the scales derived from the same records, to the same
 //! bits.
 
@@ -443,10 +451,11 @@ impl Optimizer<'_> {
     }
 
     /// A line-search trial's record from its probes (module docs, "Trials"): the pair at `x`,
-    /// scale `s` and s·(1 + [`SCALE_STEP`]), a third probe at the first Newton estimate where
-    /// that step exceeds [`REFINE_CHANGE`]; recorded in the memo and the history as `x`'s
-    /// evaluation. `Err(flights)` where the probes cannot be used ([`TrialStep::Unusable`]):
-    /// the caller sizes the trial and books those flights with it. The probes bypass the probe
+    /// scale `s` and s·(1 + [`SCALE_STEP`]), then up to [`MAX_REFINE`] refining probes at the
+    /// estimates while a step exceeds [`REFINE_CHANGE`]; recorded in the memo and the history
+    /// as `x`'s evaluation. `Err(flights)` where the probes cannot be used (a long step,
+    /// [`TrialStep::Unusable`]; a refining probe that failed; a step that is not a bounded
+    /// descent step): the caller sizes the trial and books those flights with it. The probes bypass the probe
     /// memo (they belong to this evaluation only), so a resumed run, which answers `x` from
     /// its history, flies none of them and counts the same flights.
     fn linearized_trial(&mut self, x: &[f64], s: f64) -> Result<Record, u32> {
@@ -473,7 +482,9 @@ impl Optimizer<'_> {
                 // the curvature over their distance.
                 let (mut a, mut b, mut cur, mut flights) = (p0, pu, p0, 2u32);
                 for _ in 0..MAX_REFINE {
-                    let Some(ds) = secant_step(&a, &b, &cur) else {
+                    let Some(ds) = secant_step(&a, &b, &cur)
+                        .filter(|ds| ds.abs() <= LINEARIZED_MAX_CHANGE * cur.record.sizing.scale)
+                    else {
                         return Err(flights);
                     };
                     if ds.abs() <= REFINE_CHANGE * s {
@@ -657,7 +668,7 @@ fn trial_step(p0: &Probe, pu: &Probe, ds_probe: f64) -> TrialStep {
         // Both flights missed the orbit (or failed) within a linearizable distance of the
         // sized scale's estimate, or one did and the other did not (the status steps within
         // δ of scale), or the tanks' need grows faster than their volume: not accepted (a
-        // sized loop across such a step takes 10–50 flights and ends out of orbit as often
+        // sized loop across such a step took 6–56 flights and ends out of orbit as often
         // as not); the line search steps back.
         (false, false) if !near && descent => TrialStep::Unusable,
         _ => TrialStep::Failed,
@@ -731,8 +742,8 @@ fn carried(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64) -> Re
 /// The sized record a stencil probe `p` stands for, to first order in the scale (module docs,
 /// "Gradients"). Each value V of a probe is carried to the scale its tanks need,
 /// `lin(V) = V − V_s·H/H_s` (H its volume residual; V_s and H_s the derivatives in s from the
-/// base's probes `p0` and `pu`, `ds_probe` apart), and the record is the base's sized record
-/// `base` plus `lin(V_p) − lin(V_0)`; its scale likewise, `s_b + (s_p − H_p/H_s) − (s_0 −
+/// base's probes `p0` and `pu`, `ds_probe` apart), and the record is the base record `base`
+/// (as the gradient returns it, [`carried`]) plus `lin(V_p) − lin(V_0)`; its scale likewise, `s_b + (s_p − H_p/H_s) − (s_0 −
 /// H_0/H_s)`. A failed probe is a failed record.
 fn linearized(base: &Record, p0: &Probe, pu: &Probe, ds_probe: f64, h_s: f64, p: &Probe) -> Record {
     // The scale changes the tanks need from the probe's scale and from the base probe's.
@@ -808,8 +819,9 @@ impl sqp::Problem for Optimizer<'_> {
     }
     fn values(&mut self, x: &[f64]) -> Option<(f64, Vec<f64>)> {
         // A line-search trial: a pair of probes at the current iterate's scale model's
-        // prediction for it, carried to its sized scale by one Newton step (module docs,
-        // "Trials"); sized from that prediction where the pair cannot be used (warm starts).
+        // prediction for it, carried to its sized scale by a Newton step and up to two
+        // refining secant steps (module docs, "Trials"); sized from that prediction where the
+        // probes cannot be used (warm starts).
         let start = self.model.as_ref().map(|m| m.at(x));
         let tried = match (self.memo.get(x), start) {
             (None, Some(w)) => self.linearized_trial(x, w.scale),

@@ -57,7 +57,8 @@ pub struct Record {
     /// Not sized by the loop but carried to its sized scale from its probes (a line-search
     /// trial, `optimize`'s module docs, "Trials": a pair and up to two refining probes, Newton
     /// and secant steps on the volume residual): `sizing.scale` is the estimate of the sized
-    /// scale, `sizing.slope` the last secant's dH/ds, `sizing.flights` the probes' (2–4).
+    /// scale, `sizing.slope` the last secant's dH/ds, `sizing.flights` the probes' (2–4). A
+    /// failed trial (`ok` false) from its pair is marked too, with 2 flights.
     pub linearized: bool,
 }
 

@@ -106,7 +106,8 @@ pub struct SizingEnd {
     /// The loop's last estimate of dH/ds [-]: the secant slope through its last two flights
     /// (NaN after a single flight: a neighbour started from it takes the model slope).
     pub slope: f64,
-    /// Flights flown [-], every attempt counted (a warm start's and its cold fall-back's).
+    /// Flights flown [-], every attempt counted (a warm start's and its cold fall-back's; the
+    /// optimizer adds a line-search trial's probes when the trial is sized after them).
     pub flights: u32,
     /// The loop converged (`|F(s)| <= tol·s`, or the bracket closed within it).
     pub converged: bool,
