@@ -12,6 +12,20 @@ pub fn key(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
 
+/// The indices of the keys not in `map`, each key once (its first occurrence), in key order.
+fn first_missing<V>(
+    keys: impl Iterator<Item = Vec<u64>>,
+    map: &BTreeMap<Vec<u64>, V>,
+) -> Vec<usize> {
+    let mut seen = BTreeMap::new();
+    for (i, k) in keys.enumerate() {
+        if !map.contains_key(&k) {
+            seen.entry(k).or_insert(i);
+        }
+    }
+    seen.into_values().collect()
+}
+
 /// Records by the bits of x, and the distinct points requested in this run.
 #[derive(Debug, Clone, Default)]
 pub struct Memo {
@@ -49,13 +63,7 @@ impl Memo {
     /// The points without a record, each once (the index in `points` of its first occurrence),
     /// in the bit order of x.
     pub fn missing(&self, points: &[Vec<f64>]) -> Vec<usize> {
-        let mut seen = BTreeMap::new();
-        for (i, p) in points.iter().enumerate() {
-            if !self.records.contains_key(&key(p)) {
-                seen.entry(key(p)).or_insert(i);
-            }
-        }
-        seen.into_values().collect()
+        first_missing(points.iter().map(|p| key(p)), &self.records)
     }
     /// Stores the record of x.
     pub fn insert(&mut self, x: &[f64], r: Record) {
@@ -93,14 +101,7 @@ impl ProbeMemo {
     /// The probes without a result, each once (the index in `jobs` of its first occurrence), in
     /// the bit order of (x, s).
     pub fn missing(&self, jobs: &[(Vec<f64>, f64)]) -> Vec<usize> {
-        let mut seen = BTreeMap::new();
-        for (i, (x, s)) in jobs.iter().enumerate() {
-            let k = probe_key(x, *s);
-            if !self.probes.contains_key(&k) {
-                seen.entry(k).or_insert(i);
-            }
-        }
-        seen.into_values().collect()
+        first_missing(jobs.iter().map(|(x, s)| probe_key(x, *s)), &self.probes)
     }
     /// Stores the probe of x at s.
     pub fn insert(&mut self, x: &[f64], s: f64, p: Probe) {

@@ -378,7 +378,27 @@ struct Optimizer<'a> {
     probe_flights: u64,
 }
 
-impl Optimizer<'_> {
+impl<'a> Optimizer<'a> {
+    /// An optimizer of `mission` with its memo, history and progress output, nothing run yet.
+    fn new(
+        mission: &'a Mission,
+        memo: Memo,
+        history: History,
+        progress: ProgressReporter<'a>,
+    ) -> Self {
+        Optimizer {
+            problem: DesignProblem::new(mission),
+            memo,
+            history,
+            progress,
+            write_error: None,
+            flights: 0,
+            model: None,
+            probes: ProbeMemo::default(),
+            probe_flights: 0,
+        }
+    }
+
     /// Records of many points: memo first, the rest simulated in parallel (point i's sizing
     /// loop from `warm[i]`, cold where that is None or `warm` is shorter), inserted (and
     /// written to the history) in the bit order of x.
@@ -588,13 +608,8 @@ impl Optimizer<'_> {
         // need not be the sized mission's.
         let failed: Vec<usize> = (0..N).filter(|&i| !recs[i + 1].ok).collect();
         if !failed.is_empty() {
-            let warm = base.sizing.warm_start();
             let pts: Vec<Vec<f64>> = failed.iter().map(|&i| points[i + 1].clone()).collect();
-            let starts: Vec<Option<WarmStart>> = pts
-                .iter()
-                .map(|p| warm.map(|w| stencil_start(w, self.model.as_ref(), x, p)))
-                .collect();
-            let sized = self.records(&pts, &starts);
+            let sized = self.sized_stencil(&base, x, &pts);
             for (&i, r) in failed.iter().zip(sized) {
                 recs[i + 1] = r;
             }
@@ -603,26 +618,30 @@ impl Optimizer<'_> {
         Some(self.problem.assemble(x, &points, &recs))
     }
 
+    /// Sized records of stencil points `pts` of base `x` (record `base`), each sized from the
+    /// base's sizing end shifted by the last gradient's scale model ([`stencil_start`]; cold
+    /// where the base offers no warm start).
+    fn sized_stencil(&mut self, base: &Record, x: &[f64], pts: &[Vec<f64>]) -> Vec<Record> {
+        let warm = base.sizing.warm_start();
+        let starts: Vec<Option<WarmStart>> = pts
+            .iter()
+            .map(|p| warm.map(|w| stencil_start(w, self.model.as_ref(), x, p)))
+            .collect();
+        self.records(pts, &starts)
+    }
+
     /// The gradient at `x` (sized record `base`) from sized stencil points, each sized from
     /// the base's sizing loop shifted by the previous gradient's scale model (module docs,
     /// "Warm starts"): where probing is not possible.
     fn sized_gradient(&mut self, x: &[f64], base: Record) -> PointEval {
         let mut points = self.problem.fd_points(x);
-        let warm = base.sizing.warm_start();
-        let starts = |model: Option<&ScaleModel>, pts: &[Vec<f64>]| -> Vec<Option<WarmStart>> {
-            pts.iter()
-                .map(|p| warm.map(|w| stencil_start(w, model, x, p)))
-                .collect()
-        };
-        let stencil = starts(self.model.as_ref(), &points[1..]);
         let mut recs = vec![base];
-        recs.extend(self.records(&points[1..], &stencil));
+        recs.extend(self.sized_stencil(&base, x, &points[1..]));
         // A failed forward point: use the backward one instead.
         let retry = self.problem.backward_retries(x, &points, &recs);
         if !retry.is_empty() {
             let pts: Vec<Vec<f64>> = retry.iter().map(|r| r.1.clone()).collect();
-            let back = starts(self.model.as_ref(), &pts);
-            let rr = self.records(&pts, &back);
+            let rr = self.sized_stencil(&base, x, &pts);
             for ((i, xb), r) in retry.into_iter().zip(rr) {
                 points[i + 1] = xb;
                 recs[i + 1] = r;
@@ -866,17 +885,12 @@ pub fn optimize(
         Some(dir) => History::open(dir, options.resume, &HistoryIdentity::of(mission)?)?,
         None => (History::none(), Default::default()),
     };
-    let mut opt = Optimizer {
-        problem: DesignProblem::new(mission),
-        memo: Memo::with_records(records),
+    let mut opt = Optimizer::new(
+        mission,
+        Memo::with_records(records),
         history,
-        progress: ProgressReporter::new(progress, options.max_iterations),
-        write_error: None,
-        flights: 0,
-        model: None,
-        probes: ProbeMemo::default(),
-        probe_flights: 0,
-    };
+        ProgressReporter::new(progress, options.max_iterations),
+    );
     // Iteration 0: the initial design, sized cold (its stencil follows in the SQP's first
     // call, sized from it).
     let r0 = opt
@@ -927,17 +941,12 @@ pub fn optimize(
 /// A fresh optimizer of `mission` without history or progress output (the benchmarks' and
 /// tests' entry points below).
 fn bare<'a>(mission: &'a Mission, quiet: &'a mut dyn FnMut(&Progress)) -> Optimizer<'a> {
-    Optimizer {
-        problem: DesignProblem::new(mission),
-        memo: Memo::default(),
-        history: History::none(),
-        progress: ProgressReporter::new(quiet, 0),
-        write_error: None,
-        flights: 0,
-        model: None,
-        probes: ProbeMemo::default(),
-        probe_flights: 0,
-    }
+    Optimizer::new(
+        mission,
+        Memo::default(),
+        History::none(),
+        ProgressReporter::new(quiet, 0),
+    )
 }
 
 /// The objective, constraints and their derivatives at scaled point `x` as the optimizer's
