@@ -107,7 +107,7 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
         let (r, flights) = trial_at(&m, &x0, &x);
         let mut mx = m;
         mx.design = unscale(&x, &m.design_parameters());
-        let (ev, end) = evaluate_sized(&mx, false, None);
+        let (ev, end) = evaluate_sized(&mx, false, None, true);
         println!(
             "step {step}: trial {} kg at s {} ({flights} flights, linearized {}), sized {} kg at s {} ({} flights)",
             r.payload_kg, r.sizing.scale, r.linearized, ev.summary.payload_kg, end.scale, end.flights

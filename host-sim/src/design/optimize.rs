@@ -292,6 +292,13 @@ pub const REFINE_CHANGE: f64 = 1e-4;
 /// The most refining probes of one trial [-] (each one flight after the other).
 pub const MAX_REFINE: u32 = 2;
 
+/// The most sizing flights of a line-search trial that its probes could not carry [-]: a
+/// loop that has not converged by then (or meets a failed flight) makes a failed trial, with
+/// no cold fall-back (module docs, "Trials"). The sized trials that converged took 5–6
+/// flights from their warm start on the embedded run; one that did not took 40 (a warm loop
+/// and its cold fall-back, out of orbit in the end).
+pub const TRIAL_MAX_FLIGHTS: u32 = 8;
+
 /// The largest change of the sized scale a `ScaleModel` predicts, relative to its base [-]:
 /// a larger prediction (a stencil difference across a step of F, a long trial step) is cut to
 /// it; the sizing loop converges from there or falls back to a cold start.
@@ -403,24 +410,26 @@ impl<'a> Optimizer<'a> {
     /// loop from `warm[i]`, cold where that is None or `warm` is shorter), inserted (and
     /// written to the history) in the bit order of x.
     fn records(&mut self, points: &[Vec<f64>], warm: &[Option<WarmStart>]) -> Vec<Record> {
-        self.batch(points, warm, &[], 0).0
+        self.batch(points, warm, &[], None).0
     }
 
     /// The probes `(x, s)` (probe memo first, the rest flown in parallel).
     fn probes(&mut self, jobs: &[(Vec<f64>, f64)]) -> Vec<Probe> {
-        self.batch(&[], &[], jobs, 0).1
+        self.batch(&[], &[], jobs, None).1
     }
 
     /// Sized records of `points` (as [`Self::records`]) and `probes`, the simulations of both
-    /// in one parallel batch; `extra` flights (a trial's unusable probes) are booked with each
-    /// newly simulated sized record.
+    /// in one parallel batch. `trial = Some(extra)`: the points are line-search trials, sized
+    /// as [`Job::SizeTrial`] (at most [`TRIAL_MAX_FLIGHTS`], no cold fall-back), and `extra`
+    /// flights (their unusable probes) are booked with each newly simulated record.
     fn batch(
         &mut self,
         points: &[Vec<f64>],
         warm: &[Option<WarmStart>],
         probes: &[(Vec<f64>, f64)],
-        extra: u32,
+        trial: Option<u32>,
     ) -> (Vec<Record>, Vec<Probe>) {
+        let extra = trial.unwrap_or(0);
         let first = self.memo.request(points);
         self.probe_flights += self.probes.request(probes);
         let (missing, missing_probes) = if self.write_error.is_some() {
@@ -430,7 +439,13 @@ impl<'a> Optimizer<'a> {
         };
         let mut jobs: Vec<Job> = missing
             .iter()
-            .map(|&i| Job::Size(points[i].as_slice(), warm.get(i).copied().flatten()))
+            .map(|&i| {
+                let (p, w) = (points[i].as_slice(), warm.get(i).copied().flatten());
+                match trial {
+                    Some(_) => Job::SizeTrial(p, w, TRIAL_MAX_FLIGHTS),
+                    None => Job::Size(p, w),
+                }
+            })
             .collect();
         jobs.extend(
             missing_probes
@@ -849,7 +864,7 @@ impl sqp::Problem for Optimizer<'_> {
         let r = match tried {
             Ok(r) => r,
             Err(extra) => self
-                .batch(&[x.to_vec()], &[start], &[], extra)
+                .batch(&[x.to_vec()], &[start], &[], Some(extra))
                 .0
                 .first()
                 .copied()

@@ -149,6 +149,10 @@ impl Probe {
 pub enum Job<'a> {
     /// Size and evaluate the scaled point.
     Size(&'a [f64], Option<WarmStart>),
+    /// Size and evaluate the scaled point as a line-search trial: at most the given number of
+    /// flights, and a warm loop that does not converge is the record (not converged, so a
+    /// failed trial) without the cold fall-back.
+    SizeTrial(&'a [f64], Option<WarmStart>, u32),
     /// Fly the scaled point at the scale [-].
     Probe(&'a [f64], f64),
 }
@@ -188,8 +192,18 @@ impl<'a> DesignProblem<'a> {
         jobs.par_iter()
             .map(|&job| match job {
                 Job::Size(p, warm) => {
-                    let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm);
+                    let (ev, end) = evaluate_sized(&self.design_mission(p), false, warm, true);
                     Done::Sized(Record::sized(&ev.summary, end))
+                }
+                Job::SizeTrial(p, warm, max_flights) => {
+                    let mut m = self.design_mission(p);
+                    m.sizing.max_iterations = m.sizing.max_iterations.min(max_flights.max(1));
+                    let (ev, end) = evaluate_sized(&m, false, warm, false);
+                    let r = Record::sized(&ev.summary, end);
+                    Done::Sized(Record {
+                        ok: r.ok && end.converged,
+                        ..r
+                    })
                 }
                 Job::Probe(p, s) => {
                     let (ev, h) = evaluate_probe(&self.design_mission(p), s);

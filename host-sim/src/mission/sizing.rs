@@ -153,13 +153,37 @@ pub fn size(
     record: bool,
     warm: Option<WarmStart>,
 ) -> (Evaluation, SizingEnd) {
+    size_with(mission, raw, record, warm, true)
+}
+
+/// As [`size`], but a warm start's loop that does not converge is the result (no cold
+/// fall-back): the optimizer's line-search trials, whose loop is bounded by the caller's
+/// `max_iterations` and whose unconverged sizing is a failed trial (`design::optimize`,
+/// "Trials").
+pub fn size_without_fallback(
+    mission: &Mission,
+    raw: &OnboardTables,
+    record: bool,
+    warm: Option<WarmStart>,
+) -> (Evaluation, SizingEnd) {
+    size_with(mission, raw, record, warm, false)
+}
+
+/// [`size`] with (`fallback`) or without the cold fall-back of an unconverged warm loop.
+fn size_with(
+    mission: &Mission,
+    raw: &OnboardTables,
+    record: bool,
+    warm: Option<WarmStart>,
+    fallback: bool,
+) -> (Evaluation, SizingEnd) {
     let tables = calibrated_tables(mission, raw);
     let cold = mission.vehicle.initial_scale;
     let Some(w) = warm.filter(|w| w.scale.is_finite() && w.scale > 0.0) else {
         return sizing_loop(mission, &tables, record, cold, None);
     };
     let (ev, end) = sizing_loop(mission, &tables, record, w.scale, Some(w.slope));
-    if end.converged {
+    if end.converged || !fallback {
         return (ev, SizingEnd { warm: true, ..end });
     }
     let (ev, cold_end) = sizing_loop(mission, &tables, record, cold, None);
