@@ -74,8 +74,10 @@
 //! the last secant's H_s, its 2–4 flights booked with it) and is the base of the next
 //! gradient, whose probes fly around that scale. A long step (beyond
 //! [`LINEARIZED_MAX_CHANGE`]·s_p from the pair, both in orbit), or a refining probe that fails
-//! or whose step is not a bounded descent step, sends the trial to the sizing loop as before,
-//! its probes' flights booked with it. A pair whose flights both failed, one of which reached
+//! or whose step is not a bounded descent step, sends the trial to the sizing loop, its
+//! probes' flights booked with it: at most [`TRIAL_MAX_FLIGHTS`] flights from the warm start,
+//! without the cold fall-back, an unconverged loop a failed trial (one such trial of the
+//! embedded run had taken 40 flights, warm and then cold, and ended out of orbit). A pair whose flights both failed, one of which reached
 //! the orbit and the other not (the mission's status steps within δ of scale), both of which
 //! missed it near the estimate, or whose H_s is not a descent slope, makes a failed trial (the
 //! line search steps back): sizing such trials took 6–56 flights and ended out of orbit in 10
@@ -94,7 +96,8 @@
 //! * a line-search trial ([`sqp::Problem::values`]) whose probes are not usable ("Trials"):
 //!   from the current iterate's scale and slope, the scale moved by the current gradient's
 //!   model to the point, `s_k + Σ_i ∂s/∂x_i·(x_i − x_k,i)` (the change bounded to
-//!   ±[`MAX_PREDICTED_CHANGE`]·s_k); cold while there is no model. The current iterate is the
+//!   ±[`MAX_PREDICTED_CHANGE`]·s_k), at most [`TRIAL_MAX_FLIGHTS`] flights and no cold
+//!   fall-back; cold while there is no model. The current iterate is the
 //!   point of the last gradient (the SQP evaluates the gradient at every accepted point before
 //!   its next line search);
 //! * a sized stencil point `x ± h_i e_i` (where probing fails): from the base's scale and
