@@ -51,7 +51,7 @@ mod laws;
 use crate::coast;
 use crate::config::{ConfigError, DesignParameters, GuidanceConfig, LawParameters};
 use crate::io::{Command, Faults, NavInput, Telemetry};
-use crate::law::SolveStatus;
+use crate::law::{AlphaTrig, SolveStatus};
 use crate::math;
 use crate::model::OnboardTables;
 use crate::orbit;
@@ -63,8 +63,9 @@ use crate::validate::{self, TickGate};
 use laws::{coast, cruise, initial_ascent, orbit_insertion, pull_up, schedule};
 
 /// The kernel's run state: everything [`Guidance::step`] changes, apart from the tables'
-/// remembered lookup brackets (kept in [`OnboardTables`], they change only the lookup's cost,
-/// not its values). The configuration never changes after [`Guidance::new`].
+/// remembered lookup brackets (kept in [`OnboardTables`]) and the solves' `sin α`, `cos α` memo
+/// (kept in [`Guidance`]): they change only the cost, not any value. The configuration never
+/// changes after [`Guidance::new`].
 #[derive(Debug, Clone)]
 pub struct GuidanceState {
     /// Current flight phase.
@@ -181,6 +182,10 @@ pub struct Guidance {
     /// sin(γ_q,max) of the q-hold law, rad → [-]: a constant of the configuration, taken once
     /// here instead of in every cruise solve (the same libm call on the same argument).
     sin_gamma_q_max: f64,
+    /// `sin α`, `cos α` of the last α a solve evaluated the rates at ([`crate::law`]'s memo):
+    /// a step's solve starts from the previous command's α, where the previous step's solve
+    /// ended, so its first evaluation takes no `sin_cos` (the same bits: cost only).
+    alpha_trig: AlphaTrig,
 }
 
 /// Size of the kernel's whole state ([`Guidance`]: configuration, tables and run state) in bytes
@@ -209,6 +214,7 @@ impl Guidance {
             tables,
             state: GuidanceState::take_off(&config.law),
             sin_gamma_q_max: math::sin(config.law.gamma_q_max_rad),
+            alpha_trig: AlphaTrig::new(),
         })
     }
 
@@ -340,7 +346,9 @@ impl Guidance {
             entry,
         ));
         let out = match phase {
-            Phase::InitialAscent => initial_ascent(&s, nav, gamma_dot_ascent, guess),
+            Phase::InitialAscent => {
+                initial_ascent(&s, nav, gamma_dot_ascent, guess, &mut self.alpha_trig)
+            }
             Phase::Cruise => cruise(
                 &s,
                 nav.mach,
@@ -349,8 +357,9 @@ impl Guidance {
                 &mut st.sj_saturated,
                 &mut st.sat_pending,
                 &mut st.handover,
+                &mut self.alpha_trig,
             ),
-            Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev),
+            Phase::PullUp => pull_up(&s, gamma_dot_pull, alpha_prev, &mut self.alpha_trig),
             Phase::OrbitInsertion => orbit_insertion(nav, law_p, st.pitch_hold_rad),
             Phase::Coast => coast(law_p),
         };

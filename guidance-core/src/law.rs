@@ -101,7 +101,7 @@
 use crate::math;
 #[cfg(any(doc, test))]
 use crate::model::rates;
-use crate::model::{rates_with, FlightCondition, ForceModel, GammaTrig, Rates};
+use crate::model::{rates_with_trig, FlightCondition, ForceModel, GammaTrig, Rates};
 
 /// Iteration bound of every Newton solve.
 pub const MAX_ITERATIONS: u32 = 12;
@@ -362,6 +362,59 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// `sin α` and `cos α` of the last α a solve evaluated the rates at (`math::sin_cos`, so the
+/// same bits as taking them again): the kernel keeps one across its steps, whose solves start
+/// from the previous command's α, the very α the previous step's solve ended on. Cost only: a
+/// lookup of the α it holds (bit for bit) returns what `math::sin_cos` would.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AlphaTrig {
+    /// The bits of the α the pair belongs to.
+    alpha_bits: u64,
+    /// sin α [-].
+    sin: f64,
+    /// cos α [-].
+    cos: f64,
+}
+
+impl AlphaTrig {
+    /// The pair at α = 0.
+    pub(crate) fn new() -> Self {
+        let (sin, cos) = math::sin_cos(0.0);
+        Self {
+            alpha_bits: 0.0f64.to_bits(),
+            sin,
+            cos,
+        }
+    }
+    /// `math::sin_cos(alpha_rad)`, from the memo when it holds that α.
+    #[inline(always)]
+    fn sin_cos(&mut self, alpha_rad: f64) -> (f64, f64) {
+        if alpha_rad.to_bits() != self.alpha_bits {
+            let (sin, cos) = math::sin_cos(alpha_rad);
+            *self = Self {
+                alpha_bits: alpha_rad.to_bits(),
+                sin,
+                cos,
+            };
+        }
+        (self.sin, self.cos)
+    }
+}
+
+/// [`rates_with_trig`] at `alpha_rad` with its `sin α`, `cos α` from the memo `alpha_trig`.
+#[inline(always)]
+fn rates_memo(
+    fc: &FlightCondition,
+    fm: &ForceModel,
+    alpha_rad: f64,
+    phi: f64,
+    trig: GammaTrig,
+    alpha_trig: &mut AlphaTrig,
+) -> Rates {
+    let (sa, ca) = alpha_trig.sin_cos(alpha_rad);
+    rates_with_trig(fc, fm, alpha_rad, phi, trig, sa, ca)
+}
+
 /// 1-D solve for α with φ fixed: `γ̇(α, φ) = γ̇_c(V̇(α, φ))`.
 pub fn solve_alpha(
     fc: &FlightCondition,
@@ -379,12 +432,15 @@ pub fn solve_alpha(
         alpha_guess_rad,
         limits,
         GammaTrig::of(fc.gamma_rad),
+        &mut AlphaTrig::new(),
     )
 }
 
-/// [`solve_alpha`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of `fc.gamma_rad`
-/// given (`trig`, [`GammaTrig::of`]): the same bits; the kernel step takes them once for its
-/// solve, its apogee and its coast predictor.
+/// [`solve_alpha`] with the command prepared (`cmd`), `sin γ`, `cos γ` of `fc.gamma_rad`
+/// given (`trig`, [`GammaTrig::of`]) and the `sin α`, `cos α` memo `alpha_trig`: the same
+/// bits; the kernel step takes the γ pair once for its solve, its apogee and its coast
+/// predictor, and keeps the α memo across its steps.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_alpha_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -393,13 +449,16 @@ pub(crate) fn solve_alpha_cmd(
     alpha_guess_rad: f64,
     limits: &Limits,
     trig: GammaTrig,
+    alpha_trig: &mut AlphaTrig,
 ) -> Solution {
-    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig)
+    solve_alpha_with(fc, fm, cmd, phi, alpha_guess_rad, limits, trig, alpha_trig)
 }
 
 /// [`solve_alpha`] with the flight condition's `sin γ`, `cos γ` given. Cost, not behaviour:
-/// every [`rates`] evaluation is [`rates_with`] on `trig`, and the solution's rates are those
-/// of the converged iterate when it converged there (the same function of the same α).
+/// every [`rates`] evaluation is [`rates_with_trig`] on `trig` and the α pair of `alpha_trig`,
+/// and the solution's rates are those of the converged iterate when it converged there (the
+/// same function of the same α).
+#[allow(clippy::too_many_arguments)]
 fn solve_alpha_with(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -408,9 +467,8 @@ fn solve_alpha_with(
     alpha_guess_rad: f64,
     limits: &Limits,
     trig: GammaTrig,
+    alpha_trig: &mut AlphaTrig,
 ) -> Solution {
-    let rates =
-        |fc: &FlightCondition, fm: &ForceModel, a: f64, phi: f64| rates_with(fc, fm, a, phi, trig);
     let lo = limits.alpha_min_rad;
     let hi = limits.alpha_max_rad;
     let mut a = clamp(alpha_guess_rad, lo, hi);
@@ -421,7 +479,7 @@ fn solve_alpha_with(
     let mut status = SolveStatus::Fallback;
     let mut at_root = None;
     for _ in 0..MAX_ITERATIONS {
-        let r = rates(fc, fm, a, phi);
+        let r = rates_memo(fc, fm, a, phi, trig, alpha_trig);
         let (gc, target) = cmd.value(r.v_dot_m_s2);
         let f = r.gamma_dot_rad_s - gc;
         if f.abs() <= TOL_GAMMA_DOT {
@@ -443,7 +501,7 @@ fn solve_alpha_with(
         if next <= lo || next >= hi {
             // The root lies beyond a limit when the residual keeps its sign there.
             let edge = clamp(next, lo, hi);
-            let re = rates(fc, fm, edge, phi);
+            let re = rates_memo(fc, fm, edge, phi, trig, alpha_trig);
             let fe = re.gamma_dot_rad_s - cmd.value(re.v_dot_m_s2).0;
             a = edge;
             if fe.signum() == f.signum() {
@@ -454,10 +512,13 @@ fn solve_alpha_with(
             a = next;
         }
     }
-    let (r, gc) = at_root.unwrap_or_else(|| {
-        let r = rates(fc, fm, a, phi);
-        (r, cmd.value(r.v_dot_m_s2).0)
-    });
+    let (r, gc) = match at_root {
+        Some(root) => root,
+        None => {
+            let r = rates_memo(fc, fm, a, phi, trig, alpha_trig);
+            (r, cmd.value(r.v_dot_m_s2).0)
+        }
+    };
     if status == SolveStatus::Fallback && (r.gamma_dot_rad_s - gc).abs() <= 1e3 * TOL_GAMMA_DOT {
         status = SolveStatus::Converged;
     }
@@ -488,11 +549,14 @@ pub fn solve_alpha_phi(
         guess,
         limits,
         GammaTrig::of(fc.gamma_rad),
+        &mut AlphaTrig::new(),
     )
 }
 
-/// [`solve_alpha_phi`] with the command prepared (`cmd`) and `sin γ`, `cos γ` of
-/// `fc.gamma_rad` given (`trig`, [`GammaTrig::of`]): the same bits.
+/// [`solve_alpha_phi`] with the command prepared (`cmd`), `sin γ`, `cos γ` of `fc.gamma_rad`
+/// given (`trig`, [`GammaTrig::of`]) and the `sin α`, `cos α` memo `alpha_trig`
+/// ([`AlphaTrig`]): the same bits.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_alpha_phi_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -501,6 +565,7 @@ pub(crate) fn solve_alpha_phi_cmd(
     guess: (f64, f64),
     limits: &Limits,
     trig: GammaTrig,
+    alpha_trig: &mut AlphaTrig,
 ) -> Solution {
     let mut a = clamp(guess.0, -ALPHA_SEARCH_RAD, ALPHA_SEARCH_RAD);
     let mut p = guess.1;
@@ -510,12 +575,10 @@ pub(crate) fn solve_alpha_phi_cmd(
     if !p.is_finite() {
         p = 0.5;
     }
-    let rates =
-        |fc: &FlightCondition, fm: &ForceModel, a: f64, p: f64| rates_with(fc, fm, a, p, trig);
     let mut iterations = 0;
     let mut converged = None;
     for _ in 0..MAX_ITERATIONS {
-        let r = rates(fc, fm, a, p);
+        let r = rates_memo(fc, fm, a, p, trig, alpha_trig);
         let (gc, target) = cmd.value(r.v_dot_m_s2);
         let fg = r.gamma_dot_rad_s - gc;
         let fv = r.v_dot_m_s2 - v_dot_cmd_m_s2;
@@ -570,12 +633,12 @@ pub(crate) fn solve_alpha_phi_cmd(
     if converged.is_none() && sat == SolveStatus::Converged {
         // Not converged with φ in range: fallback on the clamped last iterate.
         let phi = clamp(p, limits.phi_min, 1.0);
-        let mut s = solve_alpha_with(fc, fm, cmd, phi, a, limits, trig);
+        let mut s = solve_alpha_with(fc, fm, cmd, phi, a, limits, trig, alpha_trig);
         s.iterations += iterations;
         s.status = SolveStatus::Fallback;
         return s;
     }
-    let mut s = solve_alpha_with(fc, fm, cmd, phi_fixed, a, limits, trig);
+    let mut s = solve_alpha_with(fc, fm, cmd, phi_fixed, a, limits, trig, alpha_trig);
     s.iterations += iterations;
     if s.status == SolveStatus::Converged {
         s.status = if sat == SolveStatus::Converged {

@@ -9,7 +9,7 @@
 use super::clamp;
 use crate::config::{CruiseThrottle, GuidanceConfig, LawParameters};
 use crate::io::NavInput;
-use crate::law::{self, Limits, QHold, RateCommand, SolveStatus};
+use crate::law::{self, AlphaTrig, Limits, QHold, RateCommand, SolveStatus};
 use crate::math;
 use crate::model::{self, FlightCondition, ForceModel, GammaTrig, OnboardTables};
 use crate::phase::{self, Phase, Previous};
@@ -520,6 +520,7 @@ pub(super) fn initial_ascent(
     nav: &NavInput,
     gamma_dot_cmd_rad_s: f64,
     guess: (f64, f64),
+    alpha_trig: &mut AlphaTrig,
 ) -> LawOutput {
     let q_dot_cmd = s.q_dot_cmd_pa_s;
     let q_safe = s.q_safe_pa;
@@ -534,6 +535,7 @@ pub(super) fn initial_ascent(
         guess,
         &s.limits,
         s.trig,
+        alpha_trig,
     );
     LawOutput::from_solution(&sol, sol.phi, v_dot_cmd)
 }
@@ -603,6 +605,7 @@ impl Handover {
 /// accepted steps (`sat_pending` remembers the first): one outlying input cannot latch it (the
 /// persistence rule of [`crate::phase`]). Status: the solve's, reported as `PhiSaturated` when φ
 /// is 1 on this tick and `PhiAtMinimum` when φ* sits at φ_min.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn cruise(
     s: &Scheduled,
     mach: f64,
@@ -611,11 +614,14 @@ pub(super) fn cruise(
     sj_saturated: &mut bool,
     sat_pending: &mut bool,
     handover: &mut Handover,
+    alpha_trig: &mut AlphaTrig,
 ) -> LawOutput {
     let v_dot_bias_m_s2 = s.v_dot_bias_m_s2;
     let qhold = RateCommand::qhold(s.qhold, s.sin_gamma_q_max);
     if s.engine != AirBreather::RamScramjet || *sj_saturated {
-        let sol = law::solve_alpha_cmd(&s.fc, &s.fm, &qhold, 1.0, guess.0, &s.limits, s.trig);
+        let sol = law::solve_alpha_cmd(
+            &s.fc, &s.fm, &qhold, 1.0, guess.0, &s.limits, s.trig, alpha_trig,
+        );
         if s.engine == AirBreather::Turboramjet && sol.status == SolveStatus::Converged {
             handover.record(mach, sol.rates.v_dot_m_s2);
         }
@@ -657,7 +663,9 @@ pub(super) fn cruise(
     let mut held: Option<LawOutput> = None;
     let mut saturating = false;
     if law_p.cruise_throttle == CruiseThrottle::Handover && a_h.is_finite() && a_h > 0.0 {
-        let sol = law::solve_alpha_phi_cmd(&s.fc, &s.fm, &qhold, a_model, guess, &s.limits, s.trig);
+        let sol = law::solve_alpha_phi_cmd(
+            &s.fc, &s.fm, &qhold, a_model, guess, &s.limits, s.trig, alpha_trig,
+        );
         if sol.status == SolveStatus::PhiSaturated {
             if phi_opt >= 1.0 {
                 held = Some(LawOutput::from_solution(&sol, 1.0, a_model));
@@ -670,8 +678,9 @@ pub(super) fn cruise(
     let out = match held {
         Some(out) => out,
         None => {
-            let sol =
-                law::solve_alpha_cmd(&s.fc, &s.fm, &qhold, phi_opt, guess.0, &s.limits, s.trig);
+            let sol = law::solve_alpha_cmd(
+                &s.fc, &s.fm, &qhold, phi_opt, guess.0, &s.limits, s.trig, alpha_trig,
+            );
             let mut out = LawOutput::from_solution(&sol, phi_opt, sol.rates.v_dot_m_s2);
             if phi_opt >= 1.0 {
                 saturating = true;
@@ -697,7 +706,12 @@ pub(super) fn cruise(
 
 /// Phase 3: γ̇_c = γ̇_pull (with the γ tracking of [`GammaTrack`] when on) at full throttle
 /// (φ = 0 once the air-breather is off), 1-D solve for α.
-pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f64) -> LawOutput {
+pub(super) fn pull_up(
+    s: &Scheduled,
+    gamma_dot_cmd_rad_s: f64,
+    alpha_prev_rad: f64,
+    alpha_trig: &mut AlphaTrig,
+) -> LawOutput {
     let phi = if s.engine == AirBreather::Off {
         0.0
     } else {
@@ -711,6 +725,7 @@ pub(super) fn pull_up(s: &Scheduled, gamma_dot_cmd_rad_s: f64, alpha_prev_rad: f
         alpha_prev_rad,
         &s.limits,
         s.trig,
+        alpha_trig,
     );
     LawOutput::from_solution(&sol, phi, sol.rates.v_dot_m_s2)
 }
