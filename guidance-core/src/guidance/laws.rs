@@ -124,9 +124,10 @@ pub(super) fn schedule(
     previous: Option<&Previous>,
     sin_gamma_q_max: f64,
 ) -> Scheduled {
-    let planet = cfg.planet;
-    let law = cfg.law;
-    let design = cfg.design;
+    // By reference: the configuration is read where it is used, not copied.
+    let planet = &cfg.planet;
+    let law = &cfg.law;
+    let design = &cfg.design;
     let radius = planet.radius_m + nav.altitude_m;
     let engine_before = sched.air_breather;
     let engine = sched.select(phase, nav.mach, previous.map(|p| p.mach), law.mach_switch);
