@@ -210,6 +210,9 @@ impl<const N: usize, const C: usize> Table1<N, C> {
     /// A lookup inside the remembered bracket returns at once; otherwise the bracket is walked,
     /// and the end rows are copied only when returned. The same bracket and the same operations
     /// as a plain walk from the cursor, so the same bits.
+    // The in-bracket case is inlined into its callers on the host (the walk is not); on the
+    // bare-metal target the lookup stays one function (flash bound, tests/pil.rs).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn lookup(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
         let xs: &[f64] = &self.x;
         let ys: &[[f64; C]] = &self.y;
@@ -227,6 +230,14 @@ impl<const N: usize, const C: usize> Table1<N, C> {
                 };
             }
         }
+        self.lookup_walk(cursor, x)
+    }
+
+    /// [`Table1::lookup`] outside the remembered bracket: the range tests and the walk.
+    #[cfg_attr(not(target_os = "none"), inline(never))]
+    fn lookup_walk(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
+        let xs: &[f64] = &self.x;
+        let ys: &[[f64; C]] = &self.y;
         let n = xs.len();
         let (x_first, x_last) = match (xs.first(), xs.last()) {
             (Some(&a), Some(&b)) if !x.is_nan() && n >= MIN_POINTS => (a, b),
