@@ -222,7 +222,11 @@ pub struct Transition {
 }
 
 /// The phase after a step in `phase` (module docs' table); thresholds from the design and law
-/// parameters. Every comparison is written so that NaN does not fire a trigger.
+/// parameters. Every comparison is written so that NaN does not fire a trigger. Only the
+/// triggers of `phase` are evaluated.
+// Inlined into the kernel step on the host (the input is then never built in memory); one
+// function on the bare-metal target (flash bound, tests/pil.rs).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn transition(
     phase: Phase,
     input: &TransitionInput,
@@ -249,25 +253,33 @@ pub fn transition(
             stay
         };
     };
-    let point_a = (saturated || input.q_pa >= design.q_cruise_pa)
-        && (prev.q_pa >= PERSIST_Q_FRAC * design.q_cruise_pa || prev.phi >= PERSIST_PHI);
-    let point_c = input.mach >= design.mach_pull && prev.mach >= design.mach_pull - PERSIST_MACH;
-    let burnout = input.rocket_on
-        && input.cutoff
-        && prev.apogee_altitude_m >= PERSIST_APOGEE_FRAC * law.target_orbit_altitude_m;
-    let point_e_q = input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa;
-    let point_e_mach = input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH;
+    // The triggers, each evaluated only in the phase it ends (pure comparisons).
+    let point_a = || {
+        (saturated || input.q_pa >= design.q_cruise_pa)
+            && (prev.q_pa >= PERSIST_Q_FRAC * design.q_cruise_pa || prev.phi >= PERSIST_PHI)
+    };
+    let point_c = || input.mach >= design.mach_pull && prev.mach >= design.mach_pull - PERSIST_MACH;
+    let burnout = || {
+        input.rocket_on
+            && input.cutoff
+            && prev.apogee_altitude_m >= PERSIST_APOGEE_FRAC * law.target_orbit_altitude_m
+    };
+    let point_e_q =
+        || input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa;
+    let point_e_mach =
+        || input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH;
     match phase {
-        Phase::InitialAscent if point_a => to(Phase::Cruise),
-        Phase::Cruise if point_c => Transition {
+        Phase::InitialAscent if point_a() => to(Phase::Cruise),
+        Phase::Cruise if point_c() => Transition {
             event_tag_periods: event_tag(
                 crossing_fraction(prev.mach, input.mach, design.mach_pull),
                 input.tick.saturating_sub(prev.tick),
             ),
             ..to(Phase::PullUp)
         },
-        Phase::PullUp | Phase::OrbitInsertion if burnout => to(Phase::Coast),
-        Phase::PullUp if point_e_q || point_e_mach => {
+        Phase::PullUp | Phase::OrbitInsertion if burnout() => to(Phase::Coast),
+        Phase::PullUp if point_e_q() || point_e_mach() => {
+            let (point_e_q, point_e_mach) = (point_e_q(), point_e_mach());
             // The earlier crossing when both limits fired in the period.
             let tau_q = crossing_fraction(prev.q_pa, input.q_pa, law.q_ab_min_pa);
             let tau_m = crossing_fraction(prev.mach, input.mach, law.mach_ab_max);
