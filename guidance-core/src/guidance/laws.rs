@@ -115,6 +115,7 @@ impl LawOutput {
 
 /// Stage 2: engine schedule and onboard model at `nav` (mutates only the latched schedule and the
 /// tables' remembered brackets).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(super) fn schedule(
     cfg: &GuidanceConfig,
     tables: &mut OnboardTables,
@@ -607,6 +608,7 @@ impl Handover {
 /// persistence rule of [`crate::phase`]). Status: the solve's, reported as `PhiSaturated` when φ
 /// is 1 on this tick and `PhiAtMinimum` when φ* sits at φ_min.
 #[allow(clippy::too_many_arguments)]
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(super) fn cruise(
     s: &Scheduled,
     mach: f64,
