@@ -400,6 +400,8 @@ impl OnboardTables {
     /// `ramscramjet`) looked up: the C_T of an engine not asked for is 0 and its cursor stays
     /// where it was (a cursor changes only a lookup's cost). The kernel step asks for the
     /// scheduled air-breather's alone.
+    // Inlined into the kernel step on the host (flash bound on the bare-metal target).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn sample_engines_at(
         &mut self,
         mach: f64,
