@@ -268,6 +268,18 @@ pub fn transition(
         || input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa;
     let point_e_mach =
         || input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH;
+    // The bare-metal target evaluates all five up front (the smaller code: flash bound).
+    #[cfg(target_os = "none")]
+    let (point_a, point_c, burnout, point_e_q, point_e_mach) = {
+        let t = (point_a(), point_c(), burnout(), point_e_q(), point_e_mach());
+        (
+            move || t.0,
+            move || t.1,
+            move || t.2,
+            move || t.3,
+            move || t.4,
+        )
+    };
     match phase {
         Phase::InitialAscent if point_a() => to(Phase::Cruise),
         Phase::Cruise if point_c() => Transition {
@@ -278,8 +290,11 @@ pub fn transition(
             ..to(Phase::PullUp)
         },
         Phase::PullUp | Phase::OrbitInsertion if burnout() => to(Phase::Coast),
-        Phase::PullUp if point_e_q() || point_e_mach() => {
+        Phase::PullUp => {
             let (point_e_q, point_e_mach) = (point_e_q(), point_e_mach());
+            if !(point_e_q || point_e_mach) {
+                return stay;
+            }
             // The earlier crossing when both limits fired in the period.
             let tau_q = crossing_fraction(prev.q_pa, input.q_pa, law.q_ab_min_pa);
             let tau_m = crossing_fraction(prev.mach, input.mach, law.mach_ab_max);

@@ -211,7 +211,8 @@ impl<const N: usize, const C: usize> Table1<N, C> {
     /// and the end rows are copied only when returned. The same bracket and the same operations
     /// as a plain walk from the cursor, so the same bits.
     // The in-bracket case is inlined into its callers on the host (the walk is not); on the
-    // bare-metal target the lookup stays one function (flash bound, tests/pil.rs).
+    // bare-metal target the lookup stays one function, the walk inlined in it (flash bound,
+    // tests/pil.rs).
     #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn lookup(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
         let xs: &[f64] = &self.x;
@@ -233,8 +234,10 @@ impl<const N: usize, const C: usize> Table1<N, C> {
         self.lookup_walk(cursor, x)
     }
 
-    /// [`Table1::lookup`] outside the remembered bracket: the range tests and the walk.
+    /// [`Table1::lookup`] outside the remembered bracket: the range tests and the walk (part of
+    /// the lookup's one function on the bare-metal target).
     #[cfg_attr(not(target_os = "none"), inline(never))]
+    #[cfg_attr(target_os = "none", inline(always))]
     fn lookup_walk(&self, cursor: &mut Cursor, x: f64) -> Lookup<C> {
         let xs: &[f64] = &self.x;
         let ys: &[[f64; C]] = &self.y;
