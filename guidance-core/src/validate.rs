@@ -125,6 +125,8 @@ pub const BANDS: Bands = Bands {
 /// An input with every field inside its band ([`BANDS`]: finite bounds, so the field is finite;
 /// each lower bound at or above its domain limit of check 1) passes checks 1 and 2, and only
 /// check 3 is left: that case is tested first, the same flags as [`all_sample_checks`].
+// Inlined into the kernel step on the host (flash bound on the bare-metal target).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn sample_faults(nav: &NavInput) -> Faults {
     let b = BANDS;
     if b.speed_m_s.contains(nav.speed_m_s)
