@@ -475,6 +475,7 @@ pub(crate) fn solve_alpha_cmd(
 /// and the solution's rates are those of the converged iterate when it converged there (the
 /// same function of the same α).
 #[allow(clippy::too_many_arguments)]
+#[cfg_attr(not(target_os = "none"), inline(always))]
 fn solve_alpha_with(
     fc: &FlightCondition,
     fm: &ForceModel,
@@ -573,6 +574,7 @@ pub fn solve_alpha_phi(
 /// given (`trig`, [`GammaTrig::of`]) and the `sin α`, `cos α` memo `alpha_trig`
 /// ([`AlphaTrig`]): the same bits.
 #[allow(clippy::too_many_arguments)]
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(crate) fn solve_alpha_phi_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
