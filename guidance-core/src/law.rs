@@ -258,6 +258,7 @@ impl RateCommand {
     /// γ̇_c alone, with what [`RateCommand::slope`] needs for ∂γ̇_c/∂V̇ (together the same bits
     /// as [`QHold::command_with`]: the slope's `cos γ_q` is taken only where a Newton step needs
     /// it, not at the iterate that converges).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn value(&self, v_dot_m_s2: f64) -> (f64, Target) {
         match self.cmd {
             GammaRateCommand::Fixed(g) => (g, Target::Clamped),
@@ -268,6 +269,7 @@ impl RateCommand {
         }
     }
     /// ∂γ̇_c/∂V̇ at a [`RateCommand::value`]'s target.
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     fn slope(&self, t: Target) -> f64 {
         match self.cmd {
             GammaRateCommand::Fixed(_) => 0.0,
@@ -457,6 +459,7 @@ pub fn solve_alpha(
 /// bits; the kernel step takes the γ pair once for its solve, its apogee and its coast
 /// predictor, and keeps the α memo across its steps.
 #[allow(clippy::too_many_arguments)]
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(crate) fn solve_alpha_cmd(
     fc: &FlightCondition,
     fm: &ForceModel,
