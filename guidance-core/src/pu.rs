@@ -68,6 +68,8 @@ impl Utilization {
 
     /// The Mach of point C for this step (module docs): `design.mach_pull` itself when PU is off
     /// (g = 0), `M_pull + ΔM` with ΔM updated from this input otherwise.
+    // Inlined into the kernel step on the host (flash bound on the bare-metal target).
+    #[cfg_attr(not(target_os = "none"), inline(always))]
     pub fn pull_mach(
         &mut self,
         phase: Phase,

@@ -517,6 +517,7 @@ impl VDotBias {
 
 /// Phase 1: γ̇_c = γ̇_ascent (with the γ tracking of [`GammaTrack`] when on) and
 /// `V̇_c = (V/2)·(q̇_c/q + V·sinγ/H)`, 2×2 solve for (α, φ).
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(super) fn initial_ascent(
     s: &Scheduled,
     nav: &NavInput,
@@ -709,6 +710,7 @@ pub(super) fn cruise(
 
 /// Phase 3: γ̇_c = γ̇_pull (with the γ tracking of [`GammaTrack`] when on) at full throttle
 /// (φ = 0 once the air-breather is off), 1-D solve for α.
+#[cfg_attr(not(target_os = "none"), inline(always))]
 pub(super) fn pull_up(
     s: &Scheduled,
     gamma_dot_cmd_rad_s: f64,
