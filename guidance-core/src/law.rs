@@ -101,11 +101,7 @@
 use crate::math;
 #[cfg(any(doc, test))]
 use crate::model::rates;
-#[cfg(target_os = "none")]
-use crate::model::rates_with;
-#[cfg(not(target_os = "none"))]
-use crate::model::rates_with_trig;
-use crate::model::{FlightCondition, ForceModel, GammaTrig, Rates};
+use crate::model::{rates_with_trig, FlightCondition, ForceModel, GammaTrig, Rates};
 
 /// Iteration bound of every Newton solve.
 pub const MAX_ITERATIONS: u32 = 12;
@@ -371,8 +367,7 @@ fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
 /// `sin α` and `cos α` of the last α a solve evaluated the rates at (`math::sin_cos`, so the
 /// same bits as taking them again): the kernel keeps one across its steps, whose solves start
 /// from the previous command's α, the very α the previous step's solve ended on. Cost only: a
-/// lookup of the α it holds (bit for bit) returns what `math::sin_cos` would. Used on the host
-/// only (the bare-metal target's solves take `sin_cos` at every evaluation: flash bound).
+/// lookup of the α it holds (bit for bit) returns what `math::sin_cos` would.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct AlphaTrig {
     /// The bits of the α the pair belongs to.
@@ -394,7 +389,6 @@ impl AlphaTrig {
         }
     }
     /// `math::sin_cos(alpha_rad)`, from the memo when it holds that α.
-    #[cfg(not(target_os = "none"))]
     #[inline(always)]
     fn sin_cos(&mut self, alpha_rad: f64) -> (f64, f64) {
         if alpha_rad.to_bits() != self.alpha_bits {
@@ -409,9 +403,7 @@ impl AlphaTrig {
     }
 }
 
-/// [`rates_with_trig`] at `alpha_rad` with its `sin α`, `cos α` from the memo `alpha_trig`
-/// (host); [`rates_with`] itself on the bare-metal target, where the memo's code would not fit
-/// the firmware's flash bound (tests/pil.rs).
+/// [`rates_with_trig`] at `alpha_rad` with its `sin α`, `cos α` from the memo `alpha_trig`.
 #[inline(always)]
 fn rates_memo(
     fc: &FlightCondition,
@@ -421,16 +413,8 @@ fn rates_memo(
     trig: GammaTrig,
     alpha_trig: &mut AlphaTrig,
 ) -> Rates {
-    #[cfg(target_os = "none")]
-    {
-        let _ = alpha_trig;
-        rates_with(fc, fm, alpha_rad, phi, trig)
-    }
-    #[cfg(not(target_os = "none"))]
-    {
-        let (sa, ca) = alpha_trig.sin_cos(alpha_rad);
-        rates_with_trig(fc, fm, alpha_rad, phi, trig, sa, ca)
-    }
+    let (sa, ca) = alpha_trig.sin_cos(alpha_rad);
+    rates_with_trig(fc, fm, alpha_rad, phi, trig, sa, ca)
 }
 
 /// 1-D solve for α with φ fixed: `γ̇(α, φ) = γ̇_c(V̇(α, φ))`.

@@ -225,7 +225,7 @@ pub struct Transition {
 /// parameters. Every comparison is written so that NaN does not fire a trigger. Only the
 /// triggers of `phase` are evaluated.
 // Inlined into the kernel step on the host (the input is then never built in memory); one
-// function on the bare-metal target (flash bound, tests/pil.rs).
+// function on the bare-metal target (code size: the flash bound of tests/pil.rs).
 #[cfg_attr(not(target_os = "none"), inline(always))]
 pub fn transition(
     phase: Phase,
@@ -268,18 +268,6 @@ pub fn transition(
         || input.q_pa < law.q_ab_min_pa && prev.q_pa < PERSIST_Q_AB_FRAC * law.q_ab_min_pa;
     let point_e_mach =
         || input.mach > law.mach_ab_max && prev.mach > law.mach_ab_max - PERSIST_MACH;
-    // The bare-metal target evaluates all five up front (the smaller code: flash bound).
-    #[cfg(target_os = "none")]
-    let (point_a, point_c, burnout, point_e_q, point_e_mach) = {
-        let t = (point_a(), point_c(), burnout(), point_e_q(), point_e_mach());
-        (
-            move || t.0,
-            move || t.1,
-            move || t.2,
-            move || t.3,
-            move || t.4,
-        )
-    };
     match phase {
         Phase::InitialAscent if point_a() => to(Phase::Cruise),
         Phase::Cruise if point_c() => Transition {
