@@ -75,9 +75,21 @@ pub fn inlet_drag_coefficient(mach: f64, running: bool) -> f64 {
     }
 }
 
+/// Mach number from which [`inlet_drag_coefficients`] takes its closed form (–): the ramp
+/// C_p is the Newtonian floor `2·sin²θ` there (the Ackeret term, 0.0590 at M 6, is below the
+/// floor's 0.0603 from M ≈ 5.87 on, [`newtonian_floor_mach`]) and the capture ratio is above 1
+/// (1.570 at M 6, increasing), so the spillage is 0.
+const CLOSED_FORM_MACH: f64 = 6.0;
+
 /// [`inlet_drag_coefficient`] of two inlets at one Mach number, `running[i]` for each: the same
-/// values bit for bit, with the ramp pressure coefficient and the capture ratio computed once.
+/// values bit for bit, with the ramp pressure coefficient and the capture ratio computed once
+/// (and neither from [`CLOSED_FORM_MACH`] on, where they are the floor and 0: the same bits).
 pub fn inlet_drag_coefficients(mach: f64, running: [bool; 2]) -> [f64; 2] {
+    if mach >= CLOSED_FORM_MACH {
+        let s = SIN_RAMP_ANGLE;
+        let cp = 2.0 * s * s;
+        return running.map(|on| if on { 0.0 } else { CLOSED_INLET_FRACTION * cp });
+    }
     let cp = ramp_pressure_coefficient(mach);
     let spill = if running[0] || running[1] {
         cp * (1.0 - capture_ratio(mach)).max(0.0)
@@ -125,8 +137,8 @@ mod tests {
 
     #[test]
     fn paired_coefficients_equal_single_ones() {
-        for k in 0..2_000 {
-            let mach = 0.01 * f64::from(k);
+        let ends = [5.999_999_999, 6.0, 6.000_000_001, 1e3, f64::MAX, f64::INFINITY, f64::NAN];
+        for mach in (0..4_000).map(|k| 0.01 * f64::from(k)).chain(ends) {
             for running in [[false, false], [true, false], [false, true], [true, true]] {
                 let pair = inlet_drag_coefficients(mach, running);
                 for (c, on) in pair.iter().zip(running) {
