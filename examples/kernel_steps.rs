@@ -9,9 +9,10 @@
 //!     target/release/examples/kernel_steps > DIR/phases.txt
 //! ```
 //!
-//! Each dump `DIR/cg.out.N` holds one step's instructions (its `summary:` line); the program
-//! prints the phase of each step, in order, one per line (`docs/performance.md`, "Kernel step
-//! maximum").
+//! Each dump `DIR/cg.out.N` holds step N's instructions (N = 1, 2, …; its `summary:` line);
+//! the program prints the phase the kernel was in when each step began, in order, one per line
+//! (so the step that cuts the rocket off counts as the insertion's; `docs/performance.md`,
+//! "Seventh session").
 
 use guidance_core::{Command, Guidance, NavInput};
 use host_sim::mission::config::Mission;
@@ -36,6 +37,7 @@ fn main() {
     let mut kernel = kernel_for(&setup).expect("reference kernel configuration");
     let mut out = String::new();
     for (nav, logged) in log.steps() {
+        let phase = kernel.phase();
         let c = black_box(one_step(&mut kernel, nav));
         assert_eq!(
             format!("{c:?}"),
@@ -43,7 +45,7 @@ fn main() {
             "replay diverged at tick {}",
             nav.tick
         );
-        out.push_str(c.phase.name());
+        out.push_str(phase.name());
         out.push('\n');
     }
     print!("{out}");

@@ -14,8 +14,9 @@
 //!   its new points from the same bits as the interrupted run did; `linearized` marks a
 //!   line-search trial carried to its sized scale from a probe pair and up to two refining
 //!   probes instead ("Trials"); `flights` of a trial sized after its probes includes theirs
-//!   (format 5; format 4, from this work's first versions, had unrefined trials; format 3 no
-//!   linearized records, format 2 no sizing fields: all are refused).
+//!   (format 6; format 5 had trials sized without a flight bound and with the cold fall-back,
+//!   format 4 unrefined trials, format 3 no linearized records, format 2 no sizing fields: all
+//!   are refused).
 //! * `{"crc":…, "type":"iteration", "iteration":…, "payload_kg":…, "max_violation":…,
 //!   "step":…, "evaluations":…}` for every SQP iteration (information only).
 //!
@@ -151,7 +152,7 @@ impl HistoryIdentity {
 }
 
 /// Format version of the header.
-const FORMAT: u64 = 5;
+const FORMAT: u64 = 6;
 /// Every line starts with this, then 16 hex digits and `",`.
 const CRC_PREFIX: &str = "{\"crc\":\"";
 /// Length of `{"crc":"<16 hex>",`.

@@ -77,7 +77,8 @@
 //! or whose step is not a bounded descent step, sends the trial to the sizing loop, its
 //! probes' flights booked with it: at most [`TRIAL_MAX_FLIGHTS`] flights from the warm start,
 //! without the cold fall-back, an unconverged loop a failed trial (one such trial of the
-//! embedded run had taken 40 flights, warm and then cold, and ended out of orbit). A pair whose flights both failed, one of which reached
+//! embedded run had taken its pair and 40 sizing flights, warm and then cold, and ended out
+//! of orbit). A pair whose flights both failed, one of which reached
 //! the orbit and the other not (the mission's status steps within δ of scale), both of which
 //! missed it near the estimate, or whose H_s is not a descent slope, makes a failed trial (the
 //! line search steps back): sizing such trials took 6–56 flights and ended out of orbit in 10
@@ -111,13 +112,14 @@
 //! call run in parallel, each independent of the others. By induction over the calls, every
 //! request is the same (x, start) for any number of worker threads. The memo keys on the bits
 //! of x alone: a design's record is that of its first request (a later request of the same x,
-//! trial or stencil, is answered from the memo), and since the sequence of requests is fixed,
-//! so is which request was first. (Keying on x and start instead would evaluate one design
+//! trial or stencil, is answered from the memo, also a failed trial's record: a bounded trial
+//! sizing that did not converge is a failed record of that x), and since the sequence of
+//! requests is fixed, so is which request was first. (Keying on x and start instead would evaluate one design
 //! twice, with different bits, in one gradient and the next line search.) A trial's probes do
 //! not enter the probe memo: they belong to its record, which carries their flights.
 //!
 //! **Resume.** The history records every evaluation with its sizing loop's end (scale, slope,
-//! converged, linearized; [`super::history`], format 5), bit-exact. A resumed run makes the
+//! converged, linearized; [`super::history`], format 6), bit-exact. A resumed run makes the
 //! same calls: the requests the interrupted run had answered are answered from the history
 //! with the same records, so the starts and probe scales derived from them are the same bits,
 //! and the first request it had not answered is simulated from the start the uninterrupted run
@@ -299,7 +301,8 @@ pub const MAX_REFINE: u32 = 2;
 /// loop that has not converged by then (or meets a failed flight) makes a failed trial, with
 /// no cold fall-back (module docs, "Trials"). The sized trials that converged took 5–6
 /// flights from their warm start on the embedded run; one that did not took 40 (a warm loop
-/// and its cold fall-back, out of orbit in the end).
+/// and its cold fall-back, out of orbit in the end). A trial without a warm start (no scale
+/// model yet) is sized as any design, unbounded.
 pub const TRIAL_MAX_FLIGHTS: u32 = 8;
 
 /// The largest change of the sized scale a `ScaleModel` predicts, relative to its base [-]:
@@ -423,8 +426,9 @@ impl<'a> Optimizer<'a> {
 
     /// Sized records of `points` (as [`Self::records`]) and `probes`, the simulations of both
     /// in one parallel batch. `trial = Some(extra)`: the points are line-search trials, sized
-    /// as [`Job::SizeTrial`] (at most [`TRIAL_MAX_FLIGHTS`], no cold fall-back), and `extra`
-    /// flights (their unusable probes) are booked with each newly simulated record.
+    /// as [`Job::SizeTrial`] where they have a warm start (at most [`TRIAL_MAX_FLIGHTS`], no
+    /// cold fall-back), and `extra` flights (their unusable probes) are booked with each newly
+    /// simulated record.
     fn batch(
         &mut self,
         points: &[Vec<f64>],
@@ -444,9 +448,9 @@ impl<'a> Optimizer<'a> {
             .iter()
             .map(|&i| {
                 let (p, w) = (points[i].as_slice(), warm.get(i).copied().flatten());
-                match trial {
-                    Some(_) => Job::SizeTrial(p, w, TRIAL_MAX_FLIGHTS),
-                    None => Job::Size(p, w),
+                match (trial, w) {
+                    (Some(_), Some(_)) => Job::SizeTrial(p, w, TRIAL_MAX_FLIGHTS),
+                    _ => Job::Size(p, w),
                 }
             })
             .collect();

@@ -55,8 +55,9 @@
 //! ≈ 1e-5 of s: the burned propellant steps where an event moves by a guidance tick). A warm
 //! start whose loop does not converge within `max_iterations` (or meets a failed flight or a
 //! non-finite residual) falls back to the cold loop, whose result is returned, with the flights
-//! of both counted in [`SizingEnd::flights`]. Without a warm start the loop is the cold one bit
-//! for bit (`ssto simulate`, the goldens).
+//! of both counted in [`SizingEnd::flights`] ([`size_without_fallback`]: the warm loop's own
+//! result, for the optimizer's bounded line-search trials). Without a warm start the loop is
+//! the cold one bit for bit (`ssto simulate`, the goldens).
 //!
 //! Only the reported flight's trajectory digest is computed ([`crate::mission::flight::fly_logged`]
 //! logs the guidance inputs and commands of each flight; the last flight's log is digested).

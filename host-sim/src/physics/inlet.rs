@@ -137,7 +137,15 @@ mod tests {
 
     #[test]
     fn paired_coefficients_equal_single_ones() {
-        let ends = [5.999_999_999, 6.0, 6.000_000_001, 1e3, f64::MAX, f64::INFINITY, f64::NAN];
+        let ends = [
+            5.999_999_999,
+            6.0,
+            6.000_000_001,
+            1e3,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NAN,
+        ];
         for mach in (0..4_000).map(|k| 0.01 * f64::from(k)).chain(ends) {
             for running in [[false, false], [true, false], [false, true], [true, true]] {
                 let pair = inlet_drag_coefficients(mach, running);
