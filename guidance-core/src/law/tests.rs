@@ -266,3 +266,41 @@ proptest::proptest! {
         proptest::prop_assert!(same_solution(lu_solve_2x2(m, [e * s, f]), nalgebra_lu_solve(m, [e * s, f])));
     }
 }
+
+#[test]
+fn alpha_trig_memo_returns_the_bits_of_sin_cos_for_any_sequence() {
+    // Repeats, signed zeros, NaN payloads, infinities and ordinary angles, in an order that
+    // hits and misses the memo: every answer must be math::sin_cos's bits for that α.
+    let nan2 = f64::from_bits(0x7ff8_0000_0000_0001);
+    let seq = [
+        0.0,
+        0.0,
+        -0.0,
+        -0.0,
+        0.0,
+        0.05,
+        0.05,
+        0.05 + f64::EPSILON,
+        0.05,
+        -0.2,
+        f64::NAN,
+        f64::NAN,
+        nan2,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        0.1745,
+        0.1745,
+        -0.0,
+    ];
+    let mut memo = AlphaTrig::new();
+    for &a in &seq {
+        let (s, c) = memo.sin_cos(a);
+        let (s0, c0) = math::sin_cos(a);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (s0.to_bits(), c0.to_bits()),
+            "α = {a:e}"
+        );
+    }
+}
