@@ -184,8 +184,10 @@ const FULL_MISSION_BOUNDS: Bounds = Bounds {
     // 11,892; stack 1,472 B); issue 11's kernel step (bit for bit: the sin/cos α memo across
     // the solves, only the current phase's transition triggers, the table walk apart from the
     // in-bracket lookup; the host inlines the step's parts, the target keeps them functions):
-    // 78,472 B (llvm-size -A at the merge of wt-kernel, 77,760 B before)
-    flash_bytes: 79_000,
+    // 78,472 B (llvm-size -A at the merge of wt-kernel, 77,760 B before); the coast
+    // predictor's α trig once per call, its RK4 stages in place and its cursor kept across
+    // predictions (the kernel's maximum step 3,204 -> 2,880 instructions on x86-64): 79,824 B
+    flash_bytes: 80_500,
 };
 
 #[test]
@@ -236,8 +238,9 @@ fn pil_short_mission_with_all_fault_kinds_matches_in_process() {
             // the time tags (issue 9 item 5): 71,120 B; +1.4 kB of propellant utilization
             // (guidance_core::pu): 73,912 B with both merged; issue 11 (wt-perf2): 75,848 B
             // (the same firmware as the full mission's, above); merged with issue 13's
-            // acceleration feedback and pitch floor: 77,028 B; issue 11's kernel step: 78,472 B
-            flash_bytes: 79_000,
+            // acceleration feedback and pitch floor: 77,028 B; issue 11's kernel step: 78,472 B;
+            // its coast predictor: 79,824 B
+            flash_bytes: 80_500,
         },
     );
     let link = &v["hil"]["link"];

@@ -139,7 +139,7 @@ use crate::config::{GuidanceConfig, LawParameters};
 use crate::io::NavInput;
 use crate::math;
 use crate::model::{
-    rates_with, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig,
+    rates_with_trig, AeroCoefficients, AeroTable, FlightCondition, ForceModel, GammaTrig,
 };
 use crate::orbit;
 use crate::table::Cursor;
@@ -399,9 +399,26 @@ fn coast_rates(
     cursor: &mut Cursor,
     cfg: &GuidanceConfig,
     aero: &AeroTable,
-    alpha_rad: f64,
+    alpha: CoastAlpha,
 ) -> (Y, f64) {
-    coast_rates_trig(env, y, GammaTrig::of(y.g), cursor, cfg, aero, alpha_rad)
+    coast_rates_trig(env, y, GammaTrig::of(y.g), cursor, cfg, aero, alpha)
+}
+
+/// The coast's angle of attack with its sine and cosine (`math::sin_cos`, taken once per
+/// prediction call instead of once per RK4 stage: the same bits as `model::rates_with` taking them).
+#[derive(Debug, Clone, Copy)]
+struct CoastAlpha {
+    rad: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl CoastAlpha {
+    fn of(law: &LawParameters) -> Self {
+        let rad = coast_alpha_rad(law);
+        let (sin, cos) = math::sin_cos(rad);
+        Self { rad, sin, cos }
+    }
 }
 
 /// [`coast_rates`] with sin γ and cos γ of `y` given (`trig`, [`GammaTrig::of`]`(y.g)`: the
@@ -413,7 +430,7 @@ fn coast_rates_trig(
     cursor: &mut Cursor,
     cfg: &GuidanceConfig,
     aero: &AeroTable,
-    alpha_rad: f64,
+    alpha: CoastAlpha,
 ) -> (Y, f64) {
     let planet = cfg.planet;
     let rho = env.rho0 * math::exp(std_ln_density(y.h) - env.ln0) * exit_taper(y.h, cfg);
@@ -438,7 +455,7 @@ fn coast_rates_trig(
         rocket_thrust_n: 0.0,
     };
     // sin γ once for the rates and ḣ (the same bits as computing it twice).
-    let r = rates_with(&fc, &fm, alpha_rad, 0.0, trig);
+    let r = rates_with_trig(&fc, &fm, alpha.rad, 0.0, trig, alpha.sin, alpha.cos);
     let h_dot = y.v * trig.sin;
     let dy = Y {
         v: r.v_dot_m_s2,
@@ -454,7 +471,7 @@ pub fn predict(nav: &NavInput, cfg: &GuidanceConfig, aero: &AeroTable) -> CoastP
     let planet = cfg.planet;
     let law = cfg.law;
     let exit = prediction_end_m(cfg);
-    let alpha = coast_alpha_rad(&law);
+    let alpha = CoastAlpha::of(&law);
     let v0 = nav.speed_m_s;
     let h0 = nav.altitude_m;
     let env = Env::of(nav);
@@ -756,6 +773,9 @@ pub struct CoastPredictor {
     guess_m: f64,
     /// The guess of the newest completed prediction when its Δ came out below it (too high), m.
     high_m: Option<f64>,
+    /// The aero-table cursor of the last prediction, the next one's start (cost only: a lookup
+    /// gives the same bits from any cursor, [`crate::table::Table1::lookup`]).
+    cursor: Cursor,
 }
 
 impl Default for CoastPredictor {
@@ -773,6 +793,7 @@ impl CoastPredictor {
             older: None,
             guess_m: 0.0,
             high_m: None,
+            cursor: Cursor::new(),
         }
     }
 
@@ -977,11 +998,33 @@ impl CoastPredictor {
     ) {
         let planet = cfg.planet;
         let exit = prediction_end_m(cfg);
-        let alpha = coast_alpha_rad(&cfg.law);
+        let alpha = CoastAlpha::of(&cfg.law);
         let mut budget = PREDICTOR_BUDGET_PER_STEP;
         let mut started = false;
         // Each pass spends at least one unit: at most PREDICTOR_BUDGET_PER_STEP passes.
         for _ in 0..PREDICTOR_BUDGET_PER_STEP {
+            // An RK4 stage inside a step: on the prediction in place (no copy of it out and
+            // back, cost only).
+            if let Some(r) = self.run.as_mut().filter(|r| r.stage != 0) {
+                if budget < EVAL_COST {
+                    break;
+                }
+                budget -= EVAL_COST;
+                let frac = if r.stage == 3 { 1.0 } else { 0.5 };
+                let y = add(&r.y0, &r.k, frac * r.dt);
+                let (k, _) = coast_rates(&r.env, &y, &mut r.cursor, cfg, aero, alpha);
+                if r.stage == 3 {
+                    let sum = add(&r.acc, &k, 1.0);
+                    r.y0 = add(&r.y0, &sum, r.dt / 6.0);
+                    r.steps += 1;
+                    r.stage = 0;
+                } else {
+                    r.acc = add(&r.acc, &k, 2.0);
+                    r.k = k;
+                    r.stage += 1;
+                }
+                continue;
+            }
             let Some(mut r) = self.run else {
                 if started
                     || budget < START_COST
@@ -1014,12 +1057,13 @@ impl CoastPredictor {
                     dt: 0.0,
                     stage: 0,
                     steps: 0,
-                    cursor: Cursor::new(),
+                    cursor: self.cursor,
                 };
                 self.set(Some(r));
                 continue;
             };
-            if r.stage == 0 {
+            // Stage 0: a step boundary.
+            {
                 if budget < BOUNDARY_COST + EVAL_COST {
                     break;
                 }
@@ -1074,24 +1118,6 @@ impl CoastPredictor {
                 r.acc = k1;
                 r.k = k1;
                 r.stage = 1;
-            } else {
-                if budget < EVAL_COST {
-                    break;
-                }
-                budget -= EVAL_COST;
-                let frac = if r.stage == 3 { 1.0 } else { 0.5 };
-                let y = add(&r.y0, &r.k, frac * r.dt);
-                let (k, _) = coast_rates(&r.env, &y, &mut r.cursor, cfg, aero, alpha);
-                if r.stage == 3 {
-                    let sum = add(&r.acc, &k, 1.0);
-                    r.y0 = add(&r.y0, &sum, r.dt / 6.0);
-                    r.steps += 1;
-                    r.stage = 0;
-                } else {
-                    r.acc = add(&r.acc, &k, 2.0);
-                    r.k = k;
-                    r.stage += 1;
-                }
             }
             self.set(Some(r));
         }
@@ -1099,6 +1125,9 @@ impl CoastPredictor {
 
     /// Store the in-progress prediction (`None`: none).
     fn set(&mut self, r: Option<Run>) {
+        if let Some(old) = self.run {
+            self.cursor = old.cursor;
+        }
         self.run = r;
     }
 }
