@@ -773,8 +773,12 @@ pub struct CoastPredictor {
     guess_m: f64,
     /// The guess of the newest completed prediction when its Δ came out below it (too high), m.
     high_m: Option<f64>,
-    /// The aero-table cursor of the last prediction, the next one's start (cost only: a lookup
-    /// gives the same bits from any cursor, [`crate::table::Table1::lookup`]).
+    /// The aero-table cursor of the last prediction, the next one's start (a lookup finds the
+    /// same bracket from any cursor, [`crate::table::Table1::lookup`], except at a Mach number
+    /// exactly on a breakpoint, which closes both brackets beside it: a cursor from above takes
+    /// the upper one (the breakpoint's row), one from below the lower (its row as `y₀ + 1·(y₁ −
+    /// y₀)`, within an ulp). The cursor is state like the rest, so every run, the host's mirror
+    /// and the target agree; before, each prediction started from the table's first bracket.)
     cursor: Cursor,
 }
 
