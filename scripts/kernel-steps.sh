@@ -4,7 +4,7 @@
 # costliest steps. Needs valgrind. Usage:
 #   scripts/kernel-steps.sh [DIR]        (DIR: scratch directory, default a fresh mktemp -d)
 # It builds `examples/kernel_steps.rs`, runs it under callgrind with one dump per kernel step
-# (about 25,000 small files in DIR, about 3 min in all) and summarizes them
+# (about 25,000 small files in DIR, about 2 min in all) and summarizes them
 # (docs/performance.md, "Seventh session").
 set -euo pipefail
 dir=${1:-$(mktemp -d)}
@@ -19,9 +19,7 @@ valgrind --tool=callgrind --collect-atstart=no \
     > "$dir/phases.txt" 2> "$dir/valgrind.log"
 n=$(wc -l < "$dir/phases.txt")
 # Dump k (k = 1..n) is step k's instructions; step k's phase is line k of phases.txt.
-for k in $(seq 1 "$n"); do
-    awk '/^summary:/ {print $2; exit}' "$dir/cg.out.$k"
-done > "$dir/ir.txt"
+seq 1 "$n" | sed "s|^|$dir/cg.out.|" | xargs awk '/^summary:/ {print $2; nextfile}' > "$dir/ir.txt"
 paste "$dir/phases.txt" "$dir/ir.txt" | awk '
     { n[$1]++; s[$1] += $2; if ($2 > m[$1]) m[$1] = $2; N++; S += $2; if ($2 > M) M = $2 }
     END {

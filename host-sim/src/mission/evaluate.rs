@@ -38,9 +38,7 @@ use crate::mission::flight::{
     failed_trajectory, fly_with, Failure, FailureReason, FlightSetup, GuidanceLink,
     PhasePropellant, Sample, Trajectory,
 };
-use crate::mission::sizing::{
-    evaluate_with, probe, size, size_without_fallback, SizingEnd, WarmStart,
-};
+use crate::mission::sizing::{evaluate_with, probe, size_with, SizingEnd, WarmStart};
 use crate::mission::tables::scale_column;
 use crate::physics::inlet::closed_inlet_coast_coefficient;
 use crate::physics::insertion::{burn_coast_burn_to, Insertion};
@@ -344,7 +342,7 @@ pub fn evaluate(mission: &Mission, record: bool) -> Evaluation {
 /// [`evaluate`] with the sizing loop's end ([`SizingEnd`]), optionally warm-started from a
 /// nearby design's sized vehicle ([`crate::mission::sizing::size`]; without `warm` the bits of
 /// [`evaluate`]); with `fallback` false an unconverged warm loop is the result
-/// ([`crate::mission::sizing::size_without_fallback`]).
+/// ([`crate::mission::sizing::size_with`]).
 pub fn evaluate_sized(
     mission: &Mission,
     record: bool,
@@ -352,8 +350,7 @@ pub fn evaluate_sized(
     fallback: bool,
 ) -> (Evaluation, SizingEnd) {
     match guidance_core::reference::tables() {
-        Ok(raw) if fallback => size(mission, &raw, record, warm),
-        Ok(raw) => size_without_fallback(mission, &raw, record, warm),
+        Ok(raw) => size_with(mission, &raw, record, warm, fallback),
         Err(_) => {
             let s = mission.vehicle.initial_scale;
             let ev = failed_evaluation(mission, s, (0, false), FailureReason::BadTables);

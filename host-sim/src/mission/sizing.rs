@@ -55,8 +55,8 @@
 //! ≈ 1e-5 of s: the burned propellant steps where an event moves by a guidance tick). A warm
 //! start whose loop does not converge within `max_iterations` (or meets a failed flight or a
 //! non-finite residual) falls back to the cold loop, whose result is returned, with the flights
-//! of both counted in [`SizingEnd::flights`] ([`size_without_fallback`]: the warm loop's own
-//! result, for the optimizer's bounded line-search trials). Without a warm start the loop is
+//! of both counted in [`SizingEnd::flights`] ([`size_with`] without the fall-back: the warm
+//! loop's own result, for the optimizer's bounded line-search trials). Without a warm start the loop is
 //! the cold one bit for bit (`ssto simulate`, the goldens).
 //!
 //! Only the reported flight's trajectory digest is computed ([`crate::mission::flight::fly_logged`]
@@ -157,21 +157,11 @@ pub fn size(
     size_with(mission, raw, record, warm, true)
 }
 
-/// As [`size`], but a warm start's loop that does not converge is the result (no cold
-/// fall-back): the optimizer's line-search trials, whose loop is bounded by the caller's
-/// `max_iterations` and whose unconverged sizing is a failed trial (`design::optimize`,
-/// "Trials").
-pub fn size_without_fallback(
-    mission: &Mission,
-    raw: &OnboardTables,
-    record: bool,
-    warm: Option<WarmStart>,
-) -> (Evaluation, SizingEnd) {
-    size_with(mission, raw, record, warm, false)
-}
-
-/// [`size`] with (`fallback`) or without the cold fall-back of an unconverged warm loop.
-fn size_with(
+/// [`size`] with (`fallback`) or without the cold fall-back of an unconverged warm loop;
+/// without it the warm loop's own result is returned: the optimizer's line-search trials,
+/// whose loop is bounded by the caller's `max_iterations` and whose unconverged sizing is a
+/// failed trial (`design::optimize`, "Trials").
+pub fn size_with(
     mission: &Mission,
     raw: &OnboardTables,
     record: bool,
