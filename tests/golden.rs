@@ -50,7 +50,13 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
     // apogee error, physics::insertion::burn_coast_burn_to): the circularization propellant
     // changes by the 121-m apogee error's cost, so the sized vehicle and one step more (payload
     // 20,185.6 -> 20,183 kg, apogee 399.879 km).
-    ("reference", &[], 24380, "299423c2aa8bccbb"),
+    // moved (issue 11, the sizing residual's steps): the air data's density scale height is
+    // continuous across US76's layer bases (lapse rate blended over ±500 m′; at the tropopause
+    // it stepped 7,859 -> 6,364 m and the q-hold's γ_q with it), and the V̇-error estimate counts
+    // the ram/scramjet's first period by the share flown on its command (1 − τ; the turboramjet's
+    // model error had entered it when the Mach-3 switch's tag was near 1). Payload 20,183.0005 ->
+    // 20,182.1110 kg, apogee 399.886 km; same steps.
+    ("reference", &[], 24380, "9d00915dd96c7772"),
     // A lower cruise q and pull-up Mach (reaches orbit, different sized vehicle).
     (
         "low_q",
@@ -69,8 +75,10 @@ const GOLDENS: [(&str, &[&str], u64, &str); 3] = [
         // moved: as `reference`, the word-wise digest and the US76 pressure table; same steps.
         // moved: as `reference`, the insertion into the target orbit (apogee 399.605 km); same
         // steps.
-        26632,
-        "877aca2b46d47ece",
+        // moved: as `reference`, the continuous air-data scale height and the estimator's first
+        // period (apogee 399.597 km, one step more).
+        26633,
+        "b4bd02a79cf8380b",
     ),
     // Undersized turboramjets: the vehicle cannot leave the transonic region and crashes.
     (

@@ -39,7 +39,9 @@ fn hil_digest_equals_in_process_over_pipe_udp_and_tcp() {
         // Moved with it: both merged.
         // Moved with it: the word-wise trajectory digest and the US76 pressure table.
         // Moved with it: issue 9, the insertion into the target orbit (one step more).
-        assert_eq!(v["trajectory_digest"], "299423c2aa8bccbb", "{t}");
+        // Moved with it: issue 11, the continuous air-data scale height and the V̇-error
+        // estimate's first ram/scramjet period.
+        assert_eq!(v["trajectory_digest"], "9d00915dd96c7772", "{t}");
         assert_eq!(v["hil"]["digest_matches_in_process"], true, "{t}");
         let k = &v["hil"]["kernel_step_timing_ns"];
         assert_eq!(k["count"], 24380);

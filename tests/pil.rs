@@ -4,7 +4,7 @@
 //! Skips (prints why, passes) when `qemu-system-arm` or the `thumbv7em-none-eabihf` standard
 //! library is not installed, so `cargo test --workspace` stays green on a bare machine. The
 //! shortened mission (100 s flight limit, its own golden) runs in every profile, with all five
-//! link fault kinds; the full reference mission (golden 24380 steps, `299423c2aa8bccbb`) runs
+//! link fault kinds; the full reference mission (golden 24380 steps, `9d00915dd96c7772`) runs
 //! under `--release` only.
 //!
 //! **Budget (issue 12).** Both also check the measured Thumb-2 instruction counts per step, the
@@ -275,6 +275,8 @@ fn pil_reference_mission_matches_the_golden() {
     // Moved with tests/golden.rs: issue 13 item 7 (the cruise's acceleration feedback).
     // Moved with tests/golden.rs: both merged.
     // Moved with tests/golden.rs: the word-wise trajectory digest and the US76 pressure table.
-    check(&v, 24380, "299423c2aa8bccbb");
+    // Moved with tests/golden.rs: issue 11, the continuous air-data scale height and the
+    // V̇-error estimate's first ram/scramjet period.
+    check(&v, 24380, "9d00915dd96c7772");
     check_budget(&v, &FULL_MISSION_BOUNDS);
 }

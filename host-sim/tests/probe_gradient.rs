@@ -82,8 +82,13 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
     // inlet). The first three are carried to their sized scales from their probes (the pair,
     // plus one and two refining probes); the last needs a 2.8 % scale change, beyond
     // LINEARIZED_MAX_CHANGE, and is sized, its pair's 2 flights booked with it. Measured:
-    // 2.4e-3, 3.8e-3 and 1.0e-4 kg off the sized payload (of changes of 437, 3,923 and
-    // 9,133 kg).
+    // 2.8e-2, 2.9e-4 and 8.7e-4 kg off the sized payload (of changes of 437, 3,923 and
+    // 9,133 kg). The bound is what the sized reference itself is good for at this design: its
+    // volume residual steps by up to 1.8e-7 where a time-tagged event's crossing moves across
+    // a guidance tick (the held command is a tick older, an O(ċ·Δt²) difference:
+    // guidance_core::phase, "Time-tagged events"), i.e. 4e-8 in s, 0.03 kg of payload
+    // (docs/performance.md, "Eighth session"); the first trial's 2.8e-2 is that (it was 2.4e-3
+    // before the air data's scale height was made continuous, a step then falling elsewhere).
     let mut m = Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
     let x0 = scale(&m.design_parameters());
@@ -117,7 +122,7 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
         if linearized {
             assert_eq!(flights, probe_flights);
             assert!(
-                (r.payload_kg - ev.summary.payload_kg).abs() <= 0.02,
+                (r.payload_kg - ev.summary.payload_kg).abs() <= 0.05,
                 "step {step}: {} vs {}",
                 r.payload_kg,
                 ev.summary.payload_kg

@@ -399,25 +399,42 @@ impl GammaDotBias {
 
 /// The first-order estimate shared by [`GammaDotBias`] and [`VDotBias`]: of the error of a
 /// model rate ẋ_model against the measured one, `(x_k − x_{k−1})/Δt`, low-pass filtered with
-/// gain min(Δt/τ, 1) and bounded (units: those of ẋ).
+/// gain `w·min(Δt/τ, 1)` and bounded (units: those of ẋ). `w` is the share of the measured
+/// period flown inside the estimator's segment: 1, except on the segment's first period when
+/// its first command is time-tagged (τ), which is flown on the previous segment's command for
+/// its first τ: `w = 1 − τ` ([`RateError::record`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct RateError {
-    /// The previous accepted step: (tick, x, model ẋ over its period).
-    previous: Option<(u64, f64, f64)>,
+    /// The previous step ([`RateSample`]), active or not.
+    previous: Option<RateSample>,
     /// The estimate.
     estimate: f64,
+}
+
+/// One step remembered by [`RateError`] (SI units, those of x and ẋ).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RateSample {
+    /// Tick of the step's input [guidance ticks].
+    tick: u64,
+    /// The measured x of the step's input.
+    x: f64,
+    /// The model's ẋ over the step's period (blended over a tagged period).
+    model: f64,
+    /// Share of the step's period that counts in the estimate [0, 1]: 0 outside the
+    /// estimator's segment.
+    weight: f64,
 }
 
 impl RateError {
     /// One update from the input's (tick, x) with time constant `tau_s` (> 0), tick period
     /// `period_s` and bound ±`bound`; returns the estimate.
     fn update(&mut self, tick: u64, x: f64, tau_s: f64, period_s: f64, bound: f64) -> f64 {
-        if let Some((tick0, x0, model0)) = self.previous {
-            let dt = tick.saturating_sub(tick0) as f64 * period_s;
-            if dt > 0.0 {
-                let measured = (x - x0) / dt;
-                let gain = clamp(dt / tau_s, 0.0, 1.0);
-                let raw = self.estimate + gain * (measured - model0 - self.estimate);
+        if let Some(p) = self.previous {
+            let dt = tick.saturating_sub(p.tick) as f64 * period_s;
+            if p.weight > 0.0 && dt > 0.0 {
+                let measured = (x - p.x) / dt;
+                let gain = clamp(dt / tau_s, 0.0, 1.0) * p.weight;
+                let raw = self.estimate + gain * (measured - p.model - self.estimate);
                 // A non-finite update (it cannot come from a validated input) is skipped, not
                 // clamped: the clamp maps NaN to its lower bound.
                 if raw.is_finite() {
@@ -428,18 +445,34 @@ impl RateError {
         self.estimate
     }
 
-    /// Remember (tick, x) and the model's rate at the step's command when `active` (else forget
-    /// the previous step), blended over a tagged period with the previous one's.
+    /// Remember (tick, x) and the model's rate at the step's command, blended over a tagged
+    /// period with the previous step's (`ẋ_model + τ·(ẋ_model,prev − ẋ_model)`, the previous
+    /// step inside the segment or not); its period counts in the next update only when
+    /// `active`, with weight 1 − τ on the segment's first step (the part of the period flown
+    /// on this step's command: continuous as the crossing moves across a tick, where τ goes
+    /// from 1 on one tick to 0 on the next) and 1 after it.
     fn record(&mut self, active: bool, tick: u64, x: f64, model: f64, tag_periods: f64) {
-        let model = match self.previous {
-            Some((_, _, prev)) if tag_periods > 0.0 => model + tag_periods * (prev - model),
-            _ => model,
+        let (model, weight) = match self.previous {
+            Some(p) if tag_periods > 0.0 => (
+                model + tag_periods * (p.model - model),
+                if p.weight > 0.0 {
+                    1.0
+                } else {
+                    1.0 - tag_periods.min(1.0)
+                },
+            ),
+            _ => (model, 1.0),
         };
-        if active && model.is_finite() {
-            self.previous = Some((tick, x, model));
+        self.previous = if model.is_finite() {
+            Some(RateSample {
+                tick,
+                x,
+                model,
+                weight: if active { weight } else { 0.0 },
+            })
         } else {
-            self.previous = None;
-        }
+            None
+        };
     }
 }
 
@@ -462,7 +495,8 @@ pub const V_DOT_BIAS_MAX_M_S2: f64 = 2.0;
 /// open-loop law held the model's: a vehicle with 10 % more drag than its onboard model cruised
 /// ≈ 18 % slower, and the longer cruise, not the drag itself, burned most of its extra LH2).
 /// The estimate runs only while the ram/scramjet flies the cruise: it starts from 0 at the
-/// engine switch (the turboramjet's error is another engine's) and is frozen elsewhere;
+/// engine switch (the turboramjet's error is another engine's; the switch's first period, flown
+/// on the turboramjet for its tag τ, counts with weight 1 − τ, [`RateError`]) and is frozen elsewhere;
 /// `τ_v = 0` keeps ε̂ = 0 (the paper's law bit for bit).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct VDotBias {

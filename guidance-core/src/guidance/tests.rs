@@ -889,6 +889,73 @@ fn v_dot_bias_estimate_learns_a_constant_model_error_in_the_scramjet_cruise_only
 }
 
 #[test]
+fn v_dot_bias_counts_the_first_scramjet_period_by_the_share_flown_on_its_command() {
+    // The Mach-3 switch's command carries the crossing's tag τ: its first period is flown on the
+    // turboramjet's command for τ and on the ram/scramjet's for 1 − τ. That period enters the
+    // new engine's estimate with weight 1 − τ, so the estimate is continuous as the crossing
+    // moves across a tick (τ → 1 on one tick is τ → 0 on the next).
+    let law = LawParameters {
+        tau_v_dot_bias_s: 5.0,
+        ..LawParameters::REFERENCE
+    };
+    let dt = law.guidance_period_s;
+    let (tr, sj) = (AirBreather::Turboramjet, AirBreather::RamScramjet);
+    let (m_t, e_t) = (1.10, -0.12);
+    let (m_r, e_r) = (1.05, -0.03);
+    let at = |k: u64, v: f64| nav(k, v, 0.0, 30_000.0, 300_000.0, 90_000.0);
+    // Turboramjet cruise up to tick `k_sw − 1`, the switch command at `k_sw` with tag τ, the
+    // ram/scramjet after; returns the estimate at each tick from k_sw on.
+    let run = |k_sw: u64, tau: f64| {
+        let mut b = laws::VDotBias::default();
+        let mut v = 2_000.0;
+        let mut out = Vec::new();
+        for k in 1..=k_sw + 3 {
+            let engine = if k >= k_sw { sj } else { tr };
+            let n = at(k, v);
+            let e = b.update(Phase::Cruise, engine, &n, &law);
+            if k >= k_sw {
+                out.push(e);
+            }
+            let (model, tag) = if k >= k_sw {
+                (m_r, if k == k_sw { tau } else { 0.0 })
+            } else {
+                (m_t, 0.0)
+            };
+            b.record(Phase::Cruise, engine, &n, model, tag);
+            // The flown period: the turboramjet's command for its first `tag`, then this one's.
+            let real_r = m_r + e_r;
+            let real_t = m_t + e_t;
+            v += if k >= k_sw {
+                tag * real_t + (1.0 - tag) * real_r
+            } else {
+                real_t
+            } * dt;
+        }
+        out
+    };
+    let gain = dt / law.tau_v_dot_bias_s;
+    // τ = 1: the first period was all turboramjet, and does not count.
+    let a = run(10, 1.0);
+    assert_eq!(a[0], 0.0);
+    assert_eq!(a[1], 0.0);
+    // τ = 0: it counts fully, against the ram/scramjet's model.
+    let b = run(11, 0.0);
+    assert!((b[1] - gain * e_r).abs() < 1e-12, "{b:?}");
+    // The two timelines are the same flight (the switch at tick 10 + 1 = tick 11 + 0): the
+    // same estimates from tick 12 on.
+    assert!(
+        (a[2] - b[1]).abs() < 1e-12 && (a[3] - b[2]).abs() < 1e-12,
+        "{a:?} vs {b:?}"
+    );
+    // In between, the period's measured rate against the model blended over it, with weight
+    // 1 − τ: gain·(1 − τ)·(τ·e_t + (1 − τ)·e_r).
+    let tau = 0.25;
+    let c = run(10, tau);
+    let expected = gain * (1.0 - tau) * (tau * e_t + (1.0 - tau) * e_r);
+    assert!((c[1] - expected).abs() < 1e-12, "{} vs {expected}", c[1]);
+}
+
+#[test]
 fn v_dot_bias_estimate_is_bounded_and_finite_on_wild_inputs() {
     let law = LawParameters {
         tau_v_dot_bias_s: 0.2,

@@ -70,6 +70,24 @@
 //! which covers the isothermal layers with `L = 0`. The denominator is always
 //! positive (`g0·M0/R* ≈ 0.03416 K/m′` is larger than any `|L|`), so `Hρ > 0`.
 //!
+//! **Blended across the layer bases (the air data's Hρ).** The standard's temperature is
+//! piecewise linear, so `dρ/dz` and with it `Hρ` step at every layer base (7,859 → 6,364 m at
+//! the tropopause, 11 km′). `Hρ` is what the navigation hands the guidance
+//! (`NavInput::density_scale_height_m`: the q-hold's `sinγ_q = H·(2V̇/V − q̇_c/q)/V`), and a
+//! guidance input that steps in altitude makes the tick at which the step is crossed a
+//! discontinuity of the whole flight: at the tropopause the command α moved by 1.4·10⁻³ rad
+//! for one tick, and the sizing residual of the reference mission stepped by 1.8·10⁻⁶ (in the
+//! volume ratio, 1,100 times the sizing tolerance) as the crossing moved from one tick to the
+//! next (`docs/performance.md`, "Eighth session"). So `L` in the formula above is blended
+//! within `w` = [`LAPSE_BLEND_HALF_WIDTH_M`] = 500 m′ of each base Hb by the smoothstep
+//! `S(x) = x²·(3 − 2x)`, `x = (H − Hb + w)/(2w)`: `L = L_below + (L_above − L_below)·S(x)`,
+//! so `Hρ` is C¹ in altitude, the layer's own closed form from `|H − Hb| ≥ w` out (bit for
+//! bit), and at a base the two layers' mean lapse rate. The real atmosphere's lapse rate has no
+//! corners either (a tropopause is a layer of the order of a kilometre). T, p, ρ and a are the
+//! standard's, unblended (the vehicle flies the standard; only the guidance's `Hρ` input is
+//! smoothed). The 86-km junction to the upper atmosphere's segment-wise `Hρ` is not blended
+//! (above the air-breathing flight: the guidance's laws do not read `Hρ` there).
+//!
 //! # Extensions outside the standard's 0–86 km hydrostatic range
 //!
 //! * **Below 0 m:** layer 0 (`L = −0.0065 K/m′`) is continued down to
@@ -140,53 +158,55 @@ struct Layer {
     lapse_rate_k_m: f64,
     /// Base pressure pb (full-precision hydrostatic chain from 101 325 Pa), Pa.
     base_pressure_pa: f64,
+    /// The layer below's lapse rate (this layer's own for layer 0), K/m′: the scale height's
+    /// blend at the base (module docs, "Density scale height").
+    lapse_below_k_m: f64,
+    /// The next layer's base geopotential altitude (+∞ for the top layer), m′.
+    top_geopotential_m: f64,
+    /// The layer above's lapse rate (this layer's own for the top layer), K/m′.
+    lapse_above_k_m: f64,
+}
+
+/// A layer of the table without its neighbours ([`with_neighbours`] fills them).
+const fn layer(
+    base_geopotential_m: f64,
+    base_temperature_k: f64,
+    lapse_rate_k_m: f64,
+    base_pressure_pa: f64,
+) -> Layer {
+    Layer {
+        base_geopotential_m,
+        base_temperature_k,
+        lapse_rate_k_m,
+        base_pressure_pa,
+        lapse_below_k_m: lapse_rate_k_m,
+        top_geopotential_m: f64::INFINITY,
+        lapse_above_k_m: lapse_rate_k_m,
+    }
+}
+
+/// `layers` with each one's neighbour fields set from the layers below and above it.
+const fn with_neighbours(mut layers: [Layer; 7]) -> [Layer; 7] {
+    let mut k = 1;
+    while k < layers.len() {
+        layers[k].lapse_below_k_m = layers[k - 1].lapse_rate_k_m;
+        layers[k - 1].top_geopotential_m = layers[k].base_geopotential_m;
+        layers[k - 1].lapse_above_k_m = layers[k].lapse_rate_k_m;
+        k += 1;
+    }
+    layers
 }
 
 /// The seven layers, ordered by base altitude.
-const LAYERS: [Layer; 7] = [
-    Layer {
-        base_geopotential_m: 0.0,
-        base_temperature_k: 288.15,
-        lapse_rate_k_m: -0.0065,
-        base_pressure_pa: 101_325.0,
-    },
-    Layer {
-        base_geopotential_m: 11_000.0,
-        base_temperature_k: 216.65,
-        lapse_rate_k_m: 0.0,
-        base_pressure_pa: P1,
-    },
-    Layer {
-        base_geopotential_m: 20_000.0,
-        base_temperature_k: 216.65,
-        lapse_rate_k_m: 0.001,
-        base_pressure_pa: P2,
-    },
-    Layer {
-        base_geopotential_m: 32_000.0,
-        base_temperature_k: 228.65,
-        lapse_rate_k_m: 0.0028,
-        base_pressure_pa: P3,
-    },
-    Layer {
-        base_geopotential_m: 47_000.0,
-        base_temperature_k: 270.65,
-        lapse_rate_k_m: 0.0,
-        base_pressure_pa: P4,
-    },
-    Layer {
-        base_geopotential_m: 51_000.0,
-        base_temperature_k: 270.65,
-        lapse_rate_k_m: -0.0028,
-        base_pressure_pa: P5,
-    },
-    Layer {
-        base_geopotential_m: 71_000.0,
-        base_temperature_k: 214.65,
-        lapse_rate_k_m: -0.002,
-        base_pressure_pa: P6,
-    },
-];
+const LAYERS: [Layer; 7] = with_neighbours([
+    layer(0.0, 288.15, -0.0065, 101_325.0),
+    layer(11_000.0, 216.65, 0.0, P1),
+    layer(20_000.0, 216.65, 0.001, P2),
+    layer(32_000.0, 228.65, 0.0028, P3),
+    layer(47_000.0, 270.65, 0.0, P4),
+    layer(51_000.0, 270.65, -0.0028, P5),
+    layer(71_000.0, 214.65, -0.002, P6),
+]);
 
 /// Base pressure of layer 1 (H = 11 000 m′), Pa.
 const P1: f64 = 22_632.063_973_462_926;
@@ -228,7 +248,9 @@ pub struct AirState {
     pub density_kg_m3: f64,
     /// Speed of sound, m/s.
     pub speed_of_sound_m_s: f64,
-    /// Local density scale height H = −ρ/(dρ/dz), m (exact analytic derivative of the model, not a finite difference).
+    /// Local density scale height H = −ρ/(dρ/dz), m (the analytic derivative of the model, not
+    /// a finite difference, with the lapse rate blended over ±500 m′ of each layer base: module
+    /// docs, "Density scale height").
     pub density_scale_height_m: f64,
 }
 
@@ -263,7 +285,7 @@ pub fn us76(altitude_m: f64) -> AirState {
         let t = layer_temperature_k(layer, h);
         let p = pressure_table().pressure_pa(h);
         let stretch = (R0_M + z) / R0_M;
-        let scale = t * stretch * stretch / (G0_M0_OVER_R_K_M + layer.lapse_rate_k_m);
+        let scale = t * stretch * stretch / (G0_M0_OVER_R_K_M + air_data_lapse_rate_k_m(layer, h));
         (t, p, scale)
     };
 
@@ -288,6 +310,40 @@ fn layer_for(h_m: f64) -> &'static Layer {
         .rev()
         .find(|layer| h_m >= layer.base_geopotential_m)
         .unwrap_or(&LAYERS[0])
+}
+
+/// Half-width of the band around each layer base over which the scale height's lapse rate is
+/// blended, m′ (module docs, "Density scale height").
+pub const LAPSE_BLEND_HALF_WIDTH_M: f64 = 500.0;
+
+/// The lapse rate (K/m′) that [`us76`]'s density scale height uses at geopotential `h_m` (m′)
+/// in `layer`: the layer's own L, blended with the neighbouring layer's by the smoothstep
+/// `S(x) = x²·(3 − 2x)`, `x = (h − Hb + w)/(2w)`, within `w` =
+/// [`LAPSE_BLEND_HALF_WIDTH_M`] of a layer base Hb (module docs, "Density scale height"; at
+/// the bottom of layer 0 and the top of the top layer the "neighbour" is the layer itself, and
+/// the blend its own L exactly).
+#[inline(always)]
+fn air_data_lapse_rate_k_m(layer: &Layer, h_m: f64) -> f64 {
+    let w = LAPSE_BLEND_HALF_WIDTH_M;
+    let blend = |below: f64, above: f64, base: f64| {
+        let x = ((h_m - base + w) / (2.0 * w)).clamp(0.0, 1.0);
+        below + (above - below) * (x * x * (3.0 - 2.0 * x))
+    };
+    if h_m - layer.base_geopotential_m < w {
+        blend(
+            layer.lapse_below_k_m,
+            layer.lapse_rate_k_m,
+            layer.base_geopotential_m,
+        )
+    } else if layer.top_geopotential_m - h_m < w {
+        blend(
+            layer.lapse_rate_k_m,
+            layer.lapse_above_k_m,
+            layer.top_geopotential_m,
+        )
+    } else {
+        layer.lapse_rate_k_m
+    }
 }
 
 /// Node spacing of the hydrostatic pressure table, m′ (module docs).
@@ -619,6 +675,69 @@ mod tests {
                 r < 1e-4,
                 "z = {z} m: {analytic} vs {finite_difference} ({r:e})"
             );
+        }
+    }
+
+    /// The closed-form Hρ of layer `k`'s own lapse rate at geometric `z_m` (module docs).
+    fn exact_scale_height_m(z_m: f64) -> f64 {
+        let h = geopotential_m(z_m);
+        let layer = layer_for(h);
+        let stretch = (R0_M + z_m) / R0_M;
+        layer_temperature_k(layer, h) * stretch * stretch
+            / (G0_M0_OVER_R_K_M + layer.lapse_rate_k_m)
+    }
+
+    #[test]
+    fn scale_height_is_continuous_at_every_layer_base_and_exact_outside_the_blend() {
+        let w = LAPSE_BLEND_HALF_WIDTH_M;
+        for (lower, upper) in LAYERS.iter().zip(LAYERS.iter().skip(1)) {
+            let hb = upper.base_geopotential_m;
+            let at = |h: f64| us76(geometric_m(h)).density_scale_height_m;
+            // Continuous at the base (the closed forms of the two layers differ there by up to
+            // 19 %: 7,859 vs 6,364 m at the tropopause).
+            let (below, above) = (at(hb - 1e-6), at(hb + 1e-6));
+            assert!(rel(above, below) < 1e-9, "{hb} m': {below} vs {above}");
+            let step = rel(
+                exact_scale_height_m(geometric_m(hb - 1e-6)),
+                exact_scale_height_m(geometric_m(hb + 1e-6)),
+            );
+            if lower.lapse_rate_k_m != upper.lapse_rate_k_m {
+                assert!(step > 1e-3, "{hb} m': the closed form steps ({step:e})");
+            }
+            // At the base, the mean of the two lapse rates.
+            let mid = us76(geometric_m(hb));
+            let z = geometric_m(hb);
+            let stretch = (R0_M + z) / R0_M;
+            let l = 0.5 * (lower.lapse_rate_k_m + upper.lapse_rate_k_m);
+            let expected = mid.temperature_k * stretch * stretch / (G0_M0_OVER_R_K_M + l);
+            assert!(rel(mid.density_scale_height_m, expected) < 1e-12, "{hb} m'");
+            // Bit for bit the layer's own closed form from the band's edges out.
+            for h in [hb - w - 1e-6, hb - w - 100.0, hb + w, hb + w + 100.0] {
+                let z = geometric_m(h);
+                assert_eq!(
+                    us76(z).density_scale_height_m,
+                    exact_scale_height_m(z),
+                    "{h} m'"
+                );
+            }
+            // Inside the band, between the two layers' values, and monotone in between.
+            let mut prev = at(hb - w);
+            for i in 1..=100 {
+                let h = hb - w + 2.0 * w * i as f64 / 100.0;
+                let v = at(h);
+                let (lo, hi) = (
+                    exact_scale_height_m(geometric_m(hb - w))
+                        .min(exact_scale_height_m(geometric_m(hb + w))),
+                    exact_scale_height_m(geometric_m(hb - w))
+                        .max(exact_scale_height_m(geometric_m(hb + w))),
+                );
+                assert!(
+                    v >= 0.999 * lo && v <= 1.001 * hi,
+                    "{h} m': {v} outside [{lo}, {hi}]"
+                );
+                assert!(rel(v, prev) < 0.01, "{h} m': {prev} -> {v}");
+                prev = v;
+            }
         }
     }
 
