@@ -2,20 +2,21 @@
 //! reference mission's sized scale: no steps. Flights at 41 fixed scales over ±1e-4 of s* (one
 //! probe each, `mission::sizing::probe`); every local slope between neighbours within 2 % of the
 //! chord's. A step of H where a flight event moves across a guidance tick shows as one local
-//! slope far off: the air data's density scale height stepping at the tropopause gave one of
-//! 0.10 (a step of 1.8e-6 in H, 1,100 times the sizing tolerance) and the V̇-error estimate
-//! counting the turboramjet's period at the Mach-3 switch one of 0.33 (1.4e-6), before both were
-//! made continuous (docs/performance.md, "Eighth session"). What is left are steps of about
+//! slope far off: on this test's grid the old code's worst was 17 % off. (On a grid 1e-6 apart,
+//! the air data's density scale height stepping at the tropopause gave a local slope of 0.10 of
+//! the mean, a step of 1.8e-6 in H, 1,100 times the sizing tolerance, and the V̇-error estimate
+//! counting the turboramjet's period at the Mach-3 switch one of 0.33, 1.4e-6; both are
+//! continuous now: docs/performance.md, "Eighth session".) What is left are steps of about
 //! 1e-8 where a time-tagged event's crossing moves across a tick (the held command is a tick
 //! older, `guidance_core::phase`, "Time-tagged events"): 0.1–0.3 % of a local slope here.
-//! Release only: 42 flights.
+//! Release only: 46 flights (the reference sized once, then the 41 probes).
 
 use host_sim::mission::config::Mission;
 use host_sim::mission::evaluate::evaluate;
 use host_sim::mission::sizing::probe;
 
 #[test]
-#[cfg_attr(debug_assertions, ignore = "42 flights: run with --release")]
+#[cfg_attr(debug_assertions, ignore = "46 flights: run with --release")]
 fn sizing_residual_has_no_steps_near_the_reference_scale() {
     let m = Mission::reference().unwrap();
     let s0 = evaluate(&m, false).summary.vehicle_scale;

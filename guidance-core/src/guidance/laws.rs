@@ -376,7 +376,8 @@ impl GammaDotBias {
             .update(nav.tick, nav.gamma_rad, tau, law.guidance_period_s, bound)
     }
 
-    /// Remember the step's input and the model's γ̇ at its command (phases 1–3 only). A command
+    /// Remember the step's input and the model's γ̇ at its command (counted in the estimate in
+    /// phases 1–3 only; kept with weight 0 after them, [`RateError`]). A command
     /// with time tag τ (`tag_periods`) is flown only for the last (1 − τ) of the period, the
     /// previous one before it: the model's γ̇ over the period is the blend
     /// `γ̇_model + τ·(γ̇_model,prev − γ̇_model)` ([`crate::phase`], "Time-tagged events").
@@ -421,7 +422,9 @@ struct RateSample {
     /// The model's ẋ over the step's period (blended over a tagged period).
     model: f64,
     /// Share of the step's period that counts in the estimate [0, 1]: 0 outside the
-    /// estimator's segment.
+    /// estimator's segment (and on a first step tagged τ = 1, whose period is all the previous
+    /// segment's: the step after it then counts as the segment's first again, which only
+    /// matters if it is tagged too).
     weight: f64,
 }
 
@@ -527,8 +530,10 @@ impl VDotBias {
         )
     }
 
-    /// Remember the step's input and the model's V̇ at its command (the ram/scramjet cruise
-    /// only; elsewhere the memory is cleared). A tagged command's period is flown partly on the
+    /// Remember the step's input and the model's V̇ at its command (counted in the estimate in
+    /// the ram/scramjet cruise only; elsewhere kept with weight 0, so that the switch's tagged
+    /// first period can be blended with the turboramjet's model, [`RateError`]). A tagged
+    /// command's period is flown partly on the
     /// previous command: the model's V̇ over it is the blend
     /// `V̇_model + τ·(V̇_model,prev − V̇_model)`, as in [`GammaDotBias::record`].
     pub fn record(

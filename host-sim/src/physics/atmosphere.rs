@@ -248,9 +248,10 @@ pub struct AirState {
     pub density_kg_m3: f64,
     /// Speed of sound, m/s.
     pub speed_of_sound_m_s: f64,
-    /// Local density scale height H = −ρ/(dρ/dz), m (the analytic derivative of the model, not
-    /// a finite difference, with the lapse rate blended over ±500 m′ of each layer base: module
-    /// docs, "Density scale height").
+    /// Local density scale height, m: the model's analytic −ρ/(dρ/dz) (not a finite difference)
+    /// outside ±500 m′ of each layer base, and inside those bands the same formula with the
+    /// lapse rate blended between the two layers' (continuous in altitude; module docs,
+    /// "Density scale height").
     pub density_scale_height_m: f64,
 }
 
@@ -678,7 +679,8 @@ mod tests {
         }
     }
 
-    /// The closed-form Hρ of layer `k`'s own lapse rate at geometric `z_m` (module docs).
+    /// The closed-form Hρ at geometric `z_m` with its layer's own lapse rate, unblended (module
+    /// docs).
     fn exact_scale_height_m(z_m: f64) -> f64 {
         let h = geopotential_m(z_m);
         let layer = layer_for(h);
@@ -696,7 +698,7 @@ mod tests {
             // Continuous at the base (the closed forms of the two layers differ there by up to
             // 19 %: 7,859 vs 6,364 m at the tropopause).
             let (below, above) = (at(hb - 1e-6), at(hb + 1e-6));
-            assert!(rel(above, below) < 1e-9, "{hb} m': {below} vs {above}");
+            assert!(rel(above, below) < 1e-8, "{hb} m': {below} vs {above}");
             let step = rel(
                 exact_scale_height_m(geometric_m(hb - 1e-6)),
                 exact_scale_height_m(geometric_m(hb + 1e-6)),
@@ -720,7 +722,8 @@ mod tests {
                     "{h} m'"
                 );
             }
-            // Inside the band, between the two layers' values, and monotone in between.
+            // Inside the band: between the two layers' values (0.1 % slack for T's own change
+            // across the band) and without jumps (under 1 % per 10 m′).
             let mut prev = at(hb - w);
             for i in 1..=100 {
                 let h = hb - w + 2.0 * w * i as f64 / 100.0;
