@@ -85,10 +85,10 @@ fn val_linearized_trial_matches_the_sized_evaluation() {
     // 2.8e-2, 2.9e-4 and 8.7e-4 kg off the sized payload (of changes of 437, 3,923 and
     // 9,133 kg). The bound is what the sized reference itself is good for at this design: near
     // the first trial's scale its volume residual steps by ≈ 1.8e-7 about every 2.4e-5 in s
-    // (the THR ignition's time tag wrapping across a tick) and has spikes of 2e-6 where the kernel's cut-off dead
-    // band cuts at a tick (docs/performance.md, "Eighth session"): 1.8e-7 is 4e-8 in s, 0.03 kg
-    // of payload, which the first trial's 2.8e-2 is (2.4e-3 before the air data's scale height
-    // was made continuous, the steps then falling elsewhere).
+    // (the THR ignition's time tag wrapping across a tick) and has spikes of 2e-6 where the
+    // kernel's cut-off dead band cuts at a tick (docs/performance.md, "Eighth session"): 1.8e-7
+    // is 4e-8 in s, 0.03 kg of payload, which the first trial's 2.8e-2 is (2.4e-3 before the
+    // air data's scale height was made continuous, the steps then falling elsewhere).
     let mut m = Mission::reference().unwrap();
     m.design = INITIAL_DESIGN;
     let x0 = scale(&m.design_parameters());
