@@ -724,16 +724,15 @@ mod tests {
             }
             // Inside the band: between the two layers' values (0.1 % slack for T's own change
             // across the band) and without jumps (under 1 % per 10 m′).
+            let (edge_lo, edge_hi) = (
+                exact_scale_height_m(geometric_m(hb - w)),
+                exact_scale_height_m(geometric_m(hb + w)),
+            );
+            let (lo, hi) = (edge_lo.min(edge_hi), edge_lo.max(edge_hi));
             let mut prev = at(hb - w);
             for i in 1..=100 {
                 let h = hb - w + 2.0 * w * i as f64 / 100.0;
                 let v = at(h);
-                let (lo, hi) = (
-                    exact_scale_height_m(geometric_m(hb - w))
-                        .min(exact_scale_height_m(geometric_m(hb + w))),
-                    exact_scale_height_m(geometric_m(hb - w))
-                        .max(exact_scale_height_m(geometric_m(hb + w))),
-                );
                 assert!(
                     v >= 0.999 * lo && v <= 1.001 * hi,
                     "{h} m': {v} outside [{lo}, {hi}]"
